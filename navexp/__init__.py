@@ -1,0 +1,12 @@
+"""navexp: Monte Carlo studies of robot navigation through crowds.
+
+The integrated-representation controller of Savkin & Wang (2014) against the
+velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
+"""
+
+__version__ = "0.1.0"
+
+from navexp.batch import run_batch, simulate_batch  # noqa: E402
+from navexp.config import Config, ConfigError, config_from_dict, validate  # noqa: E402
+
+__all__ = ["Config", "ConfigError", "config_from_dict", "run_batch", "simulate_batch", "validate"]

@@ -1,0 +1,71 @@
+"""Plane geometry for range sensing and clearance: rays, discs, segments.
+
+References: ray-circle and ray-segment intersection as in Ericson,
+*Real-Time Collision Detection* (2005), sections 5.3.2 and 5.1.9.
+All lengths in metres, angles in radians.
+"""
+
+import math
+
+from navexp.kernels.jit import jit
+
+TWO_PI = 2.0 * math.pi
+
+
+@jit
+def wrap_angle(a):
+    """Wrap an angle to (-pi, pi]."""
+    w = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    return math.pi if w <= -math.pi else w
+
+
+@jit
+def ray_disc_distance(ox, oy, dx, dy, cx, cy, r):
+    """Distance along the unit ray ``o + t d`` to the disc ``|p - c| <= r``.
+
+    Returns 0 when ``o`` is inside the disc and ``inf`` when the ray misses.
+    """
+    mx = cx - ox
+    my = cy - oy
+    c2 = mx * mx + my * my - r * r
+    if c2 <= 0.0:
+        return 0.0
+    b = mx * dx + my * dy
+    if b <= 0.0:
+        return math.inf
+    disc = b * b - c2
+    if disc < 0.0:
+        return math.inf
+    return b - math.sqrt(disc)
+
+
+@jit
+def ray_segment_distance(ox, oy, dx, dy, ax, ay, bx, by):
+    """Distance along the unit ray ``o + t d`` to the segment ``[a, b]`` (``inf`` if none)."""
+    ex = bx - ax
+    ey = by - ay
+    denom = dx * ey - dy * ex
+    if denom == 0.0:
+        return math.inf
+    wx = ax - ox
+    wy = ay - oy
+    t = (wx * ey - wy * ex) / denom
+    s = (wx * dy - wy * dx) / denom
+    if t < 0.0 or s < 0.0 or s > 1.0:
+        return math.inf
+    return t
+
+
+@jit
+def point_segment_distance(px, py, ax, ay, bx, by):
+    """Euclidean distance from point ``p`` to the segment ``[a, b]``."""
+    ex = bx - ax
+    ey = by - ay
+    len2 = ex * ex + ey * ey
+    s = 0.0
+    if len2 > 0.0:
+        s = ((px - ax) * ex + (py - ay) * ey) / len2
+        s = min(1.0, max(0.0, s))
+    qx = ax + s * ex - px
+    qy = ay + s * ey - py
+    return math.sqrt(qx * qx + qy * qy)

@@ -1,0 +1,136 @@
+"""Range scanner and true clearance d(t) (ALGORITHM.md sections 1 and 3).
+
+The scan is exact: each beam's range is the nearest ray-disc or ray-segment
+intersection. Only the beams inside the angular interval an obstacle subtends
+are tested (angular culling), so a scan costs O(obstacles + beams hit).
+"""
+
+import math
+
+import numpy as np
+
+from navexp.kernels.geometry import (
+    TWO_PI,
+    point_segment_distance,
+    ray_disc_distance,
+    ray_segment_distance,
+    wrap_angle,
+)
+from navexp.kernels.jit import jit
+from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, uniform
+
+
+def beam_offsets(beams, fov):
+    """Beam directions relative to the heading, rad: ``-fov/2 + (k + 1/2) fov / K``."""
+    return -0.5 * fov + (np.arange(beams) + 0.5) * (fov / beams)
+
+
+@jit
+def _beam_window(rel_lo, rel_hi, fov, beams):
+    """Index range ``[k_lo, k_hi]`` (one beam margin) of offsets in ``[rel_lo, rel_hi]``."""
+    step = fov / beams
+    k_lo = int(math.floor((rel_lo + 0.5 * fov) / step - 0.5)) - 1
+    k_hi = int(math.ceil((rel_hi + 0.5 * fov) / step - 0.5)) + 1
+    return max(k_lo, 0), min(k_hi, beams - 1)
+
+
+@jit
+def _scan_disc(x, y, theta, offsets, fov, max_range, cx, cy, r, out):
+    dx = cx - x
+    dy = cy - y
+    dist = math.sqrt(dx * dx + dy * dy)
+    if dist - r >= max_range:
+        return
+    if dist <= r:
+        out[:] = 0.0
+        return
+    rel = wrap_angle(math.atan2(dy, dx) - theta)
+    half = math.asin(r / dist)
+    beams = offsets.shape[0]
+    for shift in (-TWO_PI, 0.0, TWO_PI):
+        k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
+        for k in range(k_lo, k_hi + 1):
+            phi = theta + offsets[k]
+            t = ray_disc_distance(x, y, math.cos(phi), math.sin(phi), cx, cy, r)
+            if t < out[k]:
+                out[k] = t
+
+
+@jit
+def _scan_segment(x, y, theta, offsets, fov, max_range, ax, ay, bx, by, out):
+    if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
+        return
+    rel_a = wrap_angle(math.atan2(ay - y, ax - x) - theta)
+    span = wrap_angle(math.atan2(by - y, bx - x) - math.atan2(ay - y, ax - x))
+    lo = rel_a if span >= 0.0 else rel_a + span
+    hi = lo + abs(span)
+    beams = offsets.shape[0]
+    for shift in (-TWO_PI, 0.0, TWO_PI):
+        k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams)
+        for k in range(k_lo, k_hi + 1):
+            phi = theta + offsets[k]
+            t = ray_segment_distance(x, y, math.cos(phi), math.sin(phi), ax, ay, bx, by)
+            if t < out[k]:
+                out[k] = t
+
+
+@jit
+def scan_exact(x, y, theta, offsets, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out):
+    """Noise-free ranges of all beams into ``out`` (``max_range`` where nothing is hit).
+
+    Parameters
+    ----------
+    x, y, theta : float
+        Robot pose (m, m, rad).
+    offsets : ndarray, shape (K,)
+        Beam directions relative to the heading (:func:`beam_offsets`), rad.
+    fov, max_range : float
+        Field of view (rad) and maximum range R_s (m).
+    ox, oy, orad : ndarray, shape (>= n_obs,)
+        Disc centres and radii (m); a disc of radius <= 0 is absent.
+    n_obs : int
+    walls : ndarray, shape (>= n_walls, 4)
+        Segments ``(x0, y0, x1, y1)``, m.
+    n_walls : int
+    out : ndarray, shape (K,)
+        Ranges, m.
+    """
+    out[:] = max_range
+    for i in range(n_obs):
+        if orad[i] > 0.0:
+            _scan_disc(x, y, theta, offsets, fov, max_range, ox[i], oy[i], orad[i], out)
+    for w in range(n_walls):
+        _scan_segment(
+            x, y, theta, offsets, fov, max_range,
+            walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3], out,
+        )  # fmt: skip
+
+
+@jit
+def corrupt_scan(ranges, max_range, noise_std, dropout, seed, step):
+    """Apply beam dropout and Gaussian range noise in place (counter-based, reproducible)."""
+    if noise_std <= 0.0 and dropout <= 0.0:
+        return
+    for k in range(ranges.shape[0]):
+        if ranges[k] >= max_range:
+            continue
+        if dropout > 0.0 and uniform(seed, step, STREAM_DROPOUT, k) < dropout:
+            ranges[k] = max_range
+            continue
+        if noise_std > 0.0:
+            rho = ranges[k] + noise_std * normal(seed, step, STREAM_RANGE_NOISE, k)
+            ranges[k] = min(max(rho, 0.0), max_range)
+
+
+@jit
+def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
+    """True distance d(t) from the robot centre to the nearest obstacle point, m (>= 0)."""
+    d = math.inf
+    for i in range(n_obs):
+        if orad[i] > 0.0:
+            dx = ox[i] - x
+            dy = oy[i] - y
+            d = min(d, math.sqrt(dx * dx + dy * dy) - orad[i])
+    for w in range(n_walls):
+        d = min(d, point_segment_distance(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
+    return max(d, 0.0)

@@ -1,0 +1,205 @@
+"""The velocity-obstacle baseline (Fiorini & Shiller, IJRR 1998; ALGORITHM.md section 5).
+
+Unlike the integrated controller it is given each obstacle as a disc with known
+centre, radius and velocity. Candidate headings are those reachable in one
+period; a candidate collides with a disc if the relative straight-line motion
+comes within ``r_i + d_safe`` inside the horizon.
+"""
+
+import math
+
+from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.jit import jit
+from navexp.kernels.params import (
+    P_CANDIDATES,
+    P_D_SAFE,
+    P_DT,
+    P_HORIZON,
+    P_MAX_TURN_RATE,
+    P_SPEED,
+    P_VELOCITY_NOISE_STD,
+    P_VO_SHAPE,
+    SHAPE_MEMBERS,
+)
+from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
+
+
+@jit
+def time_to_collision(px, py, wx, wy, reach, horizon):
+    """First time in [0, horizon] at which ``|p - w t| < reach``; ``inf`` if none.
+
+    Parameters
+    ----------
+    px, py : float
+        Obstacle centre relative to the robot, m.
+    wx, wy : float
+        Robot velocity relative to the obstacle, m/s.
+    reach : float
+        r_i + d_safe, m.
+    horizon : float
+        tau, s.
+
+    Notes
+    -----
+    Already inside the inflated disc, a candidate collides at ``t = 0`` only if it
+    closes the distance (``p . w > 0``); moving away is allowed, as in the
+    integrated controller's rule for points within ``d_safe``.
+    """
+    p2 = px * px + py * py
+    b = px * wx + py * wy
+    c = p2 - reach * reach
+    if c < 0.0:
+        return 0.0 if b > 0.0 else math.inf
+    if b <= 0.0:
+        return math.inf
+    a = wx * wx + wy * wy
+    disc = b * b - a * c
+    if disc < 0.0:
+        return math.inf
+    t = (b - math.sqrt(disc)) / a
+    return t if t <= horizon else math.inf
+
+
+@jit
+def enclosing_circle(xs, ys, rs, start, stop):
+    """A circle containing discs ``start:stop``: the minimal enclosing circle of their
+    centres (exhaustive over pairs and triples; groups are small), grown to contain
+    every disc. Returns ``(cx, cy, r)``."""
+    best_x = xs[start]
+    best_y = ys[start]
+    best_r = math.inf
+    n = stop - start
+    if n == 1:
+        return xs[start], ys[start], rs[start]
+    for i in range(start, stop):
+        for j in range(i + 1, stop):
+            for k in range(j, stop):
+                if k == j:
+                    cx = 0.5 * (xs[i] + xs[j])
+                    cy = 0.5 * (ys[i] + ys[j])
+                else:
+                    ax, ay = xs[i], ys[i]
+                    bx, by = xs[j], ys[j]
+                    qx, qy = xs[k], ys[k]
+                    d = 2.0 * (ax * (by - qy) + bx * (qy - ay) + qx * (ay - by))
+                    if abs(d) < 1e-12:
+                        continue
+                    a2 = ax * ax + ay * ay
+                    b2 = bx * bx + by * by
+                    q2 = qx * qx + qy * qy
+                    cx = (a2 * (by - qy) + b2 * (qy - ay) + q2 * (ay - by)) / d
+                    cy = (a2 * (qx - bx) + b2 * (ax - qx) + q2 * (bx - ax)) / d
+                r = 0.0
+                for m in range(start, stop):
+                    r = max(r, math.hypot(xs[m] - cx, ys[m] - cy))
+                if r < best_r:
+                    best_x, best_y, best_r = cx, cy, r
+    grown = 0.0
+    for m in range(start, stop):
+        grown = max(grown, math.hypot(xs[m] - best_x, ys[m] - best_y) + rs[m])
+    return best_x, best_y, grown
+
+
+@jit
+def vo_obstacles(ox, oy, ovx, ovy, orad, group, n_obs, group_vx, group_vy, wall_discs, n_wall_discs,
+                 shape, wall_radius, out):  # fmt: skip
+    """Fill ``out`` (rows ``x, y, vx, vy, r``) with the discs the VO baseline reasons about.
+
+    Discs of one group are consecutive and share ``group[i]``; with
+    ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
+    enclosing circle moving with the group's velocity. Walls come as discs of
+    ``wall_radius``. Returns the number of rows written.
+    """
+    n = 0
+    i = 0
+    while i < n_obs:
+        j = i + 1
+        while j < n_obs and group[j] == group[i]:
+            j += 1
+        if orad[i] <= 0.0:
+            i = j
+            continue
+        if shape == SHAPE_MEMBERS or j - i == 1:
+            for m in range(i, j):
+                out[n, 0] = ox[m]
+                out[n, 1] = oy[m]
+                out[n, 2] = ovx[m]
+                out[n, 3] = ovy[m]
+                out[n, 4] = orad[m]
+                n += 1
+        else:
+            cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
+            out[n, 0] = cx
+            out[n, 1] = cy
+            out[n, 2] = group_vx[group[i]]
+            out[n, 3] = group_vy[group[i]]
+            out[n, 4] = r
+            n += 1
+        i = j
+    for w in range(n_wall_discs):
+        out[n, 0] = wall_discs[w, 0]
+        out[n, 1] = wall_discs[w, 1]
+        out[n, 2] = 0.0
+        out[n, 3] = 0.0
+        out[n, 4] = wall_radius
+        n += 1
+    return n
+
+
+@jit
+def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, step):
+    """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
+
+    Parameters
+    ----------
+    x, y, theta : float
+        Robot pose (m, m, rad).
+    target_x, target_y : float
+        Target centre, m.
+    discs : ndarray, shape (>= n_discs, 5)
+        Obstacles as ``x, y, vx, vy, r`` (ground truth, :func:`vo_obstacles`).
+    n_discs : int
+    params : ndarray
+        Parameter vector (:mod:`navexp.kernels.params`).
+    seed, step : int
+        Keys of the velocity noise.
+    """
+    speed = params[P_SPEED]
+    u_max = params[P_MAX_TURN_RATE]
+    dt = params[P_DT]
+    horizon = params[P_HORIZON]
+    d_safe = params[P_D_SAFE]
+    noise = params[P_VELOCITY_NOISE_STD]
+    m = int(params[P_CANDIDATES])
+    target = math.atan2(target_y - y, target_x - x)
+    best_free = -1
+    best_free_d = math.inf
+    best_late = 0
+    best_late_t = -1.0
+    best_late_d = math.inf
+    for j in range(m):
+        u = -u_max + 2.0 * u_max * j / (m - 1)
+        psi = theta + u * dt
+        vx = speed * math.cos(psi)
+        vy = speed * math.sin(psi)
+        t_min = math.inf
+        for i in range(n_discs):
+            px = discs[i, 0] - x
+            py = discs[i, 1] - y
+            reach = discs[i, 4] + d_safe
+            ovx = discs[i, 2]
+            ovy = discs[i, 3]
+            if noise > 0.0:
+                ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
+                ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
+            if math.hypot(px, py) - reach > (speed + math.hypot(ovx, ovy)) * horizon:
+                continue  # cannot come within reach inside the horizon
+            t_min = min(t_min, time_to_collision(px, py, vx - ovx, vy - ovy, reach, horizon))
+        d = abs(wrap_angle(psi - target))
+        if t_min == math.inf:
+            if d < best_free_d:
+                best_free, best_free_d = j, d
+        elif t_min > best_late_t or (t_min == best_late_t and d < best_late_d):
+            best_late, best_late_t, best_late_d = j, t_min, d
+    j = best_free if best_free >= 0 else best_late
+    return -u_max + 2.0 * u_max * j / (m - 1)

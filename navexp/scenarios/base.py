@@ -1,0 +1,84 @@
+"""What every scenario provides: the episode sample and the scenario's fixed data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from navexp.kernels.params import N_ANCHOR, N_DISC, N_POSE
+
+
+@dataclass
+class EpisodeSample:
+    """Initial state of one episode.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (N_POSE,)
+        Start ``x, y, theta`` and target ``x, y`` (m, rad).
+    anchors : ndarray, shape (A, N_ANCHOR)
+        Moving anchors ``x, y, vx, vy`` (linear motion); empty for replay.
+    discs : ndarray, shape (D, N_DISC)
+        Per disc: offset from its anchor, jitter amplitude, frequency, phase, radius.
+    disc_group : ndarray of int, shape (D,)
+        Anchor of each disc (linear motion) or track column (replay); discs of
+        one obstacle are consecutive.
+    walls : ndarray, shape (W, 4)
+        Static segments ``x0, y0, x1, y1``, m.
+    t0 : float
+        Start time in the recording, s (replay only).
+    """
+
+    pose: np.ndarray
+    anchors: np.ndarray = field(default_factory=lambda: np.zeros((0, N_ANCHOR)))
+    discs: np.ndarray = field(default_factory=lambda: np.zeros((0, N_DISC)))
+    disc_group: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    walls: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        assert self.pose.shape == (N_POSE,)
+
+
+class Scenario:
+    """Base class: fixed data of a scenario and its per-episode sampler.
+
+    Attributes
+    ----------
+    motion : str
+        ``"linear"`` or ``"replay"`` (selects the episode kernel).
+    bounds : tuple of float
+        ``(x_min, x_max, y_min, y_max)``: anchors reflect off these edges, m.
+    track_x, track_y : ndarray, shape (F, P)
+        Recorded positions (replay), NaN where absent; (1, 1) otherwise.
+    frame_dt : float
+        Seconds between recorded frames (replay).
+    """
+
+    motion = "linear"
+    frame_dt = 0.4
+
+    def __init__(self) -> None:
+        self.bounds = (0.0, 0.0, 0.0, 0.0)
+        self.track_x = np.full((1, 1), np.nan)
+        self.track_y = np.full((1, 1), np.nan)
+
+    def sample(self, rng: np.random.Generator) -> EpisodeSample:
+        """Draw one episode's initial state."""
+        raise NotImplementedError
+
+
+def build_scenario(cfg) -> Scenario:
+    """The :class:`Scenario` for a scenario config (``cfg.name`` selects it)."""
+    from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
+
+    if cfg.name == "crowd":
+        return CrowdScenario(cfg)
+    if cfg.name == "groups":
+        return GroupsScenario(cfg)
+    if cfg.name == "pedestrians":
+        from navexp.scenarios.pedestrians import PedestrianScenario
+
+        return PedestrianScenario(cfg)
+    raise ValueError(f"scenario.name={cfg.name!r}: unknown scenario")

@@ -1,0 +1,106 @@
+"""Synthetic crowds (ALGORITHM.md section 8): independent discs (``crowd``) or
+groups of discs moving together with a jittering shape (``groups``).
+
+The robot starts at the origin heading at the target ``(L, 0)``; obstacles fill
+``[0, L] x [-W/2, W/2]`` at ``density`` obstacles per m^2 and reflect off its edges.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from navexp.config import ConfigError, ScenarioConfig
+from navexp.kernels.params import (
+    D_AMP,
+    D_FREQ,
+    D_OFF_X,
+    D_OFF_Y,
+    D_PHASE,
+    D_RADIUS,
+    N_DISC,
+)
+from navexp.scenarios.base import EpisodeSample, Scenario
+from navexp.scenarios.placement import CrowdTooDense, place_bodies
+from navexp.scenarios.walls import wall_segments
+
+
+def initial_offsets(discs: np.ndarray) -> np.ndarray:
+    """Offsets of discs from their anchor at ``t = 0`` (offset plus jitter), shape (n, 2)."""
+    amp = discs[:, D_AMP]
+    phase = discs[:, D_PHASE]
+    return np.column_stack(
+        [discs[:, D_OFF_X] + amp * np.cos(phase), discs[:, D_OFF_Y] + amp * np.sin(phase)]
+    )
+
+
+class CrowdScenario(Scenario):
+    """Independent moving discs."""
+
+    def __init__(self, cfg: ScenarioConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.bounds = (0.0, cfg.length, -0.5 * cfg.width, 0.5 * cfg.width)
+        self.count = int(round(cfg.density * cfg.length * cfg.width))
+        self.walls = wall_segments(cfg.walls, cfg.length, cfg.width, cfg.radius_max)
+        self.pose = np.array([0.0, 0.0, 0.0, cfg.length, 0.0])
+
+    def bodies(self, rng: np.random.Generator) -> list[np.ndarray]:
+        """Discs of each obstacle, rows as in ``EpisodeSample.discs`` (offsets from its centre)."""
+        cfg = self.cfg
+        discs = np.zeros((self.count, N_DISC))
+        discs[:, D_RADIUS] = rng.uniform(cfg.radius_min, cfg.radius_max, self.count)
+        return [discs[i : i + 1] for i in range(self.count)]
+
+    def sample(self, rng: np.random.Generator) -> EpisodeSample:
+        """Draw obstacle shapes, then positions without overlaps, then velocities."""
+        cfg = self.cfg
+        bodies = self.bodies(rng)
+        keep_out = self.pose[[0, 1, 3, 4]].reshape(2, 2)
+        try:
+            centres = place_bodies(
+                rng,
+                [(initial_offsets(b), b[:, D_RADIUS]) for b in bodies],
+                self.bounds,
+                keep_out,
+                cfg.start_clearance,
+            )
+        except CrowdTooDense as err:
+            reached = err.placed / (cfg.length * cfg.width)
+            raise ConfigError(
+                f"scenario.density={cfg.density!r}: too dense to place without overlaps; "
+                f"placed {err.placed} of {err.wanted} obstacles (density {reached:.3g} per m^2)"
+            ) from None
+        n = len(bodies)
+        speed = rng.uniform(0.0, cfg.obstacle_speed_max, n)
+        heading = rng.uniform(-np.pi, np.pi, n)
+        anchors = np.column_stack(
+            [centres, speed * np.cos(heading), speed * np.sin(heading)]
+        ).reshape(n, 4)
+        discs = np.vstack(bodies) if bodies else np.zeros((0, N_DISC))
+        group = np.repeat(np.arange(n), [len(b) for b in bodies]).astype(np.int64)
+        return EpisodeSample(
+            pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
+        )
+
+
+class GroupsScenario(CrowdScenario):
+    """Groups of 2-6 discs moving together; each member jitters on a small circle,
+    so the group is one non-convex obstacle whose shape changes over time."""
+
+    def bodies(self, rng: np.random.Generator) -> list[np.ndarray]:
+        """Member discs of each group with their offsets and jitter."""
+        cfg = self.cfg
+        bodies = []
+        for _ in range(self.count):
+            size = int(rng.integers(cfg.group_size_min, cfg.group_size_max + 1))
+            discs = np.zeros((size, N_DISC))
+            angle = rng.uniform(-np.pi, np.pi, size)
+            dist = cfg.group_spread * np.sqrt(rng.uniform(0.0, 1.0, size))
+            discs[:, D_OFF_X] = dist * np.cos(angle)
+            discs[:, D_OFF_Y] = dist * np.sin(angle)
+            discs[:, D_AMP] = cfg.jitter_amplitude * rng.uniform(0.5, 1.0, size)
+            discs[:, D_FREQ] = cfg.jitter_frequency * rng.uniform(0.5, 1.5, size)
+            discs[:, D_PHASE] = rng.uniform(-np.pi, np.pi, size)
+            discs[:, D_RADIUS] = rng.uniform(cfg.radius_min, cfg.radius_max, size)
+            bodies.append(discs)
+        return bodies
