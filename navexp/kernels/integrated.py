@@ -24,6 +24,7 @@ from navexp.kernels.params import (
 )
 
 TIE_EPS = 1e-9  # rad: headings this close in distance to the target count as tied
+GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
 
 
 @jit
@@ -67,7 +68,8 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked):
         half = blocked_half_width(ranges[k], look_ahead, d_safe)
         if half <= 0.0:
             continue
-        m = int(math.ceil(half / step)) - 1  # |j - k| * step < half  <=>  |j - k| <= m
+        # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
+        m = int(math.ceil(half / step - GRID_EPS)) - 1
         lo = k - m
         hi = k + m
         if full_circle:

@@ -1,0 +1,152 @@
+"""run_batch: outcomes, properties of whole episodes, common random numbers,
+determinism across thread counts, and the episode kernel against the NumPy reference."""
+
+import dataclasses
+import math
+
+import numba
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import make_config
+
+from navexp import reference, run_batch, simulate_batch
+from navexp.batch import episode_seeds
+from navexp.config import ConfigError
+from navexp.scenarios import build_scenario
+
+METRICS = ["outcome", "success", "collision", "timeout", "time_to_goal", "path_length",
+           "path_efficiency", "min_clearance", "unsafe_time", "mean_abs_turn_rate", "steps"]  # fmt: skip
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("scenario", ["crowd", "groups"])
+def test_outcomes_are_exclusive_and_sum_to_batch(controller, scenario):
+    df = run_batch(make_config(controller, scenario, density=0.1, episodes=40))
+    assert len(df) == 40
+    assert (df[["success", "collision", "timeout"]].sum(axis=1) == 1).all()
+    assert df["outcome"].value_counts().sum() == 40
+    assert set(df["outcome"]) <= {"success", "collision", "timeout"}
+    assert df.loc[df.success, "time_to_goal"].notna().all()
+    assert df.loc[~df.success, "time_to_goal"].isna().all()
+    assert (df.loc[df.collision, "min_clearance"] <= 0.25).all()
+    assert (df.loc[~df.collision, "min_clearance"] > 0.25).all()
+    assert list(df.columns[:5]) == ["study", "controller", "scenario", "episode", "seed"]
+    assert set(METRICS) <= set(df.columns)
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_no_obstacles_reaches_target_in_time(controller):
+    cfg = make_config(controller, density=0.0, episodes=4)
+    df = run_batch(cfg)
+    r_m = cfg.robot.speed / cfg.robot.max_turn_rate
+    bound = (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
+    assert df.success.all()
+    assert (df.time_to_goal <= bound).all()
+    assert (df.path_efficiency > 0.99).all()
+    assert (df.min_clearance == np.inf).all()
+
+
+def test_no_obstacles_from_a_bad_heading_turns_round():
+    # start facing away: the robot must turn (radius R_m) and still arrive within the bound
+    cfg = make_config("integrated", density=0.0, episodes=1)
+    scenario = build_scenario(cfg.scenario)
+    sample = scenario.sample(np.random.default_rng(0))
+    sample.pose[2] = math.pi
+    out = reference.run_episode(cfg, sample, scenario.bounds)
+    r_m = cfg.robot.speed / cfg.robot.max_turn_rate
+    assert out["outcome"] == 0
+    assert out["steps"] * cfg.sim.dt <= (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
+
+
+def test_same_crowd_for_both_controllers():
+    a = make_config("integrated", episodes=8)
+    b = make_config("vo", episodes=8)
+    sa = [build_scenario(a.scenario).sample(np.random.default_rng(s)) for s in episode_seeds(a, np.arange(8))]
+    sb = [build_scenario(b.scenario).sample(np.random.default_rng(s)) for s in episode_seeds(b, np.arange(8))]
+    for x, y in zip(sa, sb):
+        np.testing.assert_array_equal(x.anchors, y.anchors)
+        np.testing.assert_array_equal(x.discs, y.discs)
+    da, db = run_batch(a), run_batch(b)
+    np.testing.assert_array_equal(da.seed, db.seed)
+    # and different episodes differ
+    assert not np.array_equal(sa[0].anchors, sa[1].anchors)
+
+
+def test_episode_seed_depends_on_scenario_not_controller_gain():
+    a = make_config("integrated", episodes=4)
+    b = dataclasses.replace(a, controller=dataclasses.replace(a.controller, look_ahead=2.0))
+    c = dataclasses.replace(a, scenario=dataclasses.replace(a.scenario, density=0.06))
+    assert (run_batch(a).seed == run_batch(b).seed).all()
+    assert not (run_batch(a).seed == run_batch(c).seed).any()
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_same_rows_for_one_and_two_threads(controller):
+    cfg = make_config(controller, "groups", density=0.08, episodes=24, chunk_size=10)
+    numba.set_num_threads(1)
+    one = run_batch(cfg)
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    two = run_batch(cfg)
+    pd.testing.assert_frame_equal(one, two)
+
+
+def test_chunking_does_not_change_rows():
+    a = run_batch(make_config("vo", episodes=20, chunk_size=7))
+    b = run_batch(make_config("vo", episodes=20, chunk_size=256))
+    pd.testing.assert_frame_equal(a, b)
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_kernel_trajectory_matches_numpy_reference(controller):
+    cfg = make_config(controller, density=0.08, episodes=6, trace_episodes=6, max_time=30.0)
+    result = simulate_batch(cfg)
+    scenario = build_scenario(cfg.scenario)
+    seeds = episode_seeds(cfg, np.arange(6))
+    for e, seq in enumerate(seeds):
+        sample = scenario.sample(np.random.default_rng(seq))
+        ref = reference.run_episode(cfg, sample, scenario.bounds)
+        row = result.episodes.iloc[e]
+        trace = result.robot_trace[result.robot_trace.episode == e]
+        assert row.steps == ref["steps"]
+        assert row.outcome == ["success", "collision", "timeout"][ref["outcome"]]
+        np.testing.assert_allclose(trace[["x", "y"]].to_numpy(), ref["xy"], atol=1e-5)
+        assert row.min_clearance == pytest.approx(ref["min_clearance"])
+
+
+def test_traces_have_robot_and_obstacles():
+    cfg = make_config("integrated", "groups", episodes=5, trace_episodes=2, max_time=5.0)
+    result = simulate_batch(cfg)
+    assert set(result.robot_trace.episode) == {0, 1}
+    steps0 = result.episodes.steps[0]
+    assert len(result.robot_trace[result.robot_trace.episode == 0]) == steps0 + 1
+    obs = result.obstacle_trace
+    assert {"episode", "step", "obstacle", "x", "y", "radius"} <= set(obs.columns)
+    assert obs.x.notna().all()
+
+
+def test_too_dense_crowd_fails_with_reached_density():
+    with pytest.raises(ConfigError, match=r"scenario.density=3.0.*density"):
+        run_batch(make_config("integrated", density=3.0, episodes=1))
+
+
+def test_groups_are_non_convex_and_deform():
+    cfg = make_config("integrated", "groups", episodes=1)
+    sample = build_scenario(cfg.scenario).sample(np.random.default_rng(3))
+    sizes = np.bincount(sample.disc_group)
+    assert sizes.min() >= 2 and sizes.max() <= 6
+    at0 = reference.member_discs(0.0, sample.anchors, sample.discs, sample.disc_group)
+    at1 = reference.member_discs(1.0, sample.anchors, sample.discs, sample.disc_group)
+    # relative positions within a group change over time (the shape deforms)
+    g = sample.disc_group == 0
+    rel0 = at0[g, :2] - at0[g, :2].mean(axis=0)
+    rel1 = at1[g, :2] - at1[g, :2].mean(axis=0)
+    assert np.abs(rel0 - rel1).max() > 0.01
+
+
+def test_corridor_walls_are_seen():
+    cfg = make_config("integrated", density=0.0, episodes=2)
+    cfg = dataclasses.replace(cfg, scenario=dataclasses.replace(cfg.scenario, walls="corridor", width=4.0))
+    df = run_batch(cfg)
+    assert df.success.all()
+    assert df.min_clearance.max() == pytest.approx(2.0 + cfg.scenario.radius_max)

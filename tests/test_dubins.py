@@ -1,0 +1,43 @@
+"""The exact Dubins step against fine Euler integration and hand-computed arcs."""
+
+import math
+
+import numpy as np
+import pytest
+
+from navexp import reference
+from navexp.kernels.dubins import dubins_step
+
+
+def test_straight_segment():
+    assert dubins_step(1.0, 2.0, math.pi / 2, 0.0, 2.0, 0.5) == pytest.approx((1.0, 3.0, math.pi / 2))
+
+
+def test_quarter_circle():
+    # u = V / R: a quarter turn of radius 1 from the origin heading east ends at (1, 1)
+    x, y, th = dubins_step(0.0, 0.0, 0.0, 1.0, 1.0, math.pi / 2)
+    assert (x, y, th) == pytest.approx((1.0, 1.0, math.pi / 2))
+
+
+def test_matches_fine_euler_on_random_inputs(rng):
+    for _ in range(25):
+        x, y = rng.uniform(-10, 10, 2)
+        theta = rng.uniform(-math.pi, math.pi)
+        u = rng.uniform(-2, 2)
+        speed = rng.uniform(0.2, 3)
+        dt = rng.uniform(0.01, 1.0)
+        got = np.array(dubins_step(x, y, theta, u, speed, dt))
+        want = np.array(reference.dubins_euler(x, y, theta, u, speed, dt))
+        assert got[:2] == pytest.approx(want[:2], abs=2e-3 * speed * dt)
+        assert reference.wrap(got[2] - want[2]) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_turning_radius_is_speed_over_turn_rate():
+    # a full circle at u = U_max returns to the start; all points at R_m from the centre
+    speed, u = 1.5, 0.75
+    radius = speed / u
+    x, y, th = 0.0, 0.0, 0.0
+    for _ in range(100):
+        x, y, th = dubins_step(x, y, th, u, speed, 2 * math.pi / u / 100)
+        assert math.hypot(x, y - radius) == pytest.approx(radius)
+    assert (x, y) == pytest.approx((0.0, 0.0), abs=1e-9)

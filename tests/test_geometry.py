@@ -1,0 +1,86 @@
+"""Geometry kernels: hand-computed cases and property-based checks against NumPy."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from navexp import reference
+from navexp.kernels.geometry import (
+    point_segment_distance,
+    ray_disc_distance,
+    ray_segment_distance,
+    wrap_angle,
+)
+
+finite = st.floats(-50, 50, allow_nan=False)
+angle = st.floats(-math.pi, math.pi, allow_nan=False)
+
+
+def test_wrap_angle_range_and_edges():
+    assert wrap_angle(math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(-math.pi) == pytest.approx(math.pi)
+    assert wrap_angle(3 * math.pi / 2) == pytest.approx(-math.pi / 2)
+    assert wrap_angle(-7.0) == pytest.approx(-7.0 + 2 * math.pi)
+
+
+@given(st.floats(-1e3, 1e3, allow_nan=False))
+def test_wrap_angle_matches_numpy(a):
+    w = wrap_angle(a)
+    assert -math.pi < w <= math.pi
+    assert math.cos(w) == pytest.approx(math.cos(a), abs=1e-9)
+    assert math.sin(w) == pytest.approx(math.sin(a), abs=1e-9)
+    assert w == pytest.approx(float(reference.wrap(a)), abs=1e-9)
+
+
+def test_ray_disc_hand_cases():
+    assert ray_disc_distance(0, 0, 1, 0, 5, 0, 1) == pytest.approx(4.0)
+    assert ray_disc_distance(0, 0, 1, 0, 5, 1, 1) == pytest.approx(5.0)  # tangent
+    assert ray_disc_distance(0, 0, -1, 0, 5, 0, 1) == math.inf  # behind
+    assert ray_disc_distance(0, 0, 1, 0, 0.5, 0, 1) == 0.0  # inside
+    assert ray_disc_distance(0, 0, 0, 1, 3, 4, 1) == math.inf
+
+
+def test_ray_segment_hand_cases():
+    assert ray_segment_distance(0, 0, 1, 0, 2, -1, 2, 1) == pytest.approx(2.0)
+    assert ray_segment_distance(0, 0, -1, 0, 2, -1, 2, 1) == math.inf
+    assert ray_segment_distance(0, 0, 1, 0, 2, 1, 2, 3) == math.inf
+    assert ray_segment_distance(0, 0, 1, 0, 0, 1, 5, 1) == math.inf  # parallel
+
+
+@settings(max_examples=300, deadline=None)
+@given(finite, finite, angle, finite, finite, st.floats(0.05, 5))
+def test_ray_disc_matches_reference(ox, oy, phi, cx, cy, r):
+    got = ray_disc_distance(ox, oy, math.cos(phi), math.sin(phi), cx, cy, r)
+    want = reference.scan(ox, oy, 0.0, np.array([phi]), np.inf, np.array([[cx, cy, r]]), [])[0]
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-9)
+
+
+@settings(max_examples=300, deadline=None)
+@given(finite, finite, angle, finite, finite, finite, finite)
+def test_ray_segment_matches_reference(ox, oy, phi, ax, ay, bx, by):
+    got = ray_segment_distance(ox, oy, math.cos(phi), math.sin(phi), ax, ay, bx, by)
+    want = reference.scan(ox, oy, 0.0, np.array([phi]), np.inf, [], np.array([[ax, ay, bx, by]]))[0]
+    if math.isinf(want) or math.isinf(got):
+        # a graze of the segment's end can fall either side of the edge in floating point
+        if not (math.isinf(want) and math.isinf(got)):
+            hit = got if math.isinf(want) else want
+            px, py = ox + hit * math.cos(phi), oy + hit * math.sin(phi)
+            near_end = min(math.hypot(px - ax, py - ay), math.hypot(px - bx, py - by))
+            assert near_end < 1e-6 * max(1.0, hit)
+    else:
+        assert got == pytest.approx(want, rel=1e-7, abs=1e-7)
+
+
+@settings(max_examples=300, deadline=None)
+@given(finite, finite, finite, finite, finite, finite)
+def test_point_segment_distance_matches_reference(px, py, ax, ay, bx, by):
+    got = point_segment_distance(px, py, ax, ay, bx, by)
+    want = float(reference.point_segment_distance(np.array([px, py]), np.array([ax, ay]),
+                                                  np.array([bx, by])))  # fmt: skip
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-9)
+    # and never more than the distance to either end
+    assert got <= math.hypot(px - ax, py - ay) + 1e-9
+    assert got <= math.hypot(px - bx, py - by) + 1e-9

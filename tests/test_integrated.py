@@ -1,0 +1,167 @@
+"""The integrated-representation controller: blocked set against a direct per-heading
+check, and the properties of ALGORITHM.md section 4."""
+
+import math
+
+import numpy as np
+import pytest
+
+from navexp import reference
+from navexp.kernels import params as P
+from navexp.kernels.integrated import (
+    blocked_half_width,
+    blocked_headings,
+    choose_free_heading,
+    integrated_control,
+)
+from navexp.kernels.sensing import beam_offsets
+
+
+def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe):
+    k = len(ranges)
+    out = np.zeros(k, dtype=np.bool_)
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, np.zeros(k + 1, np.int64), out)
+    return out
+
+
+def random_ranges(rng, beams, max_range=5.0, p_return=0.3):
+    ranges = np.full(beams, max_range)
+    hit = rng.random(beams) < p_return
+    ranges[hit] = rng.uniform(0.2, max_range, hit.sum())
+    return ranges
+
+
+def control_params(d_safe=0.5, look_ahead=3.0, gain=10.0, u_max=1.0, fov=2 * math.pi, fallback=0.0):
+    v = np.zeros(P.N_PARAMS)
+    v[P.P_RANGE] = 5.0
+    v[P.P_FOV] = fov
+    v[P.P_LOOK_AHEAD] = look_ahead
+    v[P.P_D_SAFE] = d_safe
+    v[P.P_MAX_TURN_RATE] = u_max
+    v[P.P_GAIN] = gain
+    v[P.P_DT] = 0.1
+    v[P.P_FALLBACK] = fallback
+    return v
+
+
+def test_half_width_cases_agree_where_they_meet():
+    c, d = 3.0, 0.5
+    rho = math.sqrt(c * c + d * d)
+    assert blocked_half_width(rho - 1e-9, c, d) == pytest.approx(blocked_half_width(rho + 1e-9, c, d), abs=1e-6)
+    assert blocked_half_width(c + d, c, d) == 0.0
+    assert blocked_half_width(c + d - 1e-6, c, d) == pytest.approx(0.0, abs=2e-3)
+    assert blocked_half_width(0.4, c, d) == pytest.approx(math.pi / 2)
+    assert blocked_half_width(1.0, c, d) == pytest.approx(math.asin(0.5))
+
+
+@pytest.mark.parametrize("fov", [2 * math.pi, math.pi])
+@pytest.mark.parametrize("beams", [36, 360, 1440])
+def test_blocked_set_matches_direct_check(rng, fov, beams):
+    offsets = beam_offsets(beams, fov)
+    for _ in range(20):
+        ranges = random_ranges(rng, beams, p_return=rng.uniform(0.005, 0.2))
+        d_safe = rng.uniform(0.3, 1.0)
+        look_ahead = rng.uniform(1.0, 5.0)
+        got = kernel_blocked(ranges, fov, 5.0, look_ahead, d_safe)
+        want = reference.blocked_headings(ranges, offsets, 5.0, look_ahead, d_safe)
+        np.testing.assert_array_equal(got, want)
+
+
+def test_blocked_set_grows_with_d_safe_and_look_ahead(rng):
+    for _ in range(30):
+        ranges = random_ranges(rng, 360, p_return=0.05)
+        small = kernel_blocked(ranges, 2 * math.pi, 5.0, 2.0, 0.4)
+        assert (kernel_blocked(ranges, 2 * math.pi, 5.0, 2.0, 0.7) >= small).all()
+        assert (kernel_blocked(ranges, 2 * math.pi, 5.0, 3.5, 0.4) >= small).all()
+    # and strictly for a point that only the larger look-ahead reaches
+    ranges = np.full(360, 5.0)
+    ranges[180] = 3.0
+    assert not kernel_blocked(ranges, 2 * math.pi, 5.0, 2.0, 0.5).any()
+    assert kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5).sum() > 0
+
+
+def test_close_points_merge_into_one_sector():
+    # two points 0.6 m apart ahead: a gap narrower than 2 d_safe closes
+    offsets = beam_offsets(360, 2 * math.pi)
+    ranges = np.full(360, 5.0)
+    for yy in (0.3, -0.3):
+        k = int(np.argmin(np.abs(offsets - math.atan2(yy, 2.0))))
+        ranges[k] = math.hypot(2.0, yy)
+    blocked = kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5)
+    ahead = np.abs(offsets) < 0.1
+    assert blocked[ahead].all()
+
+
+def test_free_target_direction_turns_toward_it():
+    offsets = beam_offsets(360, 2 * math.pi)
+    ranges = np.full(360, 5.0)
+    params = control_params(gain=10.0)
+    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
+    # target to the left: turn left at full rate; small error: proportional
+    assert integrated_control(0, 0, 0, 0, 10, ranges, offsets, params, diff, blocked) == 1.0
+    assert integrated_control(0, 0, 0, 10, -10, ranges, offsets, params, diff, blocked) == -1.0
+    u = integrated_control(0, 0, 0, 10, 0.5, ranges, offsets, params, diff, blocked)
+    assert u == pytest.approx(10.0 * math.atan2(0.5, 10))
+
+
+def test_blocked_target_goes_to_nearest_free_heading():
+    offsets = beam_offsets(360, 2 * math.pi)
+    ranges = np.full(360, 5.0)
+    ranges[np.abs(offsets) < 0.05] = 2.0  # a wall segment right ahead, target behind it
+    params = control_params(gain=1.0, u_max=10.0)
+    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
+    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, params, diff, blocked)
+    kernel_blocked_set = kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5)
+    free = offsets[~kernel_blocked_set]
+    assert abs(u) == pytest.approx(np.abs(free).min())
+    assert u > 0  # tie between left and right: left
+    want = reference.integrated_control(0, 0, 0, (10, 0), ranges, offsets, 2 * math.pi, 5.0, 3.0,
+                                        0.5, 10.0, 1.0)  # fmt: skip
+    assert u == pytest.approx(want)
+
+
+def test_target_behind_close_obstacles_is_not_hidden():
+    # obstacle 1.5 m beyond a target 1 m away: the shortened look-ahead keeps it free
+    offsets = beam_offsets(360, 2 * math.pi)
+    ranges = np.full(360, 5.0)
+    ranges[np.abs(offsets - 0.3) < 0.02] = 2.5
+    params = control_params(gain=1.0)
+    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
+    tx, ty = math.cos(0.3), math.sin(0.3)
+    u = integrated_control(0, 0, 0, tx, ty, ranges, offsets, params, diff, blocked)
+    assert u == pytest.approx(0.3)
+
+
+def test_nothing_free_falls_back():
+    offsets = beam_offsets(36, 2 * math.pi)
+    ranges = np.full(36, 0.4)
+    ranges[5] = 0.45
+    diff, blocked = np.zeros(37, np.int64), np.zeros(36, np.bool_)
+    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, control_params(gain=1.0, u_max=10.0),
+                           diff, blocked)  # fmt: skip
+    assert u == pytest.approx(offsets[5])
+    ranges[offsets > 0] = 0.45
+    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, control_params(fallback=1.0), diff, blocked)
+    assert u == 1.0
+
+
+def test_controller_matches_reference_on_random_scans(rng):
+    offsets = beam_offsets(180, 2 * math.pi)
+    diff, blocked = np.zeros(181, np.int64), np.zeros(180, np.bool_)
+    params = control_params(gain=3.0)
+    for _ in range(100):
+        ranges = random_ranges(rng, 180, p_return=rng.uniform(0.02, 0.5))
+        tx, ty = rng.uniform(-10, 10, 2)
+        theta = rng.uniform(-math.pi, math.pi)
+        got = integrated_control(0, 0, theta, tx, ty, ranges, offsets, params, diff, blocked)
+        want = reference.integrated_control(0, 0, theta, (tx, ty), ranges, offsets, 2 * math.pi,
+                                            5.0, 3.0, 0.5, 1.0, 3.0)  # fmt: skip
+        assert got == pytest.approx(want, abs=1e-9)
+
+
+def test_choose_free_heading_prefers_current_heading_on_ties():
+    offsets = np.array([-1.0, 0.0, 1.0, 2.0])
+    blocked = np.array([False, False, True, False])
+    # target at 1.0: offsets 0.0 and 2.0 are equally near; 0.0 is nearer the heading
+    assert choose_free_heading(1.0, offsets, blocked) == 1
+    assert choose_free_heading(1.0, offsets, np.ones(4, dtype=np.bool_)) == -1

@@ -1,0 +1,76 @@
+"""The range scanner against brute-force geometry; clearance; noise and dropout."""
+
+import math
+
+import numpy as np
+import pytest
+
+from navexp import reference
+from navexp.kernels.sensing import beam_offsets, clearance, corrupt_scan, scan_exact
+
+
+def random_scene(rng, n_discs=30, n_walls=3):
+    discs = np.column_stack(
+        [rng.uniform(-6, 6, n_discs), rng.uniform(-6, 6, n_discs), rng.uniform(0.1, 0.8, n_discs)]
+    )
+    walls = rng.uniform(-7, 7, (n_walls, 4))
+    return discs, walls
+
+
+def kernel_scan(x, y, theta, offsets, fov, max_range, discs, walls):
+    out = np.empty(len(offsets))
+    scan_exact(x, y, theta, offsets, fov, max_range, discs[:, 0].copy(), discs[:, 1].copy(),
+               discs[:, 2].copy(), len(discs), walls, len(walls), out)  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize("fov", [2 * math.pi, math.pi, 1.0])
+@pytest.mark.parametrize("beams", [7, 90, 360])
+def test_scan_matches_brute_force(rng, fov, beams):
+    offsets = beam_offsets(beams, fov)
+    for _ in range(20):
+        discs, walls = random_scene(rng)
+        x, y = rng.uniform(-3, 3, 2)
+        theta = rng.uniform(-math.pi, math.pi)
+        got = kernel_scan(x, y, theta, offsets, fov, 5.0, discs, walls)
+        want = reference.scan(x, y, theta, offsets, 5.0, discs, walls)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+
+
+def test_scan_hand_case():
+    offsets = beam_offsets(4, 2 * math.pi)  # -135, -45, 45, 135 degrees
+    discs = np.array([[2.0, 2.0, 0.5]])
+    got = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, discs, np.zeros((0, 4)))
+    assert got[2] == pytest.approx(math.hypot(2, 2) - 0.5)
+    assert got[[0, 1, 3]] == pytest.approx([5.0, 5.0, 5.0])
+
+
+def test_scan_inside_disc_is_zero():
+    offsets = beam_offsets(36, 2 * math.pi)
+    got = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, np.array([[0.1, 0, 0.5]]),
+                      np.zeros((0, 4)))  # fmt: skip
+    assert (got == 0).all()
+
+
+def test_clearance_matches_reference(rng):
+    for _ in range(50):
+        discs, walls = random_scene(rng)
+        x, y = rng.uniform(-3, 3, 2)
+        got = clearance(x, y, discs[:, 0].copy(), discs[:, 1].copy(), discs[:, 2].copy(),
+                        len(discs), walls, len(walls))  # fmt: skip
+        assert got == pytest.approx(reference.clearance(x, y, discs, walls), abs=1e-12)
+
+
+def test_noise_and_dropout_are_reproducible_and_bounded():
+    base = np.linspace(0.5, 5.0, 360)
+    a, b, c = base.copy(), base.copy(), base.copy()
+    corrupt_scan(a, 5.0, 0.05, 0.1, 7, 3)
+    corrupt_scan(b, 5.0, 0.05, 0.1, 7, 3)
+    corrupt_scan(c, 5.0, 0.05, 0.1, 7, 4)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    assert a.min() >= 0 and a.max() <= 5.0
+    dropped = (a == 5.0) & (base < 5.0)
+    assert 0.03 < dropped.mean() < 0.2  # about the dropout probability
+    noise = (a - base)[~dropped & (base < 4.8)]
+    assert 0.03 < noise.std() < 0.07

@@ -1,0 +1,121 @@
+"""The VO baseline: time to collision against dense sampling; choice properties."""
+
+import math
+
+import numpy as np
+import pytest
+
+from navexp import reference
+from navexp.kernels import params as P
+from navexp.kernels.velocity_obstacle import (
+    enclosing_circle,
+    time_to_collision,
+    vo_control,
+    vo_obstacles,
+)
+
+
+def vo_params(candidates=21, horizon=5.0, d_safe=0.5):
+    v = np.zeros(P.N_PARAMS)
+    v[P.P_SPEED] = 1.0
+    v[P.P_MAX_TURN_RATE] = 1.0
+    v[P.P_DT] = 0.1
+    v[P.P_HORIZON] = horizon
+    v[P.P_CANDIDATES] = candidates
+    v[P.P_D_SAFE] = d_safe
+    return v
+
+
+def test_time_to_collision_matches_dense_sampling(rng):
+    checked = 0
+    for _ in range(600):
+        p = rng.uniform(-4, 4, 2)
+        w = rng.uniform(-2, 2, 2)
+        reach = rng.uniform(0.3, 1.5)
+        if np.hypot(*p) < reach:
+            continue
+        got = time_to_collision(p[0], p[1], w[0], w[1], reach, 5.0)
+        want = reference.time_to_collision_sampled(p, w, reach, 5.0)
+        if math.isinf(want):
+            # only a graze shorter than the sampling step may be missed by sampling
+            if not math.isinf(got):
+                t = np.linspace(0, 5.0, 2001)
+                assert np.hypot(p[0] - w[0] * t, p[1] - w[1] * t).min() > reach - 1e-3
+        else:
+            assert got == pytest.approx(want, abs=5.0 / 200000 * 2)
+            checked += 1
+    assert checked > 50
+
+
+def test_time_to_collision_inside_moving_away_is_free():
+    assert time_to_collision(0.5, 0.0, 1.0, 0.0, 1.0, 5.0) == 0.0
+    assert time_to_collision(0.5, 0.0, -1.0, 0.0, 1.0, 5.0) == math.inf
+    assert time_to_collision(3.0, 0.0, 1.0, 0.0, 1.0, 5.0) == pytest.approx(2.0)
+    assert time_to_collision(3.0, 0.0, 1.0, 0.0, 1.0, 1.5) == math.inf
+
+
+def random_discs(rng, n):
+    return np.column_stack([rng.uniform(-6, 6, n), rng.uniform(-6, 6, n), rng.uniform(-0.5, 0.5, n),
+                            rng.uniform(-0.5, 0.5, n), rng.uniform(0.2, 0.5, n)])  # fmt: skip
+
+
+def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
+    params = vo_params()
+    found_free = 0
+    for _ in range(200):
+        discs = random_discs(rng, int(rng.integers(1, 15)))
+        theta = rng.uniform(-math.pi, math.pi)
+        u = vo_control(0.0, 0.0, theta, 10.0, 0.0, discs, len(discs), params, 1, 0)
+        us = np.linspace(-1, 1, 21)
+        psi = theta + us * 0.1
+        w = np.column_stack([np.cos(psi), np.sin(psi)])
+        collide = np.array([
+            np.isfinite(reference.time_to_collision(discs[:, :2], wj - discs[:, 2:4],
+                                                    discs[:, 4] + 0.5, 5.0)).any()
+            for wj in w
+        ])  # fmt: skip
+        j = int(np.argmin(np.abs(us - u)))
+        if not collide.all():
+            found_free += 1
+            assert not collide[j]
+        assert u == pytest.approx(
+            reference.vo_control(0, 0, theta, (10, 0), discs, 1.0, 1.0, 0.1, 5.0, 21, 0.5)
+        )
+    assert found_free > 50
+
+
+def test_no_obstacles_heads_to_target():
+    params = vo_params()
+    empty = np.zeros((0, 5))
+    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, 1, 0) == 1.0
+    assert vo_control(0, 0, 0, 10, 0, empty, 0, params, 1, 0) == pytest.approx(0.0)
+
+
+def test_enclosing_circle_is_the_minimal_one(rng):
+    for _ in range(50):
+        n = int(rng.integers(1, 7))
+        xs, ys, rs = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(0.05, 0.8, n)
+        cx, cy, r = enclosing_circle(xs, ys, rs, 0, n)
+        assert (np.hypot(xs - cx, ys - cy) + rs <= r + 1e-9).all()
+        searched = reference.enclosing_radius(np.column_stack([xs, ys, rs]))  # an upper bound
+        assert searched - 1e-4 <= r <= searched + 1e-9
+
+
+def test_vo_obstacles_groups_and_walls():
+    ox = np.array([0.0, 1.0, 5.0])
+    oy = np.array([0.0, 0.0, 5.0])
+    ovx = np.array([0.1, 0.3, 0.0])
+    ovy = np.zeros(3)
+    orad = np.array([0.5, 0.5, 0.3])
+    group = np.array([0, 0, 1])
+    gvx, gvy = np.array([0.2, 0.0]), np.zeros(2)
+    walls = np.array([[10.0, 0.0]])
+    out = np.zeros((5, 5))
+    n = vo_obstacles(ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_ENCLOSING, 0.25, out)
+    assert n == 3
+    assert out[0] == pytest.approx([0.5, 0.0, 0.2, 0.0, 1.0])
+    assert out[1] == pytest.approx([5.0, 5.0, 0.0, 0.0, 0.3])
+    assert out[2] == pytest.approx([10.0, 0.0, 0.0, 0.0, 0.25])
+    n = vo_obstacles(ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_MEMBERS, 0.25, out)
+    assert n == 4
+    assert out[1, :3] == pytest.approx([1.0, 0.0, 0.3])
