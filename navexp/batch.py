@@ -84,6 +84,7 @@ def pack_params(cfg: Config, scenario) -> np.ndarray:
         v[P.P_LOOK_AHEAD] = c.look_ahead
         v[P.P_GAIN] = effective_gain(cfg)
         v[P.P_FALLBACK] = P.FALLBACK_TURN if c.fallback == "turn" else P.FALLBACK_LONGEST_RANGE
+        v[P.P_ORBIT_ESCAPE] = float(c.orbit_escape)
     else:
         v[P.P_HORIZON] = c.horizon
         v[P.P_CANDIDATES] = c.candidates
@@ -132,7 +133,7 @@ def _stack(samples: list[EpisodeSample], cfg: Config) -> dict[str, np.ndarray]:
         "wall_discs": np.zeros((n, size_wd, 2)),
         "t0": np.array([s.t0 for s in samples], dtype=np.float64),
     }
-    for e, (s, wd) in enumerate(zip(samples, wdiscs)):
+    for e, (s, wd) in enumerate(zip(samples, wdiscs, strict=True)):
         out["counts"][e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
         out["anchors"][e, : len(s.anchors)] = s.anchors
         out["discs"][e, : len(s.discs)] = s.discs
@@ -280,4 +281,3 @@ def _trace_frames(trace_r, trace_o, arrays, dt):
             )
         )
     return pd.concat(robot_rows, ignore_index=True), pd.concat(obstacle_rows, ignore_index=True)
-

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
-from typing import Any, Optional
+from typing import Any
 
 CONTROLLERS = ("integrated", "vo")
 SCENARIOS = ("crowd", "groups", "pedestrians")
@@ -41,8 +41,9 @@ class IntegratedControllerConfig:
     name: str = "integrated"
     d_safe: float = 0.5  # m, safety distance
     look_ahead: float = 3.0  # C, m, length of the straight look-ahead segment
-    gain: Optional[float] = None  # k, 1/s, turn-law gain; None means 1 / sim.dt
+    gain: float | None = None  # k, 1/s, turn-law gain; None means 1 / sim.dt
     fallback: str = "longest_range"  # when nothing is free: longest_range | turn
+    orbit_escape: bool = True  # go straight while the free target is inside the turning circle
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ class PedestrianScenarioConfig:
 
     name: str = "pedestrians"
     dataset: str = "eth"  # eth | hotel | zara1 | zara2 | univ
-    data_file: Optional[str] = None  # path to another file in the same format
+    data_file: str | None = None  # path to another file in the same format
     pedestrian_radius: float = 0.25  # m
     target_radius: float = 0.5  # R_T, m
     min_distance: float = 8.0  # m, start-to-target distance lower bound
@@ -255,7 +256,9 @@ def validate(cfg: Config) -> Config:
         )
     else:
         _require(s.density >= 0, "scenario.density", s.density, ">= 0")
-        _require(s.obstacle_speed_max >= 0, "scenario.obstacle_speed_max", s.obstacle_speed_max, ">= 0")
+        _require(
+            s.obstacle_speed_max >= 0, "scenario.obstacle_speed_max", s.obstacle_speed_max, ">= 0"
+        )
         _require(s.radius_min > 0, "scenario.radius_min", s.radius_min, "> 0")
         _require(
             s.radius_max >= s.radius_min,

@@ -153,8 +153,12 @@ def enclosing_radius(discs, grid=201, rounds=6):
     half = np.ptp(discs[:, :2], axis=0).max() + discs[:, 2].max()
     best = np.inf
     for _ in range(rounds):
-        gx, gy = np.meshgrid(np.linspace(cx - half, cx + half, grid), np.linspace(cy - half, cy + half, grid))
-        f = (np.hypot(gx[..., None] - discs[:, 0], gy[..., None] - discs[:, 1]) + discs[:, 2]).max(-1)
+        gx, gy = np.meshgrid(
+            np.linspace(cx - half, cx + half, grid), np.linspace(cy - half, cy + half, grid)
+        )
+        f = (np.hypot(gx[..., None] - discs[:, 0], gy[..., None] - discs[:, 1]) + discs[:, 2]).max(
+            -1
+        )
         k = np.unravel_index(np.argmin(f), f.shape)
         best, cx, cy = f[k], gx[k], gy[k]
         half *= 4.0 / grid
@@ -221,6 +225,17 @@ def dubins_exact(x, y, theta, u, speed, dt):
             y - speed / u * (math.cos(t1) - math.cos(theta)), float(wrap(t1)))  # fmt: skip
 
 
+def path_min_distance(x, y, theta, u, speed, dt, point, samples=20001):
+    """Smallest distance from ``point`` to one Dubins step's path, by dense sampling."""
+    t = np.linspace(0.0, dt, samples)
+    if abs(u) < 1e-9:
+        px, py = x + speed * t * np.cos(theta), y + speed * t * np.sin(theta)
+    else:
+        px = x + speed / u * (np.sin(theta + u * t) - np.sin(theta))
+        py = y - speed / u * (np.cos(theta + u * t) - np.cos(theta))
+    return float(np.hypot(px - point[0], py - point[1]).min())
+
+
 def member_discs(t, anchors, discs, group):
     """Member discs ``x, y, vx, vy, r`` at time ``t`` from anchors and jitter."""
     a = anchors[group]
@@ -265,6 +280,7 @@ def run_episode(cfg, sample, bounds):
     x, y, theta, tx, ty = sample.pose
     anchors = sample.anchors.copy()
     outcome, steps, min_clear, xy = P.OUTCOME_TIMEOUT, 0, math.inf, [(x, y)]
+    reached = False
     for step in range(max_steps(cfg) + 1):
         discs = member_discs(step * cfg.sim.dt, anchors, sample.discs, sample.disc_group)
         d = clearance(x, y, discs[:, [0, 1, 4]], sample.walls)
@@ -272,7 +288,7 @@ def run_episode(cfg, sample, bounds):
         if d <= r.radius:
             outcome = P.OUTCOME_COLLISION
             break
-        if math.hypot(tx - x, ty - y) <= cfg.scenario.target_radius:
+        if reached or math.hypot(tx - x, ty - y) <= cfg.scenario.target_radius:
             outcome = P.OUTCOME_SUCCESS
             break
         if step == max_steps(cfg):
@@ -285,6 +301,8 @@ def run_episode(cfg, sample, bounds):
         else:
             u = vo_control(x, y, theta, (tx, ty), discs, r.speed, r.max_turn_rate, cfg.sim.dt,
                            c.horizon, c.candidates, c.d_safe)  # fmt: skip
+        gap = path_min_distance(x, y, theta, u, r.speed, cfg.sim.dt, (tx, ty), samples=2001)
+        reached = gap <= cfg.scenario.target_radius
         x, y, theta = dubins_exact(x, y, theta, u, r.speed, cfg.sim.dt)
         anchors = advance_anchors(anchors, cfg.sim.dt, bounds)
         steps += 1

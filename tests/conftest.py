@@ -16,7 +16,9 @@ def make_config(controller="integrated", scenario="crowd", density=0.05, episode
     """A small run config for tests."""
     ctrl = IntegratedControllerConfig() if controller == "integrated" else VOControllerConfig()
     sim_cfg = SimConfig(episodes=episodes, progress=False, **sim)
-    return Config(controller=ctrl, scenario=ScenarioConfig(name=scenario, density=density), sim=sim_cfg)
+    return Config(
+        controller=ctrl, scenario=ScenarioConfig(name=scenario, density=density), sim=sim_cfg
+    )
 
 
 @pytest.fixture

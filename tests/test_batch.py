@@ -56,15 +56,24 @@ def test_no_obstacles_from_a_bad_heading_turns_round():
     out = reference.run_episode(cfg, sample, scenario.bounds)
     r_m = cfg.robot.speed / cfg.robot.max_turn_rate
     assert out["outcome"] == 0
-    assert out["steps"] * cfg.sim.dt <= (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
+    assert (
+        out["steps"] * cfg.sim.dt
+        <= (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
+    )
 
 
 def test_same_crowd_for_both_controllers():
     a = make_config("integrated", episodes=8)
     b = make_config("vo", episodes=8)
-    sa = [build_scenario(a.scenario).sample(np.random.default_rng(s)) for s in episode_seeds(a, np.arange(8))]
-    sb = [build_scenario(b.scenario).sample(np.random.default_rng(s)) for s in episode_seeds(b, np.arange(8))]
-    for x, y in zip(sa, sb):
+    sa = [
+        build_scenario(a.scenario).sample(np.random.default_rng(s))
+        for s in episode_seeds(a, np.arange(8))
+    ]
+    sb = [
+        build_scenario(b.scenario).sample(np.random.default_rng(s))
+        for s in episode_seeds(b, np.arange(8))
+    ]
+    for x, y in zip(sa, sb, strict=True):
         np.testing.assert_array_equal(x.anchors, y.anchors)
         np.testing.assert_array_equal(x.discs, y.discs)
     da, db = run_batch(a), run_batch(b)
@@ -146,7 +155,9 @@ def test_groups_are_non_convex_and_deform():
 
 def test_corridor_walls_are_seen():
     cfg = make_config("integrated", density=0.0, episodes=2)
-    cfg = dataclasses.replace(cfg, scenario=dataclasses.replace(cfg.scenario, walls="corridor", width=4.0))
+    cfg = dataclasses.replace(
+        cfg, scenario=dataclasses.replace(cfg.scenario, walls="corridor", width=4.0)
+    )
     df = run_batch(cfg)
     assert df.success.all()
     assert df.min_clearance.max() == pytest.approx(2.0 + cfg.scenario.radius_max)

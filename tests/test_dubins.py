@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 
 from navexp import reference
-from navexp.kernels.dubins import dubins_step
+from navexp.kernels.dubins import dubins_min_distance, dubins_step
 
 
 def test_straight_segment():
-    assert dubins_step(1.0, 2.0, math.pi / 2, 0.0, 2.0, 0.5) == pytest.approx((1.0, 3.0, math.pi / 2))
+    assert dubins_step(1.0, 2.0, math.pi / 2, 0.0, 2.0, 0.5) == pytest.approx(
+        (1.0, 3.0, math.pi / 2)
+    )
 
 
 def test_quarter_circle():
@@ -41,3 +43,21 @@ def test_turning_radius_is_speed_over_turn_rate():
         x, y, th = dubins_step(x, y, th, u, speed, 2 * math.pi / u / 100)
         assert math.hypot(x, y - radius) == pytest.approx(radius)
     assert (x, y) == pytest.approx((0.0, 0.0), abs=1e-9)
+
+
+def test_min_distance_to_path_matches_dense_sampling(rng):
+    for _ in range(200):
+        x, y = rng.uniform(-2, 2, 2)
+        theta = rng.uniform(-math.pi, math.pi)
+        u = rng.choice([0.0, rng.uniform(-3, 3)])
+        speed, dt = rng.uniform(0.5, 2), rng.uniform(0.1, 3)
+        p = rng.uniform(-4, 4, 2)
+        got = dubins_min_distance(x, y, theta, u, speed, dt, p[0], p[1])
+        want = reference.path_min_distance(x, y, theta, u, speed, dt, p)
+        assert got == pytest.approx(want, abs=1e-5)
+
+
+def test_min_distance_sees_a_target_passed_between_samples():
+    # a quarter arc of radius 1 around (0, 1) passes at 0.1 m from (0.7, 0.3) mid-period
+    got = dubins_min_distance(0.0, 0.0, 0.0, 1.0, 1.0, math.pi / 2, 0.7071 * 0.9, 1 - 0.7071 * 0.9)
+    assert got == pytest.approx(0.1, abs=1e-4)

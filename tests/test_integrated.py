@@ -47,7 +47,9 @@ def control_params(d_safe=0.5, look_ahead=3.0, gain=10.0, u_max=1.0, fov=2 * mat
 def test_half_width_cases_agree_where_they_meet():
     c, d = 3.0, 0.5
     rho = math.sqrt(c * c + d * d)
-    assert blocked_half_width(rho - 1e-9, c, d) == pytest.approx(blocked_half_width(rho + 1e-9, c, d), abs=1e-6)
+    assert blocked_half_width(rho - 1e-9, c, d) == pytest.approx(
+        blocked_half_width(rho + 1e-9, c, d), abs=1e-6
+    )
     assert blocked_half_width(c + d, c, d) == 0.0
     assert blocked_half_width(c + d - 1e-6, c, d) == pytest.approx(0.0, abs=2e-3)
     assert blocked_half_width(0.4, c, d) == pytest.approx(math.pi / 2)
@@ -141,7 +143,9 @@ def test_nothing_free_falls_back():
                            diff, blocked)  # fmt: skip
     assert u == pytest.approx(offsets[5])
     ranges[offsets > 0] = 0.45
-    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, control_params(fallback=1.0), diff, blocked)
+    u = integrated_control(
+        0, 0, 0, 10, 0, ranges, offsets, control_params(fallback=1.0), diff, blocked
+    )
     assert u == 1.0
 
 

@@ -111,11 +111,15 @@ def test_vo_obstacles_groups_and_walls():
     gvx, gvy = np.array([0.2, 0.0]), np.zeros(2)
     walls = np.array([[10.0, 0.0]])
     out = np.zeros((5, 5))
-    n = vo_obstacles(ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_ENCLOSING, 0.25, out)
+    n = vo_obstacles(
+        ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_ENCLOSING, 0.25, out
+    )
     assert n == 3
     assert out[0] == pytest.approx([0.5, 0.0, 0.2, 0.0, 1.0])
     assert out[1] == pytest.approx([5.0, 5.0, 0.0, 0.0, 0.3])
     assert out[2] == pytest.approx([10.0, 0.0, 0.0, 0.0, 0.25])
-    n = vo_obstacles(ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_MEMBERS, 0.25, out)
+    n = vo_obstacles(
+        ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_MEMBERS, 0.25, out
+    )
     assert n == 4
     assert out[1, :3] == pytest.approx([1.0, 0.0, 0.3])

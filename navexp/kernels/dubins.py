@@ -41,3 +41,36 @@ def dubins_step(x, y, theta, u, speed, dt):
     x1 = x + rad * (math.sin(theta1) - math.sin(theta))
     y1 = y - rad * (math.cos(theta1) - math.cos(theta))
     return x1, y1, wrap_angle(theta1)
+
+
+@jit
+def dubins_min_distance(x, y, theta, u, speed, dt, px, py):
+    """Smallest distance (m) from point ``p`` to the path of one :func:`dubins_step`.
+
+    Exact: point-segment distance for a straight step; for an arc, the distance
+    to the circle where the nearest circle point lies inside the swept angle,
+    else the nearer end point.
+    """
+    x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
+    end = min(math.hypot(px - x, py - y), math.hypot(px - x1, py - y1))
+    if abs(u) < STRAIGHT_EPS:
+        ex = x1 - x
+        ey = y1 - y
+        len2 = ex * ex + ey * ey
+        s = min(1.0, max(0.0, ((px - x) * ex + (py - y) * ey) / len2)) if len2 > 0.0 else 0.0
+        return math.hypot(x + s * ex - px, y + s * ey - py)
+    rad = speed / u  # signed radius: centre to the left for u > 0
+    cx = x - rad * math.sin(theta)
+    cy = y + rad * math.cos(theta)
+    # angle of the robot around the centre: start a0, swept by u * dt
+    a0 = math.atan2(y - cy, x - cx)
+    ap = math.atan2(py - cy, px - cx)
+    swept = u * dt
+    rel = wrap_angle(ap - a0)
+    if swept < 0.0:
+        rel = -rel
+    if rel < 0.0:
+        rel += 2.0 * math.pi
+    if rel <= abs(swept):
+        return min(end, abs(abs(rad) - math.hypot(px - cx, py - cy)))
+    return end

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from numba import prange
 
-from navexp.kernels.dubins import dubins_step
+from navexp.kernels.dubins import dubins_min_distance, dubins_step
 from navexp.kernels.integrated import integrated_control
 from navexp.kernels.jit import jit_parallel
 from navexp.kernels.motion import advance_anchors, place_members, replay_tracks
@@ -144,6 +144,7 @@ def episode_kernel(controller, motion):
             unsafe = 0
             sum_abs_u = 0.0
             steps = 0
+            reached = False  # the last period's path entered the target
             for step in range(max_steps + 1):
                 t = step * dt
                 if mot == MOTION_LINEAR:
@@ -168,7 +169,7 @@ def episode_kernel(controller, motion):
                     collided = True
                     if stop:
                         break
-                if math.hypot(tx - x, ty - y) <= target_r:
+                if reached or math.hypot(tx - x, ty - y) <= target_r:
                     result = OUTCOME_SUCCESS
                     break
                 if step == max_steps:
@@ -192,6 +193,7 @@ def episode_kernel(controller, motion):
                     trace_robot[e, step, T_U] = u
                 sum_abs_u += abs(u)
                 steps += 1
+                reached = dubins_min_distance(x, y, theta, u, speed, dt, tx, ty) <= target_r
                 x, y, theta = dubins_step(x, y, theta, u, speed, dt)
                 if mot == MOTION_LINEAR:
                     advance_anchors(ax, ay, avx, avy, n_anchors, dt, params[P_X_MIN],

@@ -20,7 +20,10 @@ from navexp.kernels.params import (
     P_GAIN,
     P_LOOK_AHEAD,
     P_MAX_TURN_RATE,
+    P_ORBIT_ESCAPE,
     P_RANGE,
+    P_SPEED,
+    P_TARGET_RADIUS,
 )
 
 TIE_EPS = 1e-9  # rad: headings this close in distance to the target count as tied
@@ -144,6 +147,18 @@ def choose_free_heading(target_rel, offsets, blocked):
 
 
 @jit
+def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, target_radius):
+    """Whether turning at full rate toward ``turn_sign`` circles without entering the target.
+
+    The full-rate circle has centre ``c`` at ``turn_radius`` to that side; the robot
+    on it enters the target only if ``|target - c| >= turn_radius - target_radius``.
+    """
+    cx = x - turn_sign * turn_radius * math.sin(theta)
+    cy = y + turn_sign * turn_radius * math.cos(theta)
+    return math.hypot(target_x - cx, target_y - cy) < turn_radius - target_radius
+
+
+@jit
 def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, params, diff, blocked):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
@@ -200,4 +215,13 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, params,
     gain = params[P_GAIN]
     if gain <= 0.0:
         gain = 1.0 / params[P_DT]
-    return min(max(gain * wrap_angle(desired_rel), -u_max), u_max)
+    u = min(max(gain * wrap_angle(desired_rel), -u_max), u_max)
+    if (
+        params[P_ORBIT_ESCAPE] > 0.0
+        and desired_rel == target_rel
+        and abs(u) == u_max
+        and target_inside_turn(x, y, theta, target_x, target_y, math.copysign(1.0, u),
+                               params[P_SPEED] / u_max, params[P_TARGET_RADIUS])
+    ):  # fmt: skip
+        return 0.0  # the target is inside the turning circle: straighten out to reach it
+    return u

@@ -31,7 +31,8 @@ P_Y_MIN = 21
 P_Y_MAX = 22
 P_FRAME_DT = 23  # s between recorded frames (pedestrian replay)
 P_WALL_DISC_RADIUS = 24  # controller.wall_disc_radius, m (VO sees walls as discs)
-N_PARAMS = 25
+P_ORBIT_ESCAPE = 25  # controller.orbit_escape (integrated), 1.0 or 0.0
+N_PARAMS = 26
 
 FALLBACK_LONGEST_RANGE = 0.0
 FALLBACK_TURN = 1.0

@@ -18,7 +18,6 @@ from navexp.kernels.params import (
     P_MAX_TURN_RATE,
     P_SPEED,
     P_VELOCITY_NOISE_STD,
-    P_VO_SHAPE,
     SHAPE_MEMBERS,
 )
 from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
