@@ -106,6 +106,21 @@ def parameter_values(cfg: Config) -> dict[str, object]:
     return values
 
 
+def part_key(cfg: Config) -> str:
+    """A hash of everything that determines a part's rows (not threads, jobs or paths)."""
+    import hashlib
+
+    flat = {k: v for k, v in flatten(cfg).items() if k not in EXECUTION_FIELDS}
+    flat.pop("study_dir", None)
+    text = json.dumps(flat, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def part_path(cfg: Config) -> Path:
+    """Where the part of a run goes: ``<study_dir>/part-<key>.parquet``."""
+    return Path(cfg.study_dir) / f"part-{part_key(cfg)}.parquet"
+
+
 def to_table(frame: pd.DataFrame, metadata: dict[str, str] | None = None) -> pa.Table:
     """The frame as an Arrow table with :func:`result_schema` and ``metadata``."""
     schema = result_schema()

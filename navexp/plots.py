@@ -1,0 +1,178 @@
+"""Figures from result frames (no simulation here): rates with Wilson intervals,
+time to goal and path efficiency, minimum clearance, and trajectories from traces."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from navexp.results import parameter_fields
+
+Z95 = 1.959963984540054  # two-sided 95% normal quantile
+COLORS = {"integrated": "tab:blue", "vo": "tab:orange"}
+
+
+def wilson_interval(successes, n, z: float = Z95):
+    """Wilson score interval of a binomial proportion (Wilson, JASA 1927).
+
+    Parameters
+    ----------
+    successes, n : array_like
+        Counts; ``n > 0``.
+    z : float
+        Normal quantile (1.96 for 95%).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Lower and upper bounds.
+    """
+    k = np.asarray(successes, dtype=float)
+    n = np.asarray(n, dtype=float)
+    p = k / n
+    denom = 1 + z**2 / n
+    centre = (p + z**2 / (2 * n)) / denom
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denom
+    return np.clip(centre - half, 0.0, p), np.clip(centre + half, p, 1.0)
+
+
+def swept_parameters(df: pd.DataFrame) -> list[str]:
+    """Parameter columns (and ``scenario``) that take more than one value in ``df``."""
+    candidates = ["scenario"] + [c for c in parameter_fields() if c in df.columns]
+    return [c for c in candidates if df[c].nunique(dropna=True) > 1]
+
+
+def _series(df: pd.DataFrame, x: str):
+    """Groups of rows per line: controller plus any other swept parameter."""
+    others = [p for p in swept_parameters(df) if p != x]
+    keys = ["controller"] + others
+    for key, rows in df.groupby(keys, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        label = ", ".join(
+            [str(key[0])] + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]
+        )
+        yield key[0], label, rows
+
+
+def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Episodes, success and collision rates with 95% Wilson intervals per group."""
+    g = df.groupby(by, dropna=False)
+    out = g.agg(episodes=("success", "size"), successes=("success", "sum"),
+                collisions=("collision", "sum"), timeouts=("timeout", "sum"),
+                time_to_goal=("time_to_goal", "mean"),
+                path_efficiency=("path_efficiency", "mean"),
+                min_clearance=("min_clearance", "median")).reset_index()  # fmt: skip
+    for name, col in (("success", "successes"), ("collision", "collisions")):
+        out[f"{name}_rate"] = out[col] / out["episodes"]
+        lo, hi = wilson_interval(out[col], out["episodes"])
+        out[f"{name}_lo"], out[f"{name}_hi"] = lo, hi
+    return out
+
+
+def rates_figure(df: pd.DataFrame, x: str):
+    """Success and collision rate against ``x`` per controller, 95% Wilson intervals."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for controller, label, rows in _series(df, x):
+        s = rate_summary(rows, [x]).sort_values(x)
+        for ax, name in zip(axes, ("success", "collision"), strict=True):
+            rate = s[f"{name}_rate"]
+            err = np.clip([rate - s[f"{name}_lo"], s[f"{name}_hi"] - rate], 0.0, None)
+            ax.errorbar(s[x], rate, yerr=err, marker="o", capsize=3, label=label,
+                        color=COLORS.get(controller) if label == controller else None)  # fmt: skip
+    for ax, name in zip(axes, ("success", "collision"), strict=True):
+        ax.set_xlabel(x)
+        ax.set_ylabel(f"{name} rate")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize="small")
+    fig.suptitle("Outcome rates (95% Wilson intervals)")
+    fig.tight_layout()
+    return fig
+
+
+def _mean_ci(values: pd.Series) -> tuple[float, float]:
+    v = values.dropna()
+    if len(v) == 0:
+        return math.nan, math.nan
+    half = Z95 * v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else 0.0
+    return float(v.mean()), float(half)
+
+
+def efficiency_figure(df: pd.DataFrame, x: str):
+    """Time to goal and path efficiency (successful episodes) against ``x``, mean +- 95% CI."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    for controller, label, rows in _series(df, x):
+        for ax, metric in zip(axes, ("time_to_goal", "path_efficiency"), strict=True):
+            stats = [(v, *_mean_ci(g[metric])) for v, g in rows.groupby(x)]
+            xs, mean, half = (np.array(c, dtype=float) for c in zip(*stats, strict=True))
+            ax.errorbar(xs, mean, yerr=half, marker="o", capsize=3, label=label,
+                        color=COLORS.get(controller) if label == controller else None)  # fmt: skip
+    axes[0].set_ylabel("time to goal (s)")
+    axes[1].set_ylabel("path efficiency")
+    for ax in axes:
+        ax.set_xlabel(x)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize="small")
+    fig.suptitle("Successful episodes (mean, 95% CI)")
+    fig.tight_layout()
+    return fig
+
+
+def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: float | None = None):
+    """Distribution (empirical CDF) of each episode's minimum clearance per controller."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    finite = df[np.isfinite(df["min_clearance"])]
+    for controller, rows in finite.groupby("controller"):
+        v = np.sort(rows["min_clearance"].to_numpy())
+        ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", label=controller,
+                color=COLORS.get(controller))  # fmt: skip
+    if radius is not None:
+        ax.axvline(radius, color="k", ls=":", label="robot radius (collision)")
+    if d_safe is not None:
+        ax.axvline(d_safe, color="k", ls="--", label="d_safe")
+    ax.set_xlabel("minimum clearance d(t) over the episode (m)")
+    ax.set_ylabel("fraction of episodes")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target=(20.0, 0.0),
+                      target_radius: float = 0.5, instants: int = 5):  # fmt: skip
+    """Both controllers' paths through the same crowd; obstacles at a few instants, fading.
+
+    Parameters
+    ----------
+    robot, obstacles : pandas.DataFrame
+        Trace rows of one episode (columns ``controller, t, x, y`` and
+        ``controller, t, obstacle, x, y, radius``); obstacles are drawn from the
+        first controller's trace (the crowd is the same for both).
+    """
+    fig, ax = plt.subplots(figsize=(9, 6))
+    first = sorted(obstacles["controller"].unique())[0]
+    crowd = obstacles[obstacles["controller"] == first]
+    times = np.unique(crowd["t"])
+    picks = times[np.linspace(0, len(times) - 1, min(instants, len(times))).astype(int)]
+    for i, t in enumerate(picks):
+        alpha = 0.15 + 0.6 * (i + 1) / len(picks)
+        for row in crowd[crowd["t"] == t].itertuples():
+            ax.add_patch(plt.Circle((row.x, row.y), row.radius, color="grey", alpha=alpha, lw=0))
+    for controller, rows in robot.groupby("controller"):
+        rows = rows.sort_values("t")
+        ax.plot(rows["x"], rows["y"], color=COLORS.get(controller), lw=2, label=controller)
+        ax.plot(rows["x"].iloc[-1], rows["y"].iloc[-1], "x", color=COLORS.get(controller))
+    ax.add_patch(plt.Circle(target, target_radius, color="tab:green", alpha=0.5, label="target"))
+    ax.plot(0, 0, "ko", label="start")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(
+        f"Same crowd, both controllers (obstacles at t = {', '.join(f'{t:.0f}' for t in picks)} s, darker = later)"
+    )
+    ax.legend(fontsize="small", loc="upper left")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,22 @@
+"""Figures of a study from its Parquet parts and traces.
+
+    python pipelines/plot.py study=quickstart
+    python pipelines/plot.py study=comparison x=scenario.obstacle_speed_max
+
+Writes PNG and PDF under <study_dir>/_figures/.
+"""
+
+import hydra
+from omegaconf import DictConfig
+
+from navexp.figures import make_figures
+
+
+@hydra.main(config_path="../conf", config_name="plot", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    for path in make_figures(cfg.study_dir, x=cfg.x, formats=tuple(cfg.formats)):
+        print(f"navexp: wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

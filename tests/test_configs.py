@@ -1,0 +1,80 @@
+"""Every config group and every experiment composes (with debug=smoke) into a valid run."""
+
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from hydra.errors import ConfigCompositionException
+from omegaconf import OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from navexp.config import ConfigError, IntegratedControllerConfig, VOControllerConfig
+from navexp.hydra_store import CONFIG_DIR, preflight, to_config
+from navexp.results import part_key
+
+GROUPS = {g: sorted(p.stem for p in (CONFIG_DIR / g).glob("*.yaml"))
+          for g in ("robot", "controller", "scenario", "sensor", "sim")}  # fmt: skip
+EXPERIMENTS = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
+
+
+@pytest.fixture
+def composer():
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        yield lambda *o: compose("config", overrides=list(o), return_hydra_config=True)
+
+
+def test_experiments_exist():
+    assert {"quickstart", "density", "speed", "gains", "comparison"} <= set(EXPERIMENTS)
+    assert (CONFIG_DIR / "debug" / "smoke.yaml").exists()
+
+
+@pytest.mark.parametrize("group,name", [(g, n) for g, names in GROUPS.items() for n in names])
+def test_every_group_option_composes(composer, group, name):
+    cfg = composer(f"{group}={name}", "debug=smoke")
+    run = to_config(cfg)
+    assert run.sim.episodes == 4
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_every_experiment_composes_in_smoke_mode(experiment):
+    # every sweep point of the experiment, composed and validated as simulate.py -m does
+    runs = preflight(["-m", f"experiment={experiment}", "debug=smoke"])
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        cfg = compose("config", overrides=[f"experiment={experiment}"], return_hydra_config=True)
+    n_points = 1
+    for values in OmegaConf.to_container(cfg.hydra.sweeper.params or {}).values():
+        n_points *= len(str(values).split(","))
+    assert len(runs) == n_points
+    assert len({part_key(r) for r in runs}) == n_points  # each point its own part
+    for run in runs:
+        assert run.study == cfg.study
+        assert run.study_dir == f"outputs/studies/{cfg.study}"
+        assert run.sim.episodes == 4  # debug overlay wins over the experiment
+
+
+def test_controller_groups_have_their_schema(composer):
+    assert isinstance(
+        to_config(composer("controller=integrated")).controller, IntegratedControllerConfig
+    )
+    assert isinstance(to_config(composer("controller=vo")).controller, VOControllerConfig)
+
+
+def test_misspelt_key_fails_at_compose(composer):
+    with pytest.raises((ConfigCompositionException, OmegaConfBaseException)):
+        composer("controller.look_ahed=3")
+
+
+def test_wrong_type_fails_at_compose(composer):
+    with pytest.raises((ConfigCompositionException, OmegaConfBaseException)):
+        composer("robot.speed=fast")
+
+
+def test_bad_value_fails_validation_naming_the_key(composer):
+    with pytest.raises(ConfigError, match=r"^controller\.d_safe=0\.2: must be > robot\.radius"):
+        to_config(composer("controller.d_safe=0.2"))
+
+
+def test_defaults_match_the_dataclasses(composer):
+    run = to_config(composer())
+    assert run.controller == IntegratedControllerConfig()
+    assert Path(run.study_dir) == Path("outputs/studies/default")

@@ -1,0 +1,102 @@
+"""Smoke tests of the shell entry points, each in a subprocess on a tmp_path study."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from navexp.results import read_metadata, result_schema
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run_cli(script, *args, env=None, check=True):
+    """Run ``python pipelines/<script> args...`` from the project root."""
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "pipelines" / script), *map(str, args)],
+        cwd=ROOT, capture_output=True, text=True, env={**os.environ, **(env or {})}, timeout=600,
+    )  # fmt: skip
+    if check and proc.returncode != 0:
+        raise AssertionError(
+            f"{script} {args} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
+        )
+    return proc
+
+
+def smoke_sweep(tmp_path, *extra):
+    study = tmp_path / "study"
+    proc = run_cli("simulate.py", "-m", "experiment=quickstart", "debug=smoke", f"study_dir={study}",
+                   f"hydra.sweep.dir={tmp_path / 'multirun'}", *extra)  # fmt: skip
+    return study, proc
+
+
+@pytest.fixture(scope="module")
+def smoke_study(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("pipeline")
+    study, proc = smoke_sweep(tmp)
+    return tmp, study, proc
+
+
+def test_smoke_multirun_writes_readable_parts(smoke_study):
+    _, study, proc = smoke_study
+    parts = sorted(study.glob("part-*.parquet"))
+    assert len(parts) == 6  # 2 controllers x 3 densities
+    df = pd.read_parquet(study)
+    assert len(df) == 6 * 4
+    assert list(df.columns) == result_schema().names
+    assert set(df.controller) == {"integrated", "vo"}
+    assert sorted(df["scenario.density"].unique()) == [0.02, 0.05, 0.1]
+    assert (df.groupby(["controller", "scenario.density"]).size() == 4).all()
+    meta = read_metadata(parts[0])
+    assert {"navexp.config", "navexp.version", "navexp.numba_version", "navexp.numpy_version",
+            "navexp.pyarrow_version", "navexp.created", "navexp.git_commit"} <= set(meta)  # fmt: skip
+    assert "6 sweep point(s): 0 complete" in proc.stdout
+
+
+def test_rerun_skips_complete_parts(smoke_study, tmp_path):
+    tmp, study, _ = smoke_study
+    before = {p: p.stat().st_mtime_ns for p in study.glob("part-*.parquet")}
+    _, proc = smoke_sweep(tmp)
+    assert "6 sweep point(s): 6 complete, skipped; 0 to run" in proc.stdout
+    assert {p: p.stat().st_mtime_ns for p in study.glob("part-*.parquet")} == before
+
+
+def test_plot_makes_figures(smoke_study):
+    tmp, study, _ = smoke_study
+    proc = run_cli("plot.py", f"study_dir={study}", f"hydra.run.dir={tmp / 'plotrun'}")
+    names = {p.name for p in (study / "_figures").iterdir()}
+    for fig in ("rates", "efficiency", "clearance", "trajectories"):
+        assert {f"{fig}.png", f"{fig}.pdf"} <= names, proc.stdout
+        assert (study / "_figures" / f"{fig}.png").stat().st_size > 10_000
+    # figures and traces do not get in the way of reading the study
+    assert len(pd.read_parquet(study)) == 24
+
+
+def test_notebook_executes_against_the_study(smoke_study):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    _, study, _ = smoke_study
+    nb = nbformat.read(ROOT / "notebooks" / "analysis.ipynb", as_version=4)
+    assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "strip outputs"
+    os.environ["NAVEXP_STUDY_DIR"] = str(study)
+    try:
+        nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                                resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()  # fmt: skip
+    finally:
+        del os.environ["NAVEXP_STUDY_DIR"]
+    text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
+    assert "24 episodes" in text
+
+
+def test_submitit_local_sweep_writes_parts(tmp_path):
+    pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
+    study = tmp_path / "study"
+    run_cli("simulate.py", "-m", "hydra/launcher=submitit_local", "debug=smoke",
+            "controller=integrated,vo", f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}",
+            "hydra.launcher.timeout_min=10")  # fmt: skip
+    df = pd.read_parquet(study)
+    assert len(list(study.glob("part-*.parquet"))) == 2
+    assert len(df) == 8 and set(df.controller) == {"integrated", "vo"}
