@@ -17,6 +17,7 @@ from dataclasses import MISSING, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
@@ -103,6 +104,15 @@ def _sweep_points(overrides: list[str], sweeper_params: dict[str, str]) -> list[
     return [list(p) for p in itertools.product(*axes)] if axes else [[]]
 
 
+def check_feasible(cfg: C.Config) -> None:
+    """Sample the first episode's scenario: a crowd too dense to place fails here, not in a job."""
+    from navexp.batch import episode_seeds
+    from navexp.scenarios import build_scenario
+
+    seed = episode_seeds(cfg, np.arange(1))[0]
+    build_scenario(cfg.scenario).sample(np.random.default_rng(seed))
+
+
 def preflight(argv: list[str], config_name: str = "config") -> list[C.Config]:
     """Compose and validate every sweep point of a command line; return their configs.
 
@@ -124,6 +134,8 @@ def preflight(argv: list[str], config_name: str = "config") -> list[C.Config]:
             swept = {k: str(v) for k, v in params.items()} if multirun else {}
             points = _sweep_points(overrides, swept) if multirun else [overrides]
             configs = [to_config(compose(config_name, overrides=point)) for point in points]
+            for run in configs:
+                check_feasible(run)
     except (HydraException, OmegaConfBaseException, C.ConfigError, ValueError) as err:
         message = str(err).split("Config search path")[0]
         if err.__cause__ is not None and str(err.__cause__) not in message:

@@ -63,6 +63,8 @@ def run_point(cfg: Config, resolved: dict, progress=None) -> tuple[str, Path]:
         return "skipped", path
     if path.exists():
         log.info("part %s is incomplete or unreadable: recomputing", path.name)
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):  # left by a killed run
+        stale.unlink(missing_ok=True)
     result = simulate_batch(cfg, progress=progress)
     key = part_key(cfg)
     if len(result.robot_trace):

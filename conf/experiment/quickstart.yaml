@@ -1,6 +1,6 @@
 # @package _global_
 # The first study a new user runs: both controllers over three crowd densities,
-# 4,000 episodes a point (about two minutes on 2 cores, numba compilation included).
+# 4,000 episodes a point (about a minute on 2 cores, numba compilation included).
 study: quickstart
 sim:
   episodes: 4000

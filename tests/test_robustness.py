@@ -1,0 +1,126 @@
+"""Long studies: bad input refused at once, atomic and resumable parts, determinism."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from conftest import make_config
+from test_pipelines import ROOT, run_cli
+
+from navexp import run_batch
+
+BAD_INPUTS = [
+    ("robot.speed=0", "robot.speed=0.0: must be > 0"),
+    ("robot.max_turn_rate=-1", "robot.max_turn_rate=-1.0: must be > 0"),
+    ("controller.d_safe=0.25", "controller.d_safe=0.25: must be > robot.radius (0.25)"),
+    ("controller.look_ahead=6", "controller.look_ahead=6.0: must be <= sensor.range (5.0)"),
+    ("scenario.density=-0.1", "scenario.density=-0.1: must be >= 0"),
+    ("sensor.beams=0", "sensor.beams=0: must be >= 1"),
+    ("sim.dt=0", "sim.dt=0.0: must be > 0"),
+    ("sim.max_time=0.05", "sim.max_time=0.05: must be >= sim.dt (0.1)"),
+    ("sim.episodes=0", "sim.episodes=0: must be >= 1"),
+    ("controller=pid", "Could not find 'controller/pid'"),
+    ("scenario=mall", "Could not find 'scenario/mall'"),
+    ("controller.look_ahed=2", "Could not override 'controller.look_ahed'"),
+    ("robot.speed=fast", "could not be converted to Float"),
+    ("scenario.density=3", "too dense to place without overlaps; placed"),
+]
+
+
+@pytest.mark.parametrize("override,message", BAD_INPUTS)
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, message):
+    study = tmp_path / "study"
+    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke", override,
+                   f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}", check=False)  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
+    assert message in lines[0]
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert not study.exists() and not (tmp_path / "multirun").exists()
+
+
+def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):
+    study = tmp_path / "study"
+    args = [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "-m", "controller=integrated,vo",
+            "sim.episodes=6000", "sim.chunk_size=200", "sim.progress=false", "hydra.launcher.n_jobs=1",
+            f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}"]  # fmt: skip
+    proc = subprocess.Popen(args, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)  # fmt: skip
+    deadline = time.time() + 300
+    while not list(study.glob("part-*.parquet")) and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)  # the second job is now mid-run
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    parts = list(study.glob("part-*.parquet"))
+    assert len(parts) == 1, "the killed job must leave no part"
+    assert len(pd.read_parquet(study)) == 6000
+    rerun = run_cli("simulate.py", *args[2:])
+    assert "2 sweep point(s): 1 complete, skipped; 1 to run" in rerun.stdout
+    df = pd.read_parquet(study)
+    assert len(df) == 12000
+    assert not df.duplicated(["controller", "episode"]).any()
+    assert (df.groupby("controller").episode.nunique() == 6000).all()
+    assert not list(study.glob(".*.tmp"))
+
+
+def test_corrupted_part_is_recomputed(tmp_path):
+    study = tmp_path / "study"
+    args = ("-m", "controller=integrated,vo", "debug=smoke", f"study_dir={study}",
+            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    run_cli("simulate.py", *args)
+    good = pd.read_parquet(study).sort_values(["controller", "episode"], ignore_index=True)
+    victim = sorted(study.glob("part-*.parquet"))[0]
+    victim.write_bytes(victim.read_bytes()[:100])  # truncated: unreadable
+    proc = run_cli("simulate.py", *args)
+    assert "2 sweep point(s): 1 complete, skipped; 1 to run" in proc.stdout
+    again = pd.read_parquet(study).sort_values(["controller", "episode"], ignore_index=True)
+    pd.testing.assert_frame_equal(good, again)
+
+
+def test_overwrite_recomputes(tmp_path):
+    study = tmp_path / "study"
+    args = ["debug=smoke", f"study_dir={study}", f"hydra.run.dir={tmp_path / 'run'}"]
+    run_cli("simulate.py", *args)
+    proc = run_cli("simulate.py", *args, "sim.overwrite=true")
+    assert "0 complete, skipped; 1 to run" in proc.stdout
+
+
+def read_sorted(study):
+    df = pd.read_parquet(study).sort_values(["controller", "scenario.density", "episode"])
+    return df.reset_index(drop=True)
+
+
+def test_same_rows_for_one_and_two_jobs_and_threads(tmp_path):
+    common = ["-m", "controller=integrated,vo", "scenario.density=0.05,0.1", "sim.episodes=30",
+              "sim.max_time=30", "sim.progress=false"]  # fmt: skip
+    frames = []
+    for i, extra in enumerate([["hydra.launcher.n_jobs=1", "sim.threads=1"],
+                               ["hydra.launcher.n_jobs=2", "sim.threads=1"],
+                               ["hydra.launcher.n_jobs=1", "sim.threads=2"]]):  # fmt: skip
+        study = tmp_path / f"study{i}"
+        run_cli("simulate.py", *common, *extra, f"study_dir={study}",
+                f"hydra.sweep.dir={tmp_path / f'multirun{i}'}")  # fmt: skip
+        frames.append(read_sorted(study))
+        assert sorted(p.name for p in study.glob("part-*")) == sorted(
+            p.name for p in (tmp_path / "study0").glob("part-*")
+        )  # same part names: threads and jobs are not part of the key
+    pd.testing.assert_frame_equal(frames[0], frames[1])
+    pd.testing.assert_frame_equal(frames[0], frames[2])
+
+
+def test_same_rows_in_a_fresh_process(tmp_path):
+    cfg = make_config("vo", "groups", density=0.08, episodes=12)
+    here = run_batch(cfg)
+    code = (
+        "import sys; sys.path.insert(0, 'tests'); from conftest import make_config; "
+        "from navexp import run_batch; "
+        f"run_batch(make_config('vo', 'groups', density=0.08, episodes=12)).to_parquet(r'{tmp_path / 'x.parquet'}')"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
+    pd.testing.assert_frame_equal(here, pd.read_parquet(tmp_path / "x.parquet"))
