@@ -143,6 +143,23 @@ def _stack(samples: list[EpisodeSample], cfg: Config) -> dict[str, np.ndarray]:
     return out
 
 
+def sample_chunk(cfg: Config, scenario, idx: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Seeds (int64) and padded kernel arrays of the episodes ``idx``."""
+    seqs = episode_seeds(cfg, idx)
+    samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
+    return np.array([kernel_seed(s) for s in seqs], dtype=np.int64), _stack(samples, cfg)
+
+
+def run_chunk(kernel, params, offsets, scenario, seeds, arrays, outcome, metrics, trace_r, trace_o):
+    """Call the episode kernel on one chunk; outputs go into ``outcome`` and ``metrics``."""
+    kernel(
+        params, offsets, seeds.astype(np.uint64), arrays["poses"], arrays["counts"],
+        arrays["anchors"], arrays["discs"], arrays["disc_group"], arrays["walls"],
+        arrays["wall_discs"], scenario.track_x, scenario.track_y, arrays["t0"],
+        outcome, metrics, trace_r, trace_o,
+    )  # fmt: skip
+
+
 def simulate_batch(cfg: Config, progress=None) -> BatchResult:
     """Run every episode of ``cfg``; see :func:`run_batch`.
 
@@ -172,19 +189,12 @@ def simulate_batch(cfg: Config, progress=None) -> BatchResult:
     robot_trace = obstacle_trace = None
     for start in range(0, n_total, cfg.sim.chunk_size):
         idx = np.arange(start, min(start + cfg.sim.chunk_size, n_total))
-        seqs = episode_seeds(cfg, idx)
-        samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
-        seeds[idx] = [kernel_seed(s) for s in seqs]
-        arrays = _stack(samples, cfg)
+        seeds[idx], arrays = sample_chunk(cfg, scenario, idx)
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, P.N_TRACE), np.nan)
         trace_o = np.full((traced, steps + 1, arrays["discs"].shape[1], 2), np.nan)
-        kernel(
-            params, offsets, seeds[idx].astype(np.uint64), arrays["poses"], arrays["counts"],
-            arrays["anchors"], arrays["discs"], arrays["disc_group"], arrays["walls"],
-            arrays["wall_discs"], scenario.track_x, scenario.track_y, arrays["t0"],
-            outcomes[idx[0] : idx[-1] + 1], metrics[idx[0] : idx[-1] + 1], trace_r, trace_o,
-        )  # fmt: skip
+        run_chunk(kernel, params, offsets, scenario, seeds[idx], arrays, outcomes[idx[0] : idx[-1] + 1],
+                  metrics[idx[0] : idx[-1] + 1], trace_r, trace_o)  # fmt: skip
         if traced:
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, arrays, cfg.sim.dt)
         if progress is not None:

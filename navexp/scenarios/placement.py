@@ -1,11 +1,19 @@
-"""Random placement of rigid bodies of discs without overlaps (rejection sampling)."""
+"""Random placement of rigid bodies of discs without overlaps (sequential rejection).
+
+Body ``b`` goes to the first of its random candidate positions that keeps all its
+discs clear of the bodies placed before it and of the start and target; the
+candidates come from the episode's NumPy generator, the checking from a numba
+kernel (:func:`navexp.kernels.placement.place_sequential`).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-CANDIDATES_PER_TRY = 64
-MAX_TRIES = 32  # per body: 2,048 candidate positions before giving up
+from navexp.kernels.placement import place_sequential
+
+CANDIDATES = 64  # positions drawn at once per body
+MAX_DRAWS = 32  # draws per body before giving up: 2,048 positions
 
 
 class CrowdTooDense(ValueError):
@@ -46,35 +54,26 @@ def place_bodies(
     Raises
     ------
     CrowdTooDense
-        When a body finds no free position.
+        When a body finds no clear position in ``CANDIDATES * MAX_DRAWS`` tries.
     """
+    n = len(bodies)
+    centres = np.zeros((n, 2))
+    if n == 0:
+        return centres
     x_min, x_max, y_min, y_max = bounds
-    placed_xy = np.zeros((0, 2))
-    placed_r = np.zeros(0)
-    centres = np.zeros((len(bodies), 2))
-    for b, (offsets, radii) in enumerate(bodies):
-        for _ in range(MAX_TRIES):
-            cand = np.column_stack(
-                [
-                    rng.uniform(x_min, x_max, CANDIDATES_PER_TRY),
-                    rng.uniform(y_min, y_max, CANDIDATES_PER_TRY),
-                ]
-            )
-            # member discs of every candidate: (C, n, 2)
-            members = cand[:, None, :] + offsets[None, :, :]
-            ok = np.ones(CANDIDATES_PER_TRY, dtype=bool)
-            if keep_out.size:
-                gap = np.linalg.norm(members[:, :, None, :] - keep_out[None, None], axis=-1)
-                ok &= (gap - radii[None, :, None] >= keep_out_radius).all(axis=(1, 2))
-            if placed_r.size:
-                gap = np.linalg.norm(members[:, :, None, :] - placed_xy[None, None], axis=-1)
-                ok &= (gap >= radii[None, :, None] + placed_r[None, None, :]).all(axis=(1, 2))
-            hit = np.flatnonzero(ok)
-            if hit.size:
-                centres[b] = cand[hit[0]]
-                placed_xy = np.vstack([placed_xy, members[hit[0]]])
-                placed_r = np.concatenate([placed_r, radii])
-                break
-        else:
-            raise CrowdTooDense(b, len(bodies))
+    offsets = np.ascontiguousarray(np.vstack([o for o, _ in bodies]), dtype=np.float64)
+    radii = np.concatenate([r for _, r in bodies]).astype(np.float64)
+    start = np.concatenate([[0], np.cumsum([len(r) for _, r in bodies])]).astype(np.int64)
+    keep_out = np.ascontiguousarray(keep_out, dtype=np.float64).reshape(-1, 2)
+    placed, stuck = 0, 0
+    while placed < n:
+        cand = np.empty((n, CANDIDATES, 2))
+        cand[placed:, :, 0] = rng.uniform(x_min, x_max, (n - placed, CANDIDATES))
+        cand[placed:, :, 1] = rng.uniform(y_min, y_max, (n - placed, CANDIDATES))
+        reached = place_sequential(placed, cand, offsets, radii, start, keep_out,
+                                   float(keep_out_radius), centres)  # fmt: skip
+        stuck = stuck + 1 if reached == placed else 0
+        if stuck >= MAX_DRAWS:
+            raise CrowdTooDense(placed, n)
+        placed = reached
     return centres

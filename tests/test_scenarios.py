@@ -1,0 +1,42 @@
+"""Scenario samplers: no overlaps, clear start and target, reproducible from the seed."""
+
+import numpy as np
+import pytest
+
+from navexp import reference
+from navexp.config import ScenarioConfig
+from navexp.scenarios import build_scenario
+from navexp.scenarios.placement import CrowdTooDense, place_bodies
+
+
+@pytest.mark.parametrize("name,density", [("crowd", 0.1), ("crowd", 0.5), ("groups", 0.1)])
+def test_sampled_crowds_do_not_overlap_and_keep_start_clear(name, density):
+    cfg = ScenarioConfig(name=name, density=density)
+    scenario = build_scenario(cfg)
+    for seed in range(10):
+        s = scenario.sample(np.random.default_rng(seed))
+        discs = reference.member_discs(0.0, s.anchors, s.discs, s.disc_group)
+        gap = np.hypot(*(discs[:, None, :2] - discs[None, :, :2]).transpose(2, 0, 1))
+        other = s.disc_group[:, None] != s.disc_group[None, :]
+        assert (gap[other] >= (discs[:, None, 4] + discs[None, :, 4])[other] - 1e-12).all()
+        for point in ((0.0, 0.0), (cfg.length, 0.0)):
+            assert (np.hypot(discs[:, 0] - point[0], discs[:, 1] - point[1]) - discs[:, 4]
+                    >= cfg.start_clearance - 1e-12).all()  # fmt: skip
+        assert len(s.anchors) == round(density * cfg.length * cfg.width)
+        speed = np.hypot(s.anchors[:, 2], s.anchors[:, 3])
+        assert (speed <= cfg.obstacle_speed_max).all()
+
+
+def test_same_seed_same_crowd():
+    scenario = build_scenario(ScenarioConfig(name="groups"))
+    a = scenario.sample(np.random.default_rng(7))
+    b = scenario.sample(np.random.default_rng(7))
+    np.testing.assert_array_equal(a.anchors, b.anchors)
+    np.testing.assert_array_equal(a.discs, b.discs)
+
+
+def test_placement_reports_how_many_fit():
+    bodies = [(np.zeros((1, 2)), np.array([1.0]))] * 50
+    with pytest.raises(CrowdTooDense) as err:
+        place_bodies(np.random.default_rng(0), bodies, (0, 5, 0, 5), np.zeros((0, 2)), 0.0)
+    assert 0 < err.value.placed < 50
