@@ -151,13 +151,18 @@ def sample_chunk(cfg: Config, scenario, idx: np.ndarray) -> tuple[np.ndarray, di
 
 
 def run_chunk(kernel, params, offsets, scenario, seeds, arrays, outcome, metrics, trace_r, trace_o):
-    """Call the episode kernel on one chunk; outputs go into ``outcome`` and ``metrics``."""
-    kernel(
-        params, offsets, seeds.astype(np.uint64), arrays["poses"], arrays["counts"],
-        arrays["anchors"], arrays["discs"], arrays["disc_group"], arrays["walls"],
-        arrays["wall_discs"], scenario.track_x, scenario.track_y, arrays["t0"],
-        outcome, metrics, trace_r, trace_o,
-    )  # fmt: skip
+    """Call the episode kernel on one chunk; outputs go into ``outcome`` and ``metrics``.
+
+    Episodes are handed to threads one at a time (``parallel_chunksize(1)``), as
+    their lengths differ widely.
+    """
+    with numba.parallel_chunksize(1):
+        kernel(
+            params, offsets, seeds.astype(np.uint64), arrays["poses"], arrays["counts"],
+            arrays["anchors"], arrays["discs"], arrays["disc_group"], arrays["walls"],
+            arrays["wall_discs"], scenario.track_x, scenario.track_y, arrays["t0"],
+            outcome, metrics, trace_r, trace_o,
+        )  # fmt: skip
 
 
 def simulate_batch(cfg: Config, progress=None) -> BatchResult:

@@ -17,6 +17,11 @@ from navexp.kernels.integrated import (
 from navexp.kernels.sensing import beam_offsets
 
 
+def trig(offsets):
+    """Cosine and sine of the beam offsets, as the episode kernel passes them."""
+    return np.cos(offsets), np.sin(offsets)
+
+
 def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe):
     k = len(ranges)
     out = np.zeros(k, dtype=np.bool_)
@@ -100,9 +105,15 @@ def test_free_target_direction_turns_toward_it():
     params = control_params(gain=10.0)
     diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
     # target to the left: turn left at full rate; small error: proportional
-    assert integrated_control(0, 0, 0, 0, 10, ranges, offsets, params, diff, blocked) == 1.0
-    assert integrated_control(0, 0, 0, 10, -10, ranges, offsets, params, diff, blocked) == -1.0
-    u = integrated_control(0, 0, 0, 10, 0.5, ranges, offsets, params, diff, blocked)
+    assert (
+        integrated_control(0, 0, 0, 0, 10, ranges, offsets, *trig(offsets), params, diff, blocked)
+        == 1.0
+    )
+    assert (
+        integrated_control(0, 0, 0, 10, -10, ranges, offsets, *trig(offsets), params, diff, blocked)
+        == -1.0
+    )
+    u = integrated_control(0, 0, 0, 10, 0.5, ranges, offsets, *trig(offsets), params, diff, blocked)
     assert u == pytest.approx(10.0 * math.atan2(0.5, 10))
 
 
@@ -112,7 +123,7 @@ def test_blocked_target_goes_to_nearest_free_heading():
     ranges[np.abs(offsets) < 0.05] = 2.0  # a wall segment right ahead, target behind it
     params = control_params(gain=1.0, u_max=10.0)
     diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
-    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, params, diff, blocked)
+    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), params, diff, blocked)
     kernel_blocked_set = kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5)
     free = offsets[~kernel_blocked_set]
     assert abs(u) == pytest.approx(np.abs(free).min())
@@ -130,7 +141,7 @@ def test_target_behind_close_obstacles_is_not_hidden():
     params = control_params(gain=1.0)
     diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
     tx, ty = math.cos(0.3), math.sin(0.3)
-    u = integrated_control(0, 0, 0, tx, ty, ranges, offsets, params, diff, blocked)
+    u = integrated_control(0, 0, 0, tx, ty, ranges, offsets, *trig(offsets), params, diff, blocked)
     assert u == pytest.approx(0.3)
 
 
@@ -139,12 +150,12 @@ def test_nothing_free_falls_back():
     ranges = np.full(36, 0.4)
     ranges[5] = 0.45
     diff, blocked = np.zeros(37, np.int64), np.zeros(36, np.bool_)
-    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, control_params(gain=1.0, u_max=10.0),
+    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), control_params(gain=1.0, u_max=10.0),
                            diff, blocked)  # fmt: skip
     assert u == pytest.approx(offsets[5])
     ranges[offsets > 0] = 0.45
     u = integrated_control(
-        0, 0, 0, 10, 0, ranges, offsets, control_params(fallback=1.0), diff, blocked
+        0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), control_params(fallback=1.0), diff, blocked
     )
     assert u == 1.0
 
@@ -157,7 +168,9 @@ def test_controller_matches_reference_on_random_scans(rng):
         ranges = random_ranges(rng, 180, p_return=rng.uniform(0.02, 0.5))
         tx, ty = rng.uniform(-10, 10, 2)
         theta = rng.uniform(-math.pi, math.pi)
-        got = integrated_control(0, 0, theta, tx, ty, ranges, offsets, params, diff, blocked)
+        got = integrated_control(
+            0, 0, theta, tx, ty, ranges, offsets, *trig(offsets), params, diff, blocked
+        )
         want = reference.integrated_control(0, 0, theta, (tx, ty), ranges, offsets, 2 * math.pi,
                                             5.0, 3.0, 0.5, 1.0, 3.0)  # fmt: skip
         assert got == pytest.approx(want, abs=1e-9)

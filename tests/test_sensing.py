@@ -19,7 +19,7 @@ def random_scene(rng, n_discs=30, n_walls=3):
 
 def kernel_scan(x, y, theta, offsets, fov, max_range, discs, walls):
     out = np.empty(len(offsets))
-    scan_exact(x, y, theta, offsets, fov, max_range, discs[:, 0].copy(), discs[:, 1].copy(),
+    scan_exact(x, y, theta, np.cos(offsets), np.sin(offsets), fov, max_range, discs[:, 0].copy(), discs[:, 1].copy(),
                discs[:, 2].copy(), len(discs), walls, len(walls), out)  # fmt: skip
     return out
 

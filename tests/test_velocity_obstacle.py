@@ -26,6 +26,10 @@ def vo_params(candidates=21, horizon=5.0, d_safe=0.5):
     return v
 
 
+def vo_scratch(n, candidates=21):
+    return np.empty((max(n, 1), 5)), np.empty(candidates), np.empty(candidates, dtype=np.bool_)
+
+
 def test_time_to_collision_matches_dense_sampling(rng):
     checked = 0
     for _ in range(600):
@@ -65,7 +69,9 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
     for _ in range(200):
         discs = random_discs(rng, int(rng.integers(1, 15)))
         theta = rng.uniform(-math.pi, math.pi)
-        u = vo_control(0.0, 0.0, theta, 10.0, 0.0, discs, len(discs), params, 1, 0)
+        u = vo_control(
+            0.0, 0.0, theta, 10.0, 0.0, discs, len(discs), params, 1, 0, *vo_scratch(len(discs))
+        )
         us = np.linspace(-1, 1, 21)
         psi = theta + us * 0.1
         w = np.column_stack([np.cos(psi), np.sin(psi)])
@@ -87,8 +93,8 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
 def test_no_obstacles_heads_to_target():
     params = vo_params()
     empty = np.zeros((0, 5))
-    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, 1, 0) == 1.0
-    assert vo_control(0, 0, 0, 10, 0, empty, 0, params, 1, 0) == pytest.approx(0.0)
+    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, 1, 0, *vo_scratch(0)) == 1.0
+    assert vo_control(0, 0, 0, 10, 0, empty, 0, params, 1, 0, *vo_scratch(0)) == pytest.approx(0.0)
 
 
 def test_enclosing_circle_is_the_minimal_one(rng):

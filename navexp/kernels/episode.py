@@ -45,6 +45,7 @@ from navexp.kernels.params import (
     OUTCOME_COLLISION,
     OUTCOME_SUCCESS,
     OUTCOME_TIMEOUT,
+    P_CANDIDATES,
     P_D_SAFE,
     P_DROPOUT,
     P_DT,
@@ -114,6 +115,8 @@ def episode_kernel(controller, motion):
         d_safe = params[P_D_SAFE]
         target_r = params[P_TARGET_RADIUS]
         stop = params[P_STOP_ON_COLLISION] > 0.0
+        beam_cos = np.cos(offsets)
+        beam_sin = np.sin(offsets)
         for e in prange(n_episodes):
             seed = seeds[e]
             ranges = np.empty(beams)
@@ -129,6 +132,9 @@ def episode_kernel(controller, motion):
             avx = anchors[e, :, A_VX].copy()
             avy = anchors[e, :, A_VY].copy()
             vo_discs = np.empty((max_discs + wall_discs.shape[1], 5))
+            vo_work = np.empty_like(vo_discs)
+            cand_d = np.empty(max(int(params[P_CANDIDATES]), 1))
+            cand_done = np.empty(cand_d.shape[0], dtype=np.bool_)
             n_anchors = counts[e, C_ANCHORS]
             n_discs = counts[e, C_DISCS]
             n_walls = counts[e, C_WALLS]
@@ -177,18 +183,19 @@ def episode_kernel(controller, motion):
                 if d < d_safe:
                     unsafe += 1
                 if ctrl == CONTROLLER_INTEGRATED:
-                    scan_exact(x, y, theta, offsets, params[P_FOV], params[P_RANGE], ox, oy, orad,
-                               n_discs, walls[e], n_walls, ranges)  # fmt: skip
+                    scan_exact(x, y, theta, beam_cos, beam_sin, params[P_FOV], params[P_RANGE], ox,
+                               oy, orad, n_discs, walls[e], n_walls, ranges)  # fmt: skip
                     corrupt_scan(ranges, params[P_RANGE], params[P_NOISE_STD], params[P_DROPOUT],
                                  seed, step)  # fmt: skip
-                    u = integrated_control(x, y, theta, tx, ty, ranges, offsets, params, diff,
-                                           blocked)  # fmt: skip
+                    u = integrated_control(x, y, theta, tx, ty, ranges, offsets, beam_cos,
+                                           beam_sin, params, diff, blocked)  # fmt: skip
                 else:
                     n_vo = vo_obstacles(ox, oy, ovx, ovy, orad, disc_group[e], n_discs, avx, avy,
                                         wall_discs[e], n_wall_discs, params[P_VO_SHAPE],
                                         params[P_WALL_DISC_RADIUS],
                                         vo_discs)  # fmt: skip
-                    u = vo_control(x, y, theta, tx, ty, vo_discs, n_vo, params, seed, step)
+                    u = vo_control(x, y, theta, tx, ty, vo_discs, n_vo, params, seed, step, vo_work,
+                                   cand_d, cand_done)  # fmt: skip
                 if e < n_traced:
                     trace_robot[e, step, T_U] = u
                 sum_abs_u += abs(u)

@@ -102,15 +102,27 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked):
 
 
 @jit
-def heading_is_free(rel, length, ranges, offsets, max_range, d_safe):
-    """Whether the heading at ``rel`` (rad, relative to the robot's heading) is clear
-    for a look-ahead segment of ``length`` m."""
+def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe):
+    """Whether the heading ``rel`` (rad, relative to the robot's heading) is clear for a
+    look-ahead segment of ``length`` m: no return point within ``d_safe`` of the segment,
+    and none within ``d_safe`` of the robot less than 90 degrees off it."""
+    hx = math.cos(rel)
+    hy = math.sin(rel)
+    d2 = d_safe * d_safe
     for k in range(ranges.shape[0]):
-        if ranges[k] >= max_range:
+        rho = ranges[k]
+        if rho >= max_range or rho >= length + d_safe:
             continue
-        half = blocked_half_width(ranges[k], length, d_safe)
-        if abs(wrap_angle(rel - offsets[k])) < half:
-            return False
+        s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
+        if rho <= d_safe:
+            if s > 0.0:
+                return False
+        elif s > 0.0:
+            if s <= length:
+                if rho * rho - s * s < d2:
+                    return False
+            elif rho * rho + length * length - 2.0 * s * length < d2:
+                return False
     return True
 
 
@@ -159,7 +171,8 @@ def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, 
 
 
 @jit
-def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, params, diff, blocked):
+def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, beam_cos, beam_sin, params,
+                       diff, blocked):  # fmt: skip
     """Turn rate u (rad/s) of the integrated-representation controller.
 
     Parameters
@@ -170,6 +183,8 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, params,
         Target centre, m.
     ranges, offsets : ndarray, shape (K,)
         Scan (m) and beam offsets relative to the heading (rad).
+    beam_cos, beam_sin : ndarray, shape (K,)
+        Cosine and sine of the offsets.
     params : ndarray
         Parameter vector (:mod:`navexp.kernels.params`).
     diff, blocked : ndarray
@@ -184,7 +199,9 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, params,
     target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
     in_view = abs(target_rel) <= 0.5 * fov
     length = min(look_ahead, dist)
-    if in_view and heading_is_free(target_rel, length, ranges, offsets, max_range, d_safe):
+    if in_view and heading_is_free(
+        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
+    ):
         desired_rel = target_rel
     else:
         blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked)

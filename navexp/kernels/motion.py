@@ -42,6 +42,13 @@ def place_members(t, ax, ay, avx, avy, anchor, off_x, off_y, amp, freq, phase, r
     """Positions, velocities and radii of ``n`` member discs at time ``t`` (s)."""
     for i in range(n):
         a = anchor[i]
+        orad[i] = radius[i]
+        if amp[i] == 0.0:  # a rigid disc (the plain crowd): no jitter to evaluate
+            ox[i] = ax[a] + off_x[i]
+            oy[i] = ay[a] + off_y[i]
+            ovx[i] = avx[a]
+            ovy[i] = avy[a]
+            continue
         arg = freq[i] * t + phase[i]
         c = math.cos(arg)
         s = math.sin(arg)
@@ -49,7 +56,6 @@ def place_members(t, ax, ay, avx, avy, anchor, off_x, off_y, amp, freq, phase, r
         oy[i] = ay[a] + off_y[i] + amp[i] * s
         ovx[i] = avx[a] - amp[i] * freq[i] * s
         ovy[i] = avy[a] + amp[i] * freq[i] * c
-        orad[i] = radius[i]
 
 
 @jit

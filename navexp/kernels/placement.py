@@ -42,7 +42,10 @@ def place_sequential(first, candidates, offsets, radii, start, keep_out, keep_ou
                 mx = cx + offsets[m, 0]
                 my = cy + offsets[m, 1]
                 for p in range(keep_out.shape[0]):
-                    if math.hypot(mx - keep_out[p, 0], my - keep_out[p, 1]) - radii[m] < keep_out_radius:
+                    if (
+                        math.hypot(mx - keep_out[p, 0], my - keep_out[p, 1]) - radii[m]
+                        < keep_out_radius
+                    ):
                         ok = False
                         break
                 if not ok:

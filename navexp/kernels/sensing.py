@@ -35,7 +35,7 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
-def _scan_disc(x, y, theta, offsets, fov, max_range, cx, cy, r, out):
+def _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
     dx = cx - x
     dy = cy - y
     dist = math.sqrt(dx * dx + dy * dy)
@@ -46,44 +46,51 @@ def _scan_disc(x, y, theta, offsets, fov, max_range, cx, cy, r, out):
         return
     rel = wrap_angle(math.atan2(dy, dx) - theta)
     half = math.asin(r / dist)
-    beams = offsets.shape[0]
+    beams = beam_cos.shape[0]
+    c = math.cos(theta)
+    s = math.sin(theta)
     for shift in (-TWO_PI, 0.0, TWO_PI):
         k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
         for k in range(k_lo, k_hi + 1):
-            phi = theta + offsets[k]
-            t = ray_disc_distance(x, y, math.cos(phi), math.sin(phi), cx, cy, r)
+            ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
+            uy = s * beam_cos[k] + c * beam_sin[k]
+            t = ray_disc_distance(x, y, ux, uy, cx, cy, r)
             if t < out[k]:
                 out[k] = t
 
 
 @jit
-def _scan_segment(x, y, theta, offsets, fov, max_range, ax, ay, bx, by, out):
+def _scan_segment(x, y, theta, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
     if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
         return
     rel_a = wrap_angle(math.atan2(ay - y, ax - x) - theta)
     span = wrap_angle(math.atan2(by - y, bx - x) - math.atan2(ay - y, ax - x))
     lo = rel_a if span >= 0.0 else rel_a + span
     hi = lo + abs(span)
-    beams = offsets.shape[0]
+    beams = beam_cos.shape[0]
+    c = math.cos(theta)
+    s = math.sin(theta)
     for shift in (-TWO_PI, 0.0, TWO_PI):
         k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams)
         for k in range(k_lo, k_hi + 1):
-            phi = theta + offsets[k]
-            t = ray_segment_distance(x, y, math.cos(phi), math.sin(phi), ax, ay, bx, by)
+            ux = c * beam_cos[k] - s * beam_sin[k]
+            uy = s * beam_cos[k] + c * beam_sin[k]
+            t = ray_segment_distance(x, y, ux, uy, ax, ay, bx, by)
             if t < out[k]:
                 out[k] = t
 
 
 @jit
-def scan_exact(x, y, theta, offsets, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out):
+def scan_exact(x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls,
+               out):  # fmt: skip
     """Noise-free ranges of all beams into ``out`` (``max_range`` where nothing is hit).
 
     Parameters
     ----------
     x, y, theta : float
         Robot pose (m, m, rad).
-    offsets : ndarray, shape (K,)
-        Beam directions relative to the heading (:func:`beam_offsets`), rad.
+    beam_cos, beam_sin : ndarray, shape (K,)
+        Cosine and sine of the beam offsets relative to the heading (:func:`beam_offsets`).
     fov, max_range : float
         Field of view (rad) and maximum range R_s (m).
     ox, oy, orad : ndarray, shape (>= n_obs,)
@@ -98,10 +105,10 @@ def scan_exact(x, y, theta, offsets, fov, max_range, ox, oy, orad, n_obs, walls,
     out[:] = max_range
     for i in range(n_obs):
         if orad[i] > 0.0:
-            _scan_disc(x, y, theta, offsets, fov, max_range, ox[i], oy[i], orad[i], out)
+            _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out)
     for w in range(n_walls):
         _scan_segment(
-            x, y, theta, offsets, fov, max_range,
+            x, y, theta, beam_cos, beam_sin, fov, max_range,
             walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3], out,
         )  # fmt: skip
 

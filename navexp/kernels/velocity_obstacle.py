@@ -184,8 +184,14 @@ def vo_obstacles(ox, oy, ovx, ovy, orad, group, n_obs, group_vx, group_vy, wall_
 
 
 @jit
-def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, step):
+def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, step, work, cand_d,
+               cand_done):  # fmt: skip
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
+
+    Candidates are tried from the one nearest the target direction outwards; the
+    first that collides with nothing within the horizon is taken (ties: lower
+    ``u``). Only if all collide are all times to collision computed, and the one
+    colliding latest is taken (ties: nearer the target direction).
 
     Parameters
     ----------
@@ -200,6 +206,10 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
         Parameter vector (:mod:`navexp.kernels.params`).
     seed, step : int
         Keys of the velocity noise.
+    work : ndarray, shape (>= n_discs, 5)
+        Scratch: the obstacles that can be reached within the horizon, relative to the robot.
+    cand_d, cand_done : ndarray, shape (M,)
+        Scratch (float, bool).
     """
     speed = params[P_SPEED]
     u_max = params[P_MAX_TURN_RATE]
@@ -208,35 +218,57 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
     d_safe = params[P_D_SAFE]
     noise = params[P_VELOCITY_NOISE_STD]
     m = int(params[P_CANDIDATES])
+    # obstacles that could come within reach inside the horizon (distance culling)
+    n = 0
+    for i in range(n_discs):
+        px = discs[i, 0] - x
+        py = discs[i, 1] - y
+        ovx = discs[i, 2]
+        ovy = discs[i, 3]
+        if noise > 0.0:
+            ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
+            ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
+        reach = discs[i, 4] + d_safe
+        if math.sqrt(px * px + py * py) - reach > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon:
+            continue  # cannot come within reach inside the horizon
+        work[n, 0] = px
+        work[n, 1] = py
+        work[n, 2] = ovx
+        work[n, 3] = ovy
+        work[n, 4] = reach
+        n += 1
     target = math.atan2(target_y - y, target_x - x)
-    best_free = -1
-    best_free_d = math.inf
-    best_late = 0
-    best_late_t = -1.0
-    best_late_d = math.inf
+    for j in range(m):
+        cand_d[j] = abs(wrap_angle(theta + (-u_max + 2.0 * u_max * j / (m - 1)) * dt - target))
+        cand_done[j] = False
+    for _ in range(m):
+        j = -1
+        for k in range(m):
+            if not cand_done[k] and (j < 0 or cand_d[k] < cand_d[j]):
+                j = k
+        cand_done[j] = True
+        u = -u_max + 2.0 * u_max * j / (m - 1)
+        vx = speed * math.cos(theta + u * dt)
+        vy = speed * math.sin(theta + u * dt)
+        free = True
+        for i in range(n):
+            w = time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3],
+                                  work[i, 4], horizon)  # fmt: skip
+            if w < math.inf:
+                free = False
+                break
+        if free:
+            return u
+    best = 0
+    best_t = -1.0
     for j in range(m):
         u = -u_max + 2.0 * u_max * j / (m - 1)
-        psi = theta + u * dt
-        vx = speed * math.cos(psi)
-        vy = speed * math.sin(psi)
+        vx = speed * math.cos(theta + u * dt)
+        vy = speed * math.sin(theta + u * dt)
         t_min = math.inf
-        for i in range(n_discs):
-            px = discs[i, 0] - x
-            py = discs[i, 1] - y
-            reach = discs[i, 4] + d_safe
-            ovx = discs[i, 2]
-            ovy = discs[i, 3]
-            if noise > 0.0:
-                ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
-                ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
-            if math.hypot(px, py) - reach > (speed + math.hypot(ovx, ovy)) * horizon:
-                continue  # cannot come within reach inside the horizon
-            t_min = min(t_min, time_to_collision(px, py, vx - ovx, vy - ovy, reach, horizon))
-        d = abs(wrap_angle(psi - target))
-        if t_min == math.inf:
-            if d < best_free_d:
-                best_free, best_free_d = j, d
-        elif t_min > best_late_t or (t_min == best_late_t and d < best_late_d):
-            best_late, best_late_t, best_late_d = j, t_min, d
-    j = best_free if best_free >= 0 else best_late
-    return -u_max + 2.0 * u_max * j / (m - 1)
+        for i in range(n):
+            t_min = min(t_min, time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2],
+                                                 vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
+        if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
+            best, best_t = j, t_min
+    return -u_max + 2.0 * u_max * best / (m - 1)

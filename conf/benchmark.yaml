@@ -1,0 +1,17 @@
+# pipelines/benchmark.py: throughput of the episode kernels on the crowd scenario.
+out: outputs/benchmarks/benchmark.json
+controllers: [integrated, vo]
+obstacles: [10, 50, 200]
+beams: [90, 360, 1440]
+episodes: 128         # per throughput measurement (one chunk)
+max_time: 30.0        # s per episode in throughput runs
+numpy_episodes: 2     # plain-NumPy reference episodes (slow)
+study_episodes: 10000 # the study-point measurement (100 s max time)
+study_obstacles: 16   # the default crowd (density 0.05)
+
+hydra:
+  run:
+    dir: outputs/runs/benchmark/${now:%Y-%m-%d_%H-%M-%S}
+  output_subdir: null
+  job:
+    chdir: false

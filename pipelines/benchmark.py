@@ -1,0 +1,75 @@
+"""Benchmark the episode kernels: robot-steps/s by controller, obstacles, beams, threads.
+
+    python pipelines/benchmark.py                       # full table (a few minutes)
+    python pipelines/benchmark.py obstacles=[50] beams=[360] study_episodes=1000
+    python pipelines/benchmark.py out=/tmp/bench.json
+
+Prints a table and writes JSON records to ``out``. Numbers only: nothing is asserted.
+"""
+
+import json
+import tempfile
+from pathlib import Path
+
+import hydra
+import numba
+from omegaconf import DictConfig
+
+from navexp import benchmark as B
+
+
+def print_table(rows, keys):
+    widths = [
+        max(len(k), *(len(f"{r[k]:,.0f}" if isinstance(r[k], float) else str(r[k])) for r in rows))
+        for k in keys
+    ]
+    print("  ".join(k.rjust(w) for k, w in zip(keys, widths, strict=True)))
+    for r in rows:
+        cells = [f"{r[k]:,.0f}" if isinstance(r[k], float) else str(r[k]) for k in keys]
+        print("  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True)))
+
+
+@hydra.main(config_path="../conf", config_name="benchmark", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    with tempfile.TemporaryDirectory() as cache:
+        cold, warm = B.compile_times(cache)
+    compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
+    print("compile (cold cache) vs load (warm cache), first call in a fresh process:")
+    for c in cfg.controllers:
+        print(f"  {c}: cold {cold[c]['first_call_s']:.1f} s, warm {warm[c]['first_call_s']:.2f} s, "
+              f"warm cache hits {warm[c]['cache_hits']}, compiled {warm[c]['cache_misses']}")  # fmt: skip
+    all_threads = numba.config.NUMBA_NUM_THREADS
+    rows = []
+    for c in cfg.controllers:
+        for n in cfg.obstacles:
+            for k in cfg.beams:
+                for t in sorted({1, all_threads}):
+                    r = B.throughput(c, n, k, t, cfg.episodes, cfg.max_time)
+                    rows.append({**r, "compile_s": compile_s[c]})
+    print(f"\nkernel throughput ({cfg.episodes} episodes of up to {cfg.max_time:g} s, crowd):")
+    print_table(rows, ["controller", "obstacles", "beams", "threads", "steps_per_s",
+                       "steps_per_s_per_thread", "episodes_per_s"])  # fmt: skip
+    print("\nplain-NumPy reference vs numba (1 thread):")
+    ratios = []
+    for c in cfg.controllers:
+        ref = B.numpy_reference_speed(c, 50, 360, cfg.numpy_episodes)
+        fast = B.throughput(c, 50, 360, 1, cfg.episodes, cfg.max_time)
+        ratios.append({**ref, "numba_steps_per_s": fast["steps_per_s"],
+                       "ratio": fast["steps_per_s"] / ref["steps_per_s"]})  # fmt: skip
+        print(f"  {c}: numpy {ref['steps_per_s']:,.0f} steps/s, numba {fast['steps_per_s']:,.0f}: "
+              f"{ratios[-1]['ratio']:,.0f}x")  # fmt: skip
+    print(
+        f"\nstudy point: {cfg.study_episodes} episodes, {cfg.study_obstacles} obstacles, 100 s max, {all_threads} threads:"
+    )
+    studies = [B.study_point(c, cfg.study_obstacles, cfg.study_episodes) for c in cfg.controllers]
+    for s in studies:
+        print(f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB")
+    out = Path(cfg.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"throughput": rows, "numpy_reference": ratios, "study_point": studies,
+                               "compile": {"cold": cold, "warm": warm}}, indent=2))  # fmt: skip
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    main()
