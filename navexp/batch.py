@@ -181,7 +181,7 @@ def simulate_batch(cfg: Config, progress=None) -> BatchResult:
     validate(cfg)
     if cfg.sim.threads > 0:
         numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
-    scenario = build_scenario(cfg.scenario)
+    scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
     kernel = episode_kernel(cfg.controller.name, scenario.motion)
     params = pack_params(cfg, scenario)
     offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
@@ -274,6 +274,8 @@ def _trace_frames(trace_r, trace_o, arrays, dt):
                     "theta": trace_r[e, steps, P.T_THETA],
                     "u": trace_r[e, steps, P.T_U],
                     "clearance": trace_r[e, steps, P.T_CLEARANCE],
+                    "target_x": arrays["poses"][e, P.S_TARGET_X],
+                    "target_y": arrays["poses"][e, P.S_TARGET_Y],
                 }
             )
         )

@@ -95,6 +95,8 @@ class PedestrianScenarioConfig:
     target_radius: float = 0.5  # R_T, m
     min_distance: float = 8.0  # m, start-to-target distance lower bound
     max_distance: float = 15.0  # m, upper bound
+    start_clearance: float = 0.5  # m, starts closer than this to a pedestrian are resampled
+    min_recording_left: float = 30.0  # s, start times leave at least this much recording
 
 
 @dataclass(frozen=True)
@@ -248,6 +250,7 @@ def validate(cfg: Config) -> Config:
         )
         _require(s.pedestrian_radius > 0, "scenario.pedestrian_radius", s.pedestrian_radius, "> 0")
         _require(s.min_distance > 0, "scenario.min_distance", s.min_distance, "> 0")
+        _require(s.start_clearance >= 0, "scenario.start_clearance", s.start_clearance, ">= 0")
         _require(
             s.max_distance >= s.min_distance,
             "scenario.max_distance",

@@ -67,9 +67,8 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     if seed is not None:
         obstacles = read_traces(study_dir, "obstacles")
         row = df[df.seed == seed].iloc[0]
-        target = (float(row.get("scenario.length", 20.0)), 0.0)
         figures["trajectories"] = plots.trajectory_figure(
-            robot[robot.seed == seed], obstacles[obstacles.seed == seed], target=target,
+            robot[robot.seed == seed], obstacles[obstacles.seed == seed],
             target_radius=float(row["scenario.target_radius"]),
         )  # fmt: skip
     else:

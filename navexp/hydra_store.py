@@ -110,7 +110,7 @@ def check_feasible(cfg: C.Config) -> None:
     from navexp.scenarios import build_scenario
 
     seed = episode_seeds(cfg, np.arange(1))[0]
-    build_scenario(cfg.scenario).sample(np.random.default_rng(seed))
+    build_scenario(cfg.scenario, horizon=cfg.sim.max_time).sample(np.random.default_rng(seed))
 
 
 def preflight(argv: list[str], config_name: str = "config") -> list[C.Config]:

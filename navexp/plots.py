@@ -107,7 +107,9 @@ def efficiency_figure(df: pd.DataFrame, x: str):
     for controller, label, rows in _series(df, x):
         for ax, metric in zip(axes, ("time_to_goal", "path_efficiency"), strict=True):
             stats = [(v, *_mean_ci(g[metric])) for v, g in rows.groupby(x)]
-            xs, mean, half = (np.array(c, dtype=float) for c in zip(*stats, strict=True))
+            xs = [v for v, _, _ in stats]  # numbers, or categories such as scenario.dataset
+            mean = np.array([m for _, m, _ in stats])
+            half = np.array([h for _, _, h in stats])
             ax.errorbar(xs, mean, yerr=half, marker="o", capsize=3, label=label,
                         color=COLORS.get(controller) if label == controller else None)  # fmt: skip
     axes[0].set_ylabel("time to goal (s)")
@@ -141,14 +143,14 @@ def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: floa
     return fig
 
 
-def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target=(20.0, 0.0),
-                      target_radius: float = 0.5, instants: int = 5):  # fmt: skip
+def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target_radius: float = 0.5,
+                      instants: int = 5):  # fmt: skip
     """Both controllers' paths through the same crowd; obstacles at a few instants, fading.
 
     Parameters
     ----------
     robot, obstacles : pandas.DataFrame
-        Trace rows of one episode (columns ``controller, t, x, y`` and
+        Trace rows of one episode (columns ``controller, t, x, y, target_x, target_y`` and
         ``controller, t, obstacle, x, y, radius``); obstacles are drawn from the
         first controller's trace (the crowd is the same for both).
     """
@@ -165,8 +167,10 @@ def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target=(20.0
         rows = rows.sort_values("t")
         ax.plot(rows["x"], rows["y"], color=COLORS.get(controller), lw=2, label=controller)
         ax.plot(rows["x"].iloc[-1], rows["y"].iloc[-1], "x", color=COLORS.get(controller))
+    first_rows = robot.sort_values("t").iloc[0]
+    target = (first_rows["target_x"], first_rows["target_y"])
     ax.add_patch(plt.Circle(target, target_radius, color="tab:green", alpha=0.5, label="target"))
-    ax.plot(0, 0, "ko", label="start")
+    ax.plot(first_rows["x"], first_rows["y"], "ko", label="start")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")

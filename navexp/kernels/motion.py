@@ -10,6 +10,8 @@ import math
 
 from navexp.kernels.jit import jit
 
+FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
+
 
 @jit
 def reflect(p, v, lo, hi):
@@ -67,8 +69,11 @@ def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx
     velocity is the finite difference of those frames.
     """
     n_frames = track_x.shape[0]
-    f = int(math.floor(t / frame_dt))
-    alpha = t / frame_dt - f
+    pos = t / frame_dt
+    f = int(math.floor(pos + FRAME_EPS))  # t = k * frame_dt lands on frame k despite rounding
+    alpha = pos - f
+    if alpha < FRAME_EPS:
+        alpha = 0.0
     for i in range(n):
         p = columns[i]
         orad[i] = 0.0

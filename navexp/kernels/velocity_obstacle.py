@@ -229,7 +229,10 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
             ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
             ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
         reach = discs[i, 4] + d_safe
-        if math.sqrt(px * px + py * py) - reach > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon:
+        if (
+            math.sqrt(px * px + py * py) - reach
+            > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
+        ):
             continue  # cannot come within reach inside the horizon
         work[n, 0] = px
         work[n, 1] = py

@@ -69,8 +69,12 @@ class Scenario:
         raise NotImplementedError
 
 
-def build_scenario(cfg) -> Scenario:
-    """The :class:`Scenario` for a scenario config (``cfg.name`` selects it)."""
+def build_scenario(cfg, horizon: float = 100.0) -> Scenario:
+    """The :class:`Scenario` for a scenario config (``cfg.name`` selects it).
+
+    ``horizon`` (s, the episode's ``sim.max_time``) bounds which recorded
+    pedestrians an episode needs; it never changes what an episode sees.
+    """
     from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
 
     if cfg.name == "crowd":
@@ -80,5 +84,5 @@ def build_scenario(cfg) -> Scenario:
     if cfg.name == "pedestrians":
         from navexp.scenarios.pedestrians import PedestrianScenario
 
-        return PedestrianScenario(cfg)
+        return PedestrianScenario(cfg, horizon)
     raise ValueError(f"scenario.name={cfg.name!r}: unknown scenario")

@@ -1,0 +1,230 @@
+"""Recorded pedestrians (ETH/UCY) replayed as the moving environment.
+
+Each pedestrian is a disc on its recorded path, linearly interpolated between
+annotated frames (0.4 s apart) and present only while recorded; pedestrians do
+not react to the robot. An episode samples a start time in the recording and a
+start and target on opposite sides of the scene's walkable extent, across the
+main direction of walking, 8-15 m apart.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from navexp.config import ConfigError, PedestrianScenarioConfig
+from navexp.kernels.params import D_RADIUS, N_DISC
+from navexp.scenarios.base import EpisodeSample, Scenario
+
+FRAME_DT = 0.4  # s between consecutive annotated frames, in every file
+DATASET_FILES = {
+    "eth": "biwi_eth.txt",
+    "hotel": "biwi_hotel.txt",
+    "zara1": "crowds_zara01.txt",
+    "zara2": "crowds_zara02.txt",
+    "univ": "students001.txt",
+}
+SIDE_BAND = 0.15  # start and target lie in the outer 15% of the extent across the flow
+EXTENT_QUANTILES = (0.02, 0.98)  # walkable extent: robust to a few stray annotations
+MAX_TRIES = 10_000
+
+
+class PedestrianDataError(ValueError):
+    """A malformed recording; the message names the file and the line."""
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A scene as dense tables: ``x[f, p]``, ``y[f, p]`` (m), NaN where ``p`` is absent.
+
+    Attributes
+    ----------
+    path : str
+    frames : ndarray of int, shape (F,)
+        Original frame numbers of the rows.
+    ids : ndarray of int, shape (P,)
+        Pedestrian ids of the columns.
+    x, y : ndarray, shape (F, P)
+    """
+
+    path: str
+    frames: np.ndarray
+    ids: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        """Seconds from the first to the last frame."""
+        return (len(self.frames) - 1) * FRAME_DT
+
+
+def dataset_path(name: str) -> Path:
+    """The packaged file of a dataset name (``eth``, ``hotel``, ``zara1``, ``zara2``, ``univ``)."""
+    return Path(str(resources.files("navexp.data") / "pedestrians" / DATASET_FILES[name]))
+
+
+def _parse_int(text: str, where: str, what: str) -> int:
+    value = float(text)
+    if value != int(value):
+        raise PedestrianDataError(f"{where}: {what} {text!r} is not a whole number")
+    return int(value)
+
+
+@functools.lru_cache(maxsize=16)
+def load_recording(path: str) -> Recording:
+    """Read a recording with 4 (``frame id x y``) or 6 (``... vx vy``) columns.
+
+    Raises
+    ------
+    PedestrianDataError
+        On a malformed line (wrong column count, a non-number, a fractional frame
+        or id, a duplicate (frame, id), frames off the file's frame step); the
+        message names the file and the line.
+    """
+    rows = []
+    n_cols = None
+    with open(path, encoding="utf-8") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            fields = line.split()
+            if not fields:
+                continue
+            where = f"{path}:{lineno}"
+            if len(fields) not in (4, 6):
+                raise PedestrianDataError(f"{where}: expected 4 or 6 columns, found {len(fields)}")
+            if n_cols is None:
+                n_cols = len(fields)
+            elif len(fields) != n_cols:
+                raise PedestrianDataError(
+                    f"{where}: {len(fields)} columns, earlier lines have {n_cols}"
+                )
+            try:
+                values = [float(f) for f in fields]
+            except ValueError:
+                raise PedestrianDataError(f"{where}: not a number in {line.strip()!r}") from None
+            if not np.isfinite(values).all():
+                raise PedestrianDataError(f"{where}: non-finite value in {line.strip()!r}")
+            frame = _parse_int(fields[0], where, "frame")
+            pid = _parse_int(fields[1], where, "pedestrian id")
+            rows.append((frame, pid, values[2], values[3], lineno))
+    if not rows:
+        raise PedestrianDataError(f"{path}:1: no data rows")
+    frames = np.array([r[0] for r in rows])
+    unique_frames = np.unique(frames)
+    step = int(np.gcd.reduce(np.diff(unique_frames))) if len(unique_frames) > 1 else 1
+    ids = np.unique([r[1] for r in rows])
+    first = unique_frames[0]
+    n_frames = (unique_frames[-1] - first) // step + 1
+    x = np.full((n_frames, len(ids)), np.nan)
+    y = np.full((n_frames, len(ids)), np.nan)
+    col = {pid: c for c, pid in enumerate(ids)}
+    for frame, pid, px, py, lineno in rows:
+        f = (frame - first) // step
+        c = col[pid]
+        if not np.isnan(x[f, c]):
+            raise PedestrianDataError(
+                f"{path}:{lineno}: pedestrian {pid} appears twice in frame {frame}"
+            )
+        x[f, c], y[f, c] = px, py
+    return Recording(str(path), first + step * np.arange(n_frames), ids, x, y)
+
+
+def flow_axes(rec: Recording) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors along the main walking direction and across it.
+
+    The main direction is the principal axis of all frame-to-frame displacements.
+    """
+    dx = np.diff(rec.x, axis=0).ravel()
+    dy = np.diff(rec.y, axis=0).ravel()
+    ok = ~np.isnan(dx)
+    d = np.column_stack([dx[ok], dy[ok]])
+    _, vecs = np.linalg.eigh(d.T @ d)
+    along = vecs[:, -1]
+    return along, np.array([-along[1], along[0]])
+
+
+class PedestrianScenario(Scenario):
+    """A recorded scene replayed around the robot."""
+
+    motion = "replay"
+    frame_dt = FRAME_DT
+
+    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float = 100.0) -> None:
+        super().__init__()
+        self.cfg = cfg
+        path = cfg.data_file if cfg.data_file else str(dataset_path(cfg.dataset))
+        if cfg.data_file and not Path(path).is_file():
+            raise ConfigError(f"scenario.data_file={path!r}: no such file")
+        self.recording = rec = load_recording(str(Path(path).resolve()))
+        self.track_x, self.track_y = rec.x, rec.y
+        self.horizon = horizon
+        self.along, self.across = flow_axes(rec)
+        pts = np.column_stack([rec.x.ravel(), rec.y.ravel()])
+        pts = pts[~np.isnan(pts[:, 0])]
+        u, w = pts @ self.along, pts @ self.across
+        self.u_range = np.quantile(u, EXTENT_QUANTILES)
+        self.w_range = np.quantile(w, EXTENT_QUANTILES)
+        present = ~np.isnan(rec.x)
+        self.first_frame = np.where(present.any(axis=0), present.argmax(axis=0), len(rec.frames))
+        self.last_frame = len(rec.frames) - 1 - present[::-1].argmax(axis=0)
+
+    def _point(self, u: float, w: float) -> np.ndarray:
+        return u * self.along + w * self.across
+
+    def sample(self, rng: np.random.Generator) -> EpisodeSample:
+        """Draw the start time, then start and target across the flow until both rules hold."""
+        cfg, rec = self.cfg, self.recording
+        t_max = max(0.0, rec.duration - cfg.min_recording_left)
+        (u_lo, u_hi), (w_lo, w_hi) = self.u_range, self.w_range
+        band = SIDE_BAND * (w_hi - w_lo)
+        for _ in range(MAX_TRIES):
+            t0 = float(rng.uniform(0.0, t_max))
+            near, far = (w_lo, w_hi) if rng.random() < 0.5 else (w_hi, w_lo)
+            sign = 1.0 if far > near else -1.0
+            start = self._point(rng.uniform(u_lo, u_hi), near + sign * rng.uniform(0, band))
+            target = self._point(rng.uniform(u_lo, u_hi), far - sign * rng.uniform(0, band))
+            dist = float(np.hypot(*(target - start)))
+            if not cfg.min_distance <= dist <= cfg.max_distance:
+                continue
+            if self._clearance_at(t0, start) < cfg.start_clearance:
+                continue
+            break
+        else:
+            raise ConfigError(
+                f"scenario.dataset={cfg.dataset!r}: found no start and target "
+                f"{cfg.min_distance}-{cfg.max_distance} m apart across the scene"
+            )
+        columns = self.columns_during(t0, t0 + self.horizon)
+        discs = np.zeros((len(columns), N_DISC))
+        discs[:, D_RADIUS] = cfg.pedestrian_radius
+        heading = float(np.arctan2(*(target - start)[::-1]))
+        pose = np.array([start[0], start[1], heading, target[0], target[1]])
+        return EpisodeSample(pose=pose, discs=discs, disc_group=columns, t0=t0)
+
+    def columns_during(self, t_from: float, t_to: float) -> np.ndarray:
+        """Pedestrians (columns) recorded at some time in ``[t_from, t_to]``."""
+        f_from = int(np.floor(t_from / FRAME_DT))
+        f_to = int(np.ceil(t_to / FRAME_DT))
+        keep = (self.last_frame >= f_from) & (self.first_frame <= f_to)
+        return np.flatnonzero(keep).astype(np.int64)
+
+    def positions_at(self, t: float) -> np.ndarray:
+        """Positions (P, 2) of all pedestrians at time ``t`` (NaN where absent), interpolated."""
+        from navexp.kernels.motion import replay_tracks
+
+        n = self.track_x.shape[1]
+        cols = np.arange(n, dtype=np.int64)
+        ox, oy, ovx, ovy, orad = (np.empty(n) for _ in range(5))
+        replay_tracks(t, FRAME_DT, self.track_x, self.track_y, cols, n, 1.0, ox, oy, ovx, ovy, orad)
+        return np.column_stack([ox, oy])
+
+    def _clearance_at(self, t: float, point: np.ndarray) -> float:
+        xy = self.positions_at(t)
+        ok = ~np.isnan(xy[:, 0])
+        if not ok.any():
+            return np.inf
+        return float((np.hypot(*(xy[ok] - point).T) - self.cfg.pedestrian_radius).min())

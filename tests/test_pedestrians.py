@@ -1,0 +1,136 @@
+"""Recorded pedestrians: loading both layouts, clear errors, exact replay, episodes."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from conftest import make_config
+
+from navexp import run_batch
+from navexp.batch import episode_seeds
+from navexp.config import PedestrianScenarioConfig
+from navexp.kernels.motion import replay_tracks
+from navexp.scenarios import build_scenario
+from navexp.scenarios.pedestrians import (
+    DATASET_FILES,
+    FRAME_DT,
+    PedestrianDataError,
+    dataset_path,
+    load_recording,
+)
+
+
+def write(tmp_path, text, name="scene.txt"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_both_layouts_load_ints_or_floats(tmp_path):
+    four = write(tmp_path, "0.0 1.0 1.5 2.0\n10.0 1.0 2.0 2.0\n10.0 2.0 5.0 5.0\n", "four.txt")
+    six = write(tmp_path, "0 1 1.5 2.0 1.25 0\n10 1 2.0 2.0 1.25 0\n10 2 5.0 5.0 0 0\n", "six.txt")
+    for path in (four, six):
+        rec = load_recording(path)
+        assert rec.ids.tolist() == [1, 2]
+        assert rec.frames.tolist() == [0, 10]
+        assert rec.x[0, 0] == 1.5 and np.isnan(rec.x[0, 1]) and rec.y[1, 1] == 5.0
+        assert rec.duration == pytest.approx(FRAME_DT)
+
+
+@pytest.mark.parametrize("name", sorted(DATASET_FILES))
+def test_shipped_scenes_load(name):
+    rec = load_recording(str(dataset_path(name)))
+    assert rec.x.shape[1] > 100
+    assert np.isfinite(rec.x).any(axis=0).all()  # every pedestrian recorded somewhere
+
+
+@pytest.mark.parametrize(
+    "text,line,what",
+    [
+        ("0 1 1.0 2.0\n10 1 1.0\n", 2, "expected 4 or 6 columns"),
+        ("0 1 1.0 2.0\n10 1 1.0 2.0 0 0\n", 2, "6 columns, earlier lines have 4"),
+        ("0 1 1.0 2.0\n\n10 1 x 2.0\n", 3, "not a number"),
+        ("0.5 1 1.0 2.0\n", 1, "frame '0.5' is not a whole number"),
+        ("0 1 1.0 2.0\n0 1 3.0 2.0\n", 2, "appears twice in frame 0"),
+        ("0 1 nan 2.0\n", 1, "non-finite"),
+    ],
+)
+def test_malformed_file_names_file_and_line(tmp_path, text, line, what):
+    path = write(tmp_path, text, f"bad{line}.txt")
+    with pytest.raises(PedestrianDataError, match=f"{path}:{line}: .*{what}"):
+        load_recording(path)
+
+
+def replay(rec, t):
+    n = rec.x.shape[1]
+    ox, oy, ovx, ovy, orad = (np.empty(n) for _ in range(5))
+    replay_tracks(t, FRAME_DT, rec.x, rec.y, np.arange(n), n, 0.25, ox, oy, ovx, ovy, orad)
+    return ox, oy, ovx, ovy, orad
+
+
+def test_replay_equals_recording_at_frames_and_velocity_is_finite_difference():
+    rec = load_recording(str(dataset_path("zara1")))
+    for f in range(0, rec.x.shape[0] - 1, 37):
+        ox, oy, ovx, ovy, orad = replay(rec, f * FRAME_DT)
+        present = ~np.isnan(rec.x[f])
+        np.testing.assert_array_equal(ox[present], rec.x[f, present])
+        np.testing.assert_array_equal(oy[present], rec.y[f, present])
+        assert (orad[~present] == 0).all() and (orad[present] == 0.25).all()
+        both = present & ~np.isnan(rec.x[f + 1])
+        np.testing.assert_allclose(ovx[both], (rec.x[f + 1, both] - rec.x[f, both]) / FRAME_DT)
+        np.testing.assert_allclose(ovy[both], (rec.y[f + 1, both] - rec.y[f, both]) / FRAME_DT)
+        # halfway: the midpoint of the two frames
+        mx, my, *_ = replay(rec, (f + 0.5) * FRAME_DT)
+        np.testing.assert_allclose(mx[both], 0.5 * (rec.x[f, both] + rec.x[f + 1, both]))
+        assert np.isnan(mx[present & np.isnan(rec.x[f + 1])]).all()  # gone after its last frame
+
+
+def ped_config(controller, dataset="zara2", episodes=20):
+    cfg = make_config(controller, episodes=episodes, max_time=30.0)
+    return dataclasses.replace(cfg, scenario=PedestrianScenarioConfig(dataset=dataset))
+
+
+@pytest.mark.parametrize("dataset", ["eth", "hotel", "univ"])
+def test_episodes_cross_the_scene_from_clear_starts(dataset):
+    cfg = ped_config("integrated", dataset)
+    scenario = build_scenario(cfg.scenario, horizon=30.0)
+    for seq in episode_seeds(cfg, np.arange(20)):
+        s = scenario.sample(np.random.default_rng(seq))
+        start, target = s.pose[:2], s.pose[3:]
+        assert 8.0 <= np.hypot(*(target - start)) <= 15.0
+        assert s.pose[2] == pytest.approx(math.atan2(*(target - start)[::-1]))
+        xy = scenario.positions_at(s.t0)
+        ok = ~np.isnan(xy[:, 0])
+        assert (np.hypot(*(xy[ok] - start).T) - 0.25 >= 0.5).all()
+        # start and target on opposite sides across the main flow
+        w = np.array([start, target]) @ scenario.across
+        lo, hi = scenario.w_range
+        assert min(w) <= lo + 0.15 * (hi - lo) + 1e-9 and max(w) >= hi - 0.15 * (hi - lo) - 1e-9
+
+
+def test_same_seed_same_episode_for_both_controllers():
+    a, b = ped_config("integrated"), ped_config("vo")
+    sa = build_scenario(a.scenario).sample(np.random.default_rng(episode_seeds(a, [3])[0]))
+    sb = build_scenario(b.scenario).sample(np.random.default_rng(episode_seeds(b, [3])[0]))
+    np.testing.assert_array_equal(sa.pose, sb.pose)
+    assert sa.t0 == sb.t0
+    np.testing.assert_array_equal(sa.disc_group, sb.disc_group)
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_pedestrian_batch_runs(controller):
+    df = run_batch(ped_config(controller, episodes=12))
+    assert len(df) == 12 and (df[["success", "collision", "timeout"]].sum(axis=1) == 1).all()
+    assert set(df.scenario) == {"pedestrians"} and set(df["scenario.dataset"]) == {"zara2"}
+
+
+def test_data_file_points_at_any_recording(tmp_path):
+    rows = [
+        f"{f} 1 {0.01 * f:.3f} {0.002 * f:.3f}\n{f} 2 {20 - 0.01 * f:.3f} 10.0\n"
+        for f in range(0, 2000, 10)
+    ]
+    path = write(tmp_path, "".join(rows))
+    cfg = dataclasses.replace(ped_config("vo"), scenario=PedestrianScenarioConfig(data_file=path))
+    df = run_batch(cfg)
+    assert set(df["scenario.data_file"]) == {path}
