@@ -134,3 +134,31 @@ def test_data_file_points_at_any_recording(tmp_path):
     cfg = dataclasses.replace(ped_config("vo"), scenario=PedestrianScenarioConfig(data_file=path))
     df = run_batch(cfg)
     assert set(df["scenario.data_file"]) == {path}
+
+
+@pytest.mark.parametrize(
+    "name,mean,peak",
+    [
+        ("eth", 6.2, 27),
+        ("hotel", 5.6, 18),
+        ("zara1", 5.8, 20),
+        ("zara2", 9.1, 18),
+        ("univ", 49.1, 75),
+    ],
+)
+def test_recordings_match_the_published_crowd_sizes(name, mean, peak):
+    # pedestrians per annotated frame, as the data README states them
+    rec = load_recording(str(dataset_path(name)))
+    per_frame = (~np.isnan(rec.x)).sum(axis=1)
+    assert per_frame[per_frame > 0].mean() == pytest.approx(mean, abs=0.05)
+    assert per_frame.max() == peak
+
+
+def test_frame_step_gaps_that_are_not_whole_steps_keep_tracks_contiguous(tmp_path):
+    # a 395-frame gap (not a multiple of 6), as in biwi_eth.txt
+    rows = [f"{f} 1 {f * 0.01:.2f} 0\n" for f in (0, 6, 12)] + [
+        f"{f} 2 {f * 0.01:.2f} 1\n" for f in (407, 413, 419)
+    ]
+    rec = load_recording(write(tmp_path, "".join(rows)))
+    assert rec.x.shape[0] == 71  # 12/6 = 2 rows, a gap, then 407/6 = 67.8 -> rows 68..70
+    assert np.isfinite(rec.x[68:71, 1]).all() and np.isfinite(rec.x[0:3, 0]).all()

@@ -45,7 +45,7 @@ class Recording:
     ----------
     path : str
     frames : ndarray of int, shape (F,)
-        Original frame numbers of the rows.
+        Frame numbers of the rows (first frame plus multiples of the frame step).
     ids : ndarray of int, shape (P,)
         Pedestrian ids of the columns.
     x, y : ndarray, shape (F, P)
@@ -75,6 +75,11 @@ def _parse_int(text: str, where: str, what: str) -> int:
     return int(value)
 
 
+def _frame_index(frame: int, first: int, step: int) -> int:
+    """Row of a frame: steps since the first frame, halves rounded up (one segment, one shift)."""
+    return int(np.floor((frame - first) / step + 0.5))
+
+
 @functools.lru_cache(maxsize=16)
 def load_recording(path: str) -> Recording:
     """Read a recording with 4 (``frame id x y``) or 6 (``... vx vy``) columns.
@@ -83,8 +88,15 @@ def load_recording(path: str) -> Recording:
     ------
     PedestrianDataError
         On a malformed line (wrong column count, a non-number, a fractional frame
-        or id, a duplicate (frame, id), frames off the file's frame step); the
-        message names the file and the line.
+        or id, a pedestrian twice in one frame); the message names the file and
+        the line.
+
+    Notes
+    -----
+    Row ``f`` of the tables is ``f * 0.4`` s after the first frame: frame numbers
+    are divided by the file's frame step (its most common gap between annotated
+    frames) and rounded, so a gap that is not a whole number of steps shifts what
+    follows by at most 0.2 s.
     """
     rows = []
     n_cols = None
@@ -115,15 +127,18 @@ def load_recording(path: str) -> Recording:
         raise PedestrianDataError(f"{path}:1: no data rows")
     frames = np.array([r[0] for r in rows])
     unique_frames = np.unique(frames)
-    step = int(np.gcd.reduce(np.diff(unique_frames))) if len(unique_frames) > 1 else 1
+    gaps = np.diff(unique_frames)
+    # the frame step is the usual gap between annotated frames (6 or 10); longer gaps
+    # are stretches with nobody in view, and need not be whole multiples of the step
+    step = int(np.bincount(gaps).argmax()) if len(gaps) else 1
     ids = np.unique([r[1] for r in rows])
     first = unique_frames[0]
-    n_frames = (unique_frames[-1] - first) // step + 1
+    n_frames = _frame_index(unique_frames[-1], first, step) + 1
     x = np.full((n_frames, len(ids)), np.nan)
     y = np.full((n_frames, len(ids)), np.nan)
     col = {pid: c for c, pid in enumerate(ids)}
     for frame, pid, px, py, lineno in rows:
-        f = (frame - first) // step
+        f = _frame_index(frame, first, step)
         c = col[pid]
         if not np.isnan(x[f, c]):
             raise PedestrianDataError(
