@@ -1,9 +1,9 @@
 # @package _global_
 # The first study a new user runs: both controllers over three crowd densities,
-# 4,000 episodes a point (about a minute on 2 cores, numba compilation included).
+# 10,000 episodes a point (under a minute on 2 cores, numba compilation included).
 study: quickstart
 sim:
-  episodes: 4000
+  episodes: 10000
   trace_episodes: 3
 hydra:
   sweeper:
