@@ -152,11 +152,11 @@ def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target_radiu
     robot, obstacles : pandas.DataFrame
         Trace rows of one episode (columns ``controller, t, x, y, target_x, target_y`` and
         ``controller, t, obstacle, x, y, radius``); obstacles are drawn from the
-        first controller's trace (the crowd is the same for both).
+        longest trace (the crowd is the same for both controllers).
     """
     fig, ax = plt.subplots(figsize=(9, 6))
-    first = sorted(obstacles["controller"].unique())[0]
-    crowd = obstacles[obstacles["controller"] == first]
+    longest = obstacles.groupby("controller")["t"].max().idxmax()
+    crowd = obstacles[obstacles["controller"] == longest]
     times = np.unique(crowd["t"])
     picks = times[np.linspace(0, len(times) - 1, min(instants, len(times))).astype(int)]
     for i, t in enumerate(picks):
