@@ -191,7 +191,7 @@ def simulate_batch(cfg: Config, progress=None) -> BatchResult:
     outcomes = np.empty(n_total, dtype=np.int64)
     metrics = np.empty((n_total, P.N_METRICS))
     seeds = np.empty(n_total, dtype=np.int64)
-    robot_trace = obstacle_trace = None
+    robot_trace = obstacle_trace = pd.DataFrame()
     for start in range(0, n_total, cfg.sim.chunk_size):
         idx = np.arange(start, min(start + cfg.sim.chunk_size, n_total))
         seeds[idx], arrays = sample_chunk(cfg, scenario, idx)
@@ -204,10 +204,7 @@ def simulate_batch(cfg: Config, progress=None) -> BatchResult:
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, arrays, cfg.sim.dt)
         if progress is not None:
             progress(len(idx))
-    frame = episode_frame(cfg, outcomes, metrics, seeds)
-    empty = pd.DataFrame()
-    return BatchResult(frame, robot_trace if robot_trace is not None else empty,
-                       obstacle_trace if obstacle_trace is not None else empty)  # fmt: skip
+    return BatchResult(episode_frame(cfg, outcomes, metrics, seeds), robot_trace, obstacle_trace)
 
 
 def run_batch(cfg: Config, progress=None) -> pd.DataFrame:

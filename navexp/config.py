@@ -200,6 +200,12 @@ def _require(ok: bool, key: str, value: Any, rule: str) -> None:
         raise ConfigError(f"{key}={value!r}: must be {rule}")
 
 
+def _require_order(group: str, low: str, high: str, obj: Any) -> None:
+    """``group.high >= group.low``."""
+    lo, hi = getattr(obj, low), getattr(obj, high)
+    _require(hi >= lo, f"{group}.{high}", hi, f">= {group}.{low} ({lo})")
+
+
 def validate(cfg: Config) -> Config:
     """Check every value rule; raise :class:`ConfigError` on the first broken one.
 
@@ -251,34 +257,19 @@ def validate(cfg: Config) -> Config:
         _require(s.pedestrian_radius > 0, "scenario.pedestrian_radius", s.pedestrian_radius, "> 0")
         _require(s.min_distance > 0, "scenario.min_distance", s.min_distance, "> 0")
         _require(s.start_clearance >= 0, "scenario.start_clearance", s.start_clearance, ">= 0")
-        _require(
-            s.max_distance >= s.min_distance,
-            "scenario.max_distance",
-            s.max_distance,
-            f">= scenario.min_distance ({s.min_distance})",
-        )
+        _require_order("scenario", "min_distance", "max_distance", s)
     else:
         _require(s.density >= 0, "scenario.density", s.density, ">= 0")
         _require(
             s.obstacle_speed_max >= 0, "scenario.obstacle_speed_max", s.obstacle_speed_max, ">= 0"
         )
         _require(s.radius_min > 0, "scenario.radius_min", s.radius_min, "> 0")
-        _require(
-            s.radius_max >= s.radius_min,
-            "scenario.radius_max",
-            s.radius_max,
-            f">= scenario.radius_min ({s.radius_min})",
-        )
+        _require_order("scenario", "radius_min", "radius_max", s)
         _require(s.length > 0, "scenario.length", s.length, "> 0")
         _require(s.width > 0, "scenario.width", s.width, "> 0")
         _require(s.walls in WALLS, "scenario.walls", s.walls, f"one of {WALLS}")
         _require(s.group_size_min >= 1, "scenario.group_size_min", s.group_size_min, ">= 1")
-        _require(
-            s.group_size_max >= s.group_size_min,
-            "scenario.group_size_max",
-            s.group_size_max,
-            f">= scenario.group_size_min ({s.group_size_min})",
-        )
+        _require_order("scenario", "group_size_min", "group_size_max", s)
         _require(s.group_spread >= 0, "scenario.group_spread", s.group_spread, ">= 0")
         _require(s.jitter_amplitude >= 0, "scenario.jitter_amplitude", s.jitter_amplitude, ">= 0")
     _require(sen.beams >= 1, "sensor.beams", sen.beams, ">= 1")

@@ -47,25 +47,25 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, 
 def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):
     study = tmp_path / "study"
     args = [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "-m", "controller=integrated,vo",
-            "sim.episodes=6000", "sim.chunk_size=200", "sim.progress=false", "hydra.launcher.n_jobs=1",
+            "sim.episodes=12000", "sim.chunk_size=200", "sim.progress=false", "hydra.launcher.n_jobs=1",
             f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}"]  # fmt: skip
     proc = subprocess.Popen(args, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)  # fmt: skip
     deadline = time.time() + 300
     while not list(study.glob("part-*.parquet")) and time.time() < deadline:
         time.sleep(0.2)
-    time.sleep(1.0)  # the second job is now mid-run
+    time.sleep(0.5)  # the second job is now mid-run
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     parts = list(study.glob("part-*.parquet"))
     assert len(parts) == 1, "the killed job must leave no part"
-    assert len(pd.read_parquet(study)) == 6000
+    assert len(pd.read_parquet(study)) == 12000
     rerun = run_cli("simulate.py", *args[2:])
     assert "2 sweep point(s): 1 complete, skipped; 1 to run" in rerun.stdout
     df = pd.read_parquet(study)
-    assert len(df) == 12000
+    assert len(df) == 24000
     assert not df.duplicated(["controller", "episode"]).any()
-    assert (df.groupby("controller").episode.nunique() == 6000).all()
+    assert (df.groupby("controller").episode.nunique() == 12000).all()
     assert not list(study.glob(".*.tmp"))
 
 
