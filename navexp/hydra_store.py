@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import re
 import sys
 import typing
 from dataclasses import MISSING, dataclass, field
@@ -141,6 +142,10 @@ def preflight(argv: list[str], config_name: str = "config") -> list[C.Config]:
         if err.__cause__ is not None and str(err.__cause__) not in message:
             message = f"{message}: {str(err.__cause__).splitlines()[0]}"
         message = " ".join(message.split())
+        message = re.sub(
+            r"To append to your config use \S+: ", "", message
+        )  # not for typed configs
+        message = re.sub(r" \w+_schema\b", "", message)  # schemas are not options to choose
         print(f"navexp: error: {message}", file=sys.stderr)
         sys.exit(EXIT_BAD_CONFIG)
     finally:

@@ -108,11 +108,19 @@ def test_chunking_does_not_change_rows():
 
 @pytest.mark.parametrize(
     "controller,scenario,walls",
-    [("integrated", "crowd", "none"), ("vo", "crowd", "none"), ("integrated", "groups", "corridor")],
+    [
+        ("integrated", "crowd", "none"),
+        ("vo", "crowd", "none"),
+        ("integrated", "groups", "corridor"),
+    ],
 )
 def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls):
-    cfg = make_config(controller, scenario, density=0.08, episodes=6, trace_episodes=6, max_time=30.0)
-    cfg = dataclasses.replace(cfg, scenario=dataclasses.replace(cfg.scenario, walls=walls, width=8.0))
+    cfg = make_config(
+        controller, scenario, density=0.08, episodes=6, trace_episodes=6, max_time=30.0
+    )
+    cfg = dataclasses.replace(
+        cfg, scenario=dataclasses.replace(cfg.scenario, walls=walls, width=8.0)
+    )
     result = simulate_batch(cfg)
     scenario = build_scenario(cfg.scenario)
     seeds = episode_seeds(cfg, np.arange(6))
