@@ -46,15 +46,33 @@ def swept_parameters(df: pd.DataFrame) -> list[str]:
 
 
 def _series(df: pd.DataFrame, x: str):
-    """Groups of rows per line: controller plus any other swept parameter."""
+    """Lines to draw: one per controller and combination of the other swept parameters.
+
+    Yields ``(label, style, rows)``; the controller sets the line style (and the
+    colour when nothing else is swept), the other parameters a colour from viridis.
+    """
     others = [p for p in swept_parameters(df) if p != x]
-    keys = ["controller"] + others
-    for key, rows in df.groupby(keys, dropna=False):
+    combos = sorted(df.groupby(others, dropna=False).groups) if others else [()]
+    for key, rows in df.groupby(["controller"] + others, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
+        controller, rest = key[0], key[1:]
         label = ", ".join(
-            [str(key[0])] + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]
+            [str(controller)] + [f"{k}={v}" for k, v in zip(others, rest, strict=True)]
         )
-        yield key[0], label, rows
+        style = {"ls": "-" if controller == "integrated" else "--", "marker": "o"}
+        if others:
+            rest = rest if len(others) > 1 else rest[0]
+            style["color"] = plt.cm.viridis(combos.index(rest) / max(len(combos) - 1, 1))
+        else:
+            style["color"] = COLORS.get(controller)
+        yield label, style, rows
+
+
+def _legend(ax, n_lines: int) -> None:
+    if n_lines > 4:  # many lines: keep the legend off the data
+        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    else:
+        ax.legend(fontsize="small")
 
 
 def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
@@ -75,19 +93,20 @@ def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
 def rates_figure(df: pd.DataFrame, x: str):
     """Success and collision rate against ``x`` per controller, 95% Wilson intervals."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
-    for controller, label, rows in _series(df, x):
+    n_lines = 0
+    for label, style, rows in _series(df, x):
+        n_lines += 1
         s = rate_summary(rows, [x]).sort_values(x)
         for ax, name in zip(axes, ("success", "collision"), strict=True):
             rate = s[f"{name}_rate"]
             err = np.clip([rate - s[f"{name}_lo"], s[f"{name}_hi"] - rate], 0.0, None)
-            ax.errorbar(s[x], rate, yerr=err, marker="o", capsize=3, label=label,
-                        color=COLORS.get(controller) if label == controller else None)  # fmt: skip
+            ax.errorbar(s[x], rate, yerr=err, capsize=3, label=label, **style)
     for ax, name in zip(axes, ("success", "collision"), strict=True):
         ax.set_xlabel(x)
         ax.set_ylabel(f"{name} rate")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize="small")
+    _legend(axes[1], n_lines)
     fig.suptitle("Outcome rates (95% Wilson intervals)")
     fig.tight_layout()
     return fig
@@ -104,20 +123,21 @@ def _mean_ci(values: pd.Series) -> tuple[float, float]:
 def efficiency_figure(df: pd.DataFrame, x: str):
     """Time to goal and path efficiency (successful episodes) against ``x``, mean +- 95% CI."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
-    for controller, label, rows in _series(df, x):
+    n_lines = 0
+    for label, style, rows in _series(df, x):
+        n_lines += 1
         for ax, metric in zip(axes, ("time_to_goal", "path_efficiency"), strict=True):
             stats = [(v, *_mean_ci(g[metric])) for v, g in rows.groupby(x)]
             xs = [v for v, _, _ in stats]  # numbers, or categories such as scenario.dataset
             mean = np.array([m for _, m, _ in stats])
             half = np.array([h for _, _, h in stats])
-            ax.errorbar(xs, mean, yerr=half, marker="o", capsize=3, label=label,
-                        color=COLORS.get(controller) if label == controller else None)  # fmt: skip
+            ax.errorbar(xs, mean, yerr=half, capsize=3, label=label, **style)
     axes[0].set_ylabel("time to goal (s)")
     axes[1].set_ylabel("path efficiency")
     for ax in axes:
         ax.set_xlabel(x)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize="small")
+    _legend(axes[1], n_lines)
     fig.suptitle("Successful episodes (mean, 95% CI)")
     fig.tight_layout()
     return fig
