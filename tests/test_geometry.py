@@ -26,6 +26,7 @@ def test_wrap_angle_range_and_edges():
     assert wrap_angle(-7.0) == pytest.approx(-7.0 + 2 * math.pi)
 
 
+@settings(deadline=None)  # the first example may include numba's compile or cache load
 @given(st.floats(-1e3, 1e3, allow_nan=False))
 def test_wrap_angle_matches_numpy(a):
     w = wrap_angle(a)
