@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import types
 import typing
 from dataclasses import fields
 from datetime import datetime, timezone
@@ -66,8 +65,8 @@ _GROUPS = (
 _ARROW_TYPES = {float: pa.float64(), int: pa.int64(), bool: pa.bool_(), str: pa.string()}
 
 
-def _arrow_type(annotation) -> pa.DataType:
-    hint = typing.get_type_hints(types.SimpleNamespace(__annotations__={"x": annotation}))["x"]
+def _arrow_type(hint) -> pa.DataType:
+    """Arrow type of a resolved field type (``Optional[X]`` is a nullable ``X``)."""
     args = [a for a in typing.get_args(hint) if a is not type(None)]
     return _ARROW_TYPES[args[0] if args else hint]
 
