@@ -89,23 +89,25 @@ def clearance(x, y, discs, walls):
     return max(min(d), 0.0)
 
 
-def blocked_headings(ranges, offsets, max_range, look_ahead, d_safe):
-    """Blocked grid headings by a direct check of every heading against every return point.
+def blocked_headings(ranges, offsets, max_range, look_ahead, d_safe, headings=None):
+    """Blocked headings by a direct check of every heading against every return point.
 
     Heading ``j`` is blocked if its look-ahead segment of length ``look_ahead``
     passes within ``d_safe`` of a return point, or if a point within ``d_safe``
-    lies less than 90 degrees off it.
+    lies less than 90 degrees off it. ``headings`` (rad, relative to the robot's
+    heading) default to the grid of beam ``offsets``.
     """
     ranges = np.asarray(ranges)
     offsets = np.asarray(offsets)
+    headings = offsets if headings is None else np.atleast_1d(np.asarray(headings, dtype=float))
     ret = ranges < max_range
     pts = np.column_stack([ranges * np.cos(offsets), ranges * np.sin(offsets)])[ret]  # robot frame
     rho = ranges[ret]
-    heading = np.column_stack([np.cos(offsets), np.sin(offsets)])  # (J, 2)
+    heading = np.column_stack([np.cos(headings), np.sin(headings)])  # (J, 2)
     s = np.clip(heading @ pts.T, 0, look_ahead)  # (J, n) closest point parameter
     dist = np.linalg.norm(s[..., None] * heading[:, None, :] - pts[None], axis=-1)
     near = rho <= d_safe
-    ahead = np.cos(offsets[:, None] - offsets[ret][None, :]) > 1e-9  # strictly within 90 deg
+    ahead = np.cos(headings[:, None] - offsets[ret][None, :]) > 1e-9  # strictly within 90 deg
     blocked = np.where(near[None, :], ahead, dist < d_safe)
     return blocked.any(axis=1)
 
@@ -117,16 +119,12 @@ def integrated_control(x, y, theta, target, ranges, offsets, fov, max_range, loo
     offsets = np.asarray(offsets)
     dist = math.hypot(target[0] - x, target[1] - y)
     target_rel = float(wrap(math.atan2(target[1] - y, target[0] - x) - theta))
-    length = min(look_ahead, dist)
     # the target direction is checked with its own (possibly shorter) segment
-    ret = ranges < max_range
-    pts = np.column_stack([ranges * np.cos(offsets), ranges * np.sin(offsets)])[ret]
-    h = np.array([math.cos(target_rel), math.sin(target_rel)])
-    s = np.clip(pts @ h, 0, length)
-    dist_t = np.linalg.norm(s[:, None] * h - pts, axis=1)
-    near = ranges[ret] <= d_safe
-    blocks = np.where(near, np.cos(target_rel - offsets[ret]) > 1e-9, dist_t < d_safe)
-    free_target = abs(target_rel) <= 0.5 * fov and not blocks.any()
+    length = min(look_ahead, dist)
+    target_blocked = blocked_headings(
+        ranges, offsets, max_range, length, d_safe, headings=target_rel
+    )[0]
+    free_target = abs(target_rel) <= 0.5 * fov and not target_blocked
     if free_target:
         desired = target_rel
     else:

@@ -52,12 +52,15 @@ def test_min_distance_to_path_matches_dense_sampling(rng):
         u = rng.choice([0.0, rng.uniform(-3, 3)])
         speed, dt = rng.uniform(0.5, 2), rng.uniform(0.1, 3)
         p = rng.uniform(-4, 4, 2)
-        got = dubins_min_distance(x, y, theta, u, speed, dt, p[0], p[1])
+        x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
+        got = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, p[0], p[1])
         want = reference.path_min_distance(x, y, theta, u, speed, dt, p)
         assert got == pytest.approx(want, abs=1e-5)
 
 
 def test_min_distance_sees_a_target_passed_between_samples():
     # a quarter arc of radius 1 around (0, 1) passes at 0.1 m from (0.7, 0.3) mid-period
-    got = dubins_min_distance(0.0, 0.0, 0.0, 1.0, 1.0, math.pi / 2, 0.7071 * 0.9, 1 - 0.7071 * 0.9)
+    got = dubins_min_distance(
+        0.0, 0.0, 0.0, 1.0, 1.0, math.pi / 2, 1.0, 1.0, 0.7071 * 0.9, 1 - 0.7071 * 0.9
+    )
     assert got == pytest.approx(0.1, abs=1e-4)

@@ -44,14 +44,15 @@ def dubins_step(x, y, theta, u, speed, dt):
 
 
 @jit
-def dubins_min_distance(x, y, theta, u, speed, dt, px, py):
-    """Smallest distance (m) from point ``p`` to the path of one :func:`dubins_step`.
+def dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py):
+    """Smallest distance (m) from point ``p`` to the path of one :func:`dubins_step`
+    from ``(x, y, theta)`` that ends at ``(x1, y1)`` (the step's result, passed in
+    so that it is not computed twice).
 
     Exact: point-segment distance for a straight step; for an arc, the distance
     to the circle where the nearest circle point lies inside the swept angle,
     else the nearer end point.
     """
-    x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
     end = min(math.hypot(px - x, py - y), math.hypot(px - x1, py - y1))
     if abs(u) < STRAIGHT_EPS:
         ex = x1 - x

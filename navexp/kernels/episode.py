@@ -200,8 +200,9 @@ def episode_kernel(controller, motion):
                     trace_robot[e, step, T_U] = u
                 sum_abs_u += abs(u)
                 steps += 1
-                reached = dubins_min_distance(x, y, theta, u, speed, dt, tx, ty) <= target_r
-                x, y, theta = dubins_step(x, y, theta, u, speed, dt)
+                x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
+                reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
+                x, y, theta = x1, y1, theta1
                 if mot == MOTION_LINEAR:
                     advance_anchors(ax, ay, avx, avy, n_anchors, dt, params[P_X_MIN],
                                     params[P_X_MAX], params[P_Y_MIN], params[P_Y_MAX])  # fmt: skip

@@ -184,6 +184,12 @@ def vo_obstacles(ox, oy, ovx, ovy, orad, group, n_obs, group_vx, group_vy, wall_
 
 
 @jit
+def _candidate_rate(j, m, u_max):
+    """Turn rate of candidate ``j`` of ``m``, evenly spaced in [-U_max, U_max] (rad/s)."""
+    return -u_max + 2.0 * u_max * j / (m - 1)
+
+
+@jit
 def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, step, work, cand_d,
                cand_done):  # fmt: skip
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
@@ -242,7 +248,7 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
         n += 1
     target = math.atan2(target_y - y, target_x - x)
     for j in range(m):
-        cand_d[j] = abs(wrap_angle(theta + (-u_max + 2.0 * u_max * j / (m - 1)) * dt - target))
+        cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
         cand_done[j] = False
     for _ in range(m):
         j = -1
@@ -250,7 +256,7 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
             if not cand_done[k] and (j < 0 or cand_d[k] < cand_d[j]):
                 j = k
         cand_done[j] = True
-        u = -u_max + 2.0 * u_max * j / (m - 1)
+        u = _candidate_rate(j, m, u_max)
         vx = speed * math.cos(theta + u * dt)
         vy = speed * math.sin(theta + u * dt)
         free = True
@@ -265,7 +271,7 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
     best = 0
     best_t = -1.0
     for j in range(m):
-        u = -u_max + 2.0 * u_max * j / (m - 1)
+        u = _candidate_rate(j, m, u_max)
         vx = speed * math.cos(theta + u * dt)
         vy = speed * math.sin(theta + u * dt)
         t_min = math.inf
@@ -274,4 +280,4 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
                                                  vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
             best, best_t = j, t_min
-    return -u_max + 2.0 * u_max * best / (m - 1)
+    return _candidate_rate(best, m, u_max)
