@@ -1,5 +1,6 @@
 # navexp: one sweep point = one job = one Parquet part in ${study_dir}.
-# Groups (robot, controller, scenario, sensor, sim) are typed by navexp/config.py;
+# Groups (robot, controller, scenario, sensor, sim) are typed by navexp/config.py,
+# which holds every default;
 # overlays (experiment, debug) come after them so that they win.
 defaults:
   - config_schema

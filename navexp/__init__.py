@@ -6,7 +6,14 @@ velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
 
 __version__ = "0.1.0"
 
-from navexp.batch import run_batch, simulate_batch  # noqa: E402
+from navexp.batch import run_batch, run_batch_with_traces  # noqa: E402
 from navexp.config import Config, ConfigError, config_from_dict, validate  # noqa: E402
 
-__all__ = ["Config", "ConfigError", "config_from_dict", "run_batch", "simulate_batch", "validate"]
+__all__ = [
+    "Config",
+    "ConfigError",
+    "config_from_dict",
+    "run_batch",
+    "run_batch_with_traces",
+    "validate",
+]

@@ -11,27 +11,39 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass
+import typing
+from dataclasses import asdict, dataclass, fields
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
 import pandas as pd
 
-from navexp.config import Config, validate
-from navexp.kernels import params as P
+from navexp.config import (
+    CONTROLLERS,
+    CROWD_MODELS,
+    EXECUTION_FIELDS,
+    GROUP_CLASSES,
+    Config,
+    effective_gain,
+    flatten,
+    max_steps,
+    validate,
+)
+from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.sensing import beam_offsets
 from navexp.outcome import Outcome
-from navexp.scenarios import EpisodeSample, build_scenario
+from navexp.scenarios import EpisodeSample, Scenario, build_scenario
 from navexp.scenarios.walls import wall_discs
 
 METRICS = (
-    ("time_to_goal", P.M_TIME_TO_GOAL),
-    ("path_length", P.M_PATH_LENGTH),
-    ("path_efficiency", P.M_PATH_EFFICIENCY),
-    ("min_clearance", P.M_MIN_CLEARANCE),
-    ("unsafe_time", P.M_UNSAFE_TIME),
-    ("mean_abs_turn_rate", P.M_MEAN_ABS_TURN_RATE),
+    ("time_to_goal", R.M_TIME_TO_GOAL),
+    ("path_length", R.M_PATH_LENGTH),
+    ("path_efficiency", R.M_PATH_EFFICIENCY),
+    ("min_clearance", R.M_MIN_CLEARANCE),
+    ("unsafe_time", R.M_UNSAFE_TIME),
+    ("mean_abs_turn_rate", R.M_MEAN_ABS_TURN_RATE),
 )
 
 
@@ -42,7 +54,7 @@ class BatchResult:
     Attributes
     ----------
     episodes : pandas.DataFrame
-        One row per episode (ALGORITHM.md section 6 metrics).
+        One row per episode (outcome and metrics, README "Results").
     robot_trace : pandas.DataFrame
         ``episode, step, t, x, y, theta, u, clearance`` of traced episodes.
     obstacle_trace : pandas.DataFrame
@@ -54,47 +66,50 @@ class BatchResult:
     obstacle_trace: pd.DataFrame
 
 
-def max_steps(cfg: Config) -> int:
-    """Control periods before a timeout: ``round(max_time / dt)``."""
-    return int(round(cfg.sim.max_time / cfg.sim.dt))
+def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
+    """The fixed records of a batch (robot, sensor, sim, world): a one-element SETUP array."""
+    r, sen = cfg.robot, cfg.sensor
+    x_min, x_max, y_min, y_max = scenario.bounds
+    return R.record(
+        R.SETUP,
+        robot=R.record(R.ROBOT, speed=r.speed, max_turn_rate=r.max_turn_rate, radius=r.radius),
+        sensor=R.record(
+            R.SENSOR, range=sen.range, fov=sen.fov, noise_std=sen.noise_std, dropout=sen.dropout
+        ),  # fmt: skip
+        sim=R.record(
+            R.SIM,
+            dt=cfg.sim.dt,
+            max_steps=max_steps(cfg),
+            stop_on_collision=cfg.sim.stop_on_collision,
+        ),  # fmt: skip
+        world=R.record(
+            R.WORLD,
+            target_radius=cfg.scenario.target_radius,
+            x_min=x_min,
+            x_max=x_max,
+            y_min=y_min,
+            y_max=y_max,
+            frame_dt=scenario.frame_dt,
+        ),  # fmt: skip
+    )
 
 
-def effective_gain(cfg: Config) -> float:
-    """The integrated controller's gain k, 1/s (``1 / dt`` when unset)."""
-    gain = getattr(cfg.controller, "gain", None)
-    return 1.0 / cfg.sim.dt if gain is None else float(gain)
+class BatchKernel(NamedTuple):
+    """The compiled episode kernel of a run and its fixed inputs."""
+
+    kernel: Any
+    setup: np.ndarray  # one-element SETUP record array
+    params: np.ndarray  # one-element array of the controller's PARAMS record
+    offsets: np.ndarray  # (K,) beam directions relative to the heading, rad
 
 
-def pack_params(cfg: Config, scenario) -> np.ndarray:
-    """The kernel's parameter vector (slots in :mod:`navexp.kernels.params`)."""
-    c = cfg.controller
-    v = np.zeros(P.N_PARAMS)
-    v[P.P_SPEED] = cfg.robot.speed
-    v[P.P_MAX_TURN_RATE] = cfg.robot.max_turn_rate
-    v[P.P_RADIUS] = cfg.robot.radius
-    v[P.P_DT] = cfg.sim.dt
-    v[P.P_MAX_STEPS] = max_steps(cfg)
-    v[P.P_STOP_ON_COLLISION] = float(cfg.sim.stop_on_collision)
-    v[P.P_RANGE] = cfg.sensor.range
-    v[P.P_FOV] = cfg.sensor.fov
-    v[P.P_NOISE_STD] = cfg.sensor.noise_std
-    v[P.P_DROPOUT] = cfg.sensor.dropout
-    v[P.P_D_SAFE] = c.d_safe
-    if c.name == "integrated":
-        v[P.P_LOOK_AHEAD] = c.look_ahead
-        v[P.P_GAIN] = effective_gain(cfg)
-        v[P.P_FALLBACK] = P.FALLBACK_TURN if c.fallback == "turn" else P.FALLBACK_LONGEST_RANGE
-        v[P.P_ORBIT_ESCAPE] = float(c.orbit_escape)
-    else:
-        v[P.P_HORIZON] = c.horizon
-        v[P.P_CANDIDATES] = c.candidates
-        v[P.P_VO_SHAPE] = P.SHAPE_MEMBERS if c.shape == "members" else P.SHAPE_ENCLOSING
-        v[P.P_VELOCITY_NOISE_STD] = c.velocity_noise_std
-        v[P.P_WALL_DISC_RADIUS] = c.wall_disc_radius
-    v[P.P_TARGET_RADIUS] = cfg.scenario.target_radius
-    v[P.P_X_MIN], v[P.P_X_MAX], v[P.P_Y_MIN], v[P.P_Y_MAX] = scenario.bounds
-    v[P.P_FRAME_DT] = scenario.frame_dt
-    return v
+def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
+    """The compiled episode kernel of a run (per controller and crowd model) and its inputs."""
+    kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel, CROWD_MODELS[scenario.motion])
+    offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
+    return BatchKernel(
+        kernel, kernel_setup(cfg, scenario), cfg.controller.kernel_params(cfg), offsets
+    )
 
 
 def scenario_key(cfg: Config) -> int:
@@ -114,7 +129,15 @@ def kernel_seed(seq: np.random.SeedSequence) -> int:
     return int(seq.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
-def _stack(samples: list[EpisodeSample], cfg: Config) -> dict[str, np.ndarray]:
+class Chunk(NamedTuple):
+    """The kernel inputs of a chunk of episodes."""
+
+    seeds: np.ndarray  # (E,) int64, the episodes' kernel seeds
+    poses: np.ndarray  # (E, N_POSE) start and target
+    crowd: R.CrowdInputs
+
+
+def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.CrowdInputs:
     """Pad the episodes' variable-size arrays into (E, max, ...) blocks for the kernel."""
     n = len(samples)
     spacing = getattr(cfg.controller, "wall_disc_radius", 0.25)
@@ -123,50 +146,49 @@ def _stack(samples: list[EpisodeSample], cfg: Config) -> dict[str, np.ndarray]:
     size_d = max([len(s.discs) for s in samples] + [1])
     size_w = max([len(s.walls) for s in samples] + [1])
     size_wd = max([len(w) for w in wdiscs] + [1])
-    out = {
-        "poses": np.stack([s.pose for s in samples]),
-        "counts": np.zeros((n, P.N_COUNTS), dtype=np.int64),
-        "anchors": np.zeros((n, size_a, P.N_ANCHOR)),
-        "discs": np.zeros((n, size_d, P.N_DISC)),
-        "disc_group": np.zeros((n, size_d), dtype=np.int64),
-        "walls": np.zeros((n, size_w, 4)),
-        "wall_discs": np.zeros((n, size_wd, 2)),
-        "t0": np.array([s.t0 for s in samples], dtype=np.float64),
-    }
+    crowd = R.CrowdInputs(
+        anchors=np.zeros((n, size_a, R.N_ANCHOR)),
+        discs=np.zeros((n, size_d, R.N_DISC)),
+        disc_group=np.zeros((n, size_d), dtype=np.int64),
+        walls=np.zeros((n, size_w, 4)),
+        wall_discs=np.zeros((n, size_wd, 2)),
+        counts=np.zeros((n, R.N_COUNTS), dtype=np.int64),
+        track_x=scenario.track_x,
+        track_y=scenario.track_y,
+        t0=np.array([s.t0 for s in samples], dtype=np.float64),
+    )
     for e, (s, wd) in enumerate(zip(samples, wdiscs, strict=True)):
-        out["counts"][e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
-        out["anchors"][e, : len(s.anchors)] = s.anchors
-        out["discs"][e, : len(s.discs)] = s.discs
-        out["disc_group"][e, : len(s.discs)] = s.disc_group
-        out["walls"][e, : len(s.walls)] = s.walls
-        out["wall_discs"][e, : len(wd)] = wd
-    return out
+        crowd.counts[e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
+        crowd.anchors[e, : len(s.anchors)] = s.anchors
+        crowd.discs[e, : len(s.discs)] = s.discs
+        crowd.disc_group[e, : len(s.discs)] = s.disc_group
+        crowd.walls[e, : len(s.walls)] = s.walls
+        crowd.wall_discs[e, : len(wd)] = wd
+    return crowd
 
 
-def sample_chunk(cfg: Config, scenario, idx: np.ndarray) -> tuple[np.ndarray, dict]:
-    """Seeds (int64) and padded kernel arrays of the episodes ``idx``."""
+def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
+    """Seeds and padded kernel inputs of the episodes ``idx``."""
     seqs = episode_seeds(cfg, idx)
     samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
-    return np.array([kernel_seed(s) for s in seqs], dtype=np.int64), _stack(samples, cfg)
+    seeds = np.array([kernel_seed(s) for s in seqs], dtype=np.int64)
+    return Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
 
 
-def run_chunk(kernel, params, offsets, scenario, seeds, arrays, outcome, metrics, trace_r, trace_o):
-    """Call the episode kernel on one chunk; outputs go into ``outcome`` and ``metrics``.
+def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trace_obstacles):
+    """Call the episode kernel on one chunk; outputs go into the given arrays.
 
     Episodes are handed to threads one at a time (``parallel_chunksize(1)``), as
     their lengths differ widely.
     """
     with numba.parallel_chunksize(1):
-        kernel(
-            params, offsets, seeds.astype(np.uint64), arrays["poses"], arrays["counts"],
-            arrays["anchors"], arrays["discs"], arrays["disc_group"], arrays["walls"],
-            arrays["wall_discs"], scenario.track_x, scenario.track_y, arrays["t0"],
-            outcome, metrics, trace_r, trace_o,
-        )  # fmt: skip
+        bk.kernel(bk.setup, bk.params, bk.offsets, *chunk.crowd, chunk.poses,
+                  chunk.seeds.astype(np.uint64), outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
 
 
-def simulate_batch(cfg: Config, progress=None) -> BatchResult:
-    """Run every episode of ``cfg``; see :func:`run_batch`.
+def run_batch_with_traces(cfg: Config, progress=None) -> BatchResult:
+    """Run every episode of ``cfg``: the rows of :func:`run_batch` and the traces of the
+    first ``sim.trace_episodes`` episodes.
 
     Parameters
     ----------
@@ -182,28 +204,26 @@ def simulate_batch(cfg: Config, progress=None) -> BatchResult:
     if cfg.sim.threads > 0:
         numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
     scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
-    kernel = episode_kernel(cfg.controller.name, scenario.motion)
-    params = pack_params(cfg, scenario)
-    offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
+    bk = batch_kernel(cfg, scenario)
     steps = max_steps(cfg)
     n_total = cfg.sim.episodes
     n_traced = min(cfg.sim.trace_episodes, n_total, cfg.sim.chunk_size)
     outcomes = np.empty(n_total, dtype=np.int64)
-    metrics = np.empty((n_total, P.N_METRICS))
+    metrics = np.empty((n_total, R.N_METRICS))
     seeds = np.empty(n_total, dtype=np.int64)
     robot_trace = obstacle_trace = pd.DataFrame()
     for start in range(0, n_total, cfg.sim.chunk_size):
-        idx = np.arange(start, min(start + cfg.sim.chunk_size, n_total))
-        seeds[idx], arrays = sample_chunk(cfg, scenario, idx)
+        stop = min(start + cfg.sim.chunk_size, n_total)
+        chunk = sample_chunk(cfg, scenario, np.arange(start, stop))
+        seeds[start:stop] = chunk.seeds
         traced = n_traced if start == 0 else 0
-        trace_r = np.full((traced, steps + 1, P.N_TRACE), np.nan)
-        trace_o = np.full((traced, steps + 1, arrays["discs"].shape[1], 2), np.nan)
-        run_chunk(kernel, params, offsets, scenario, seeds[idx], arrays, outcomes[idx[0] : idx[-1] + 1],
-                  metrics[idx[0] : idx[-1] + 1], trace_r, trace_o)  # fmt: skip
+        trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
+        trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 2), np.nan)
+        run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
         if traced:
-            robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, arrays, cfg.sim.dt)
+            robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
-            progress(len(idx))
+            progress(stop - start)
     return BatchResult(episode_frame(cfg, outcomes, metrics, seeds), robot_trace, obstacle_trace)
 
 
@@ -225,13 +245,39 @@ def run_batch(cfg: Config, progress=None) -> pd.DataFrame:
         success, collision, timeout, time_to_goal, path_length, path_efficiency,
         min_clearance, unsafe_time, mean_abs_turn_rate, steps``.
     """
-    return simulate_batch(cfg, progress).episodes
+    return run_batch_with_traces(cfg, progress).episodes
+
+
+def parameter_types() -> dict[str, type]:
+    """Dotted parameter column -> Python type (``X | None`` as ``X``), over every registered
+    group dataclass, in registry order; ``name`` and execution fields excluded."""
+    cols: dict[str, type] = {}
+    for group, classes in GROUP_CLASSES.items():
+        for cls in classes:
+            hints = typing.get_type_hints(cls)
+            for f in fields(cls):
+                key = f"{group}.{f.name}"
+                if f.name == "name" or key in EXECUTION_FIELDS or key in cols:
+                    continue
+                args = [a for a in typing.get_args(hints[f.name]) if a is not type(None)]
+                cols[key] = args[0] if args else hints[f.name]
+    return cols
+
+
+def parameter_values(cfg: Config) -> dict[str, object]:
+    """The parameter columns' values for one run (None where a field does not apply).
+
+    ``controller.gain`` is recorded as the gain in effect (``1 / sim.dt`` when unset).
+    """
+    flat = flatten(cfg)
+    values = {key: flat.get(key) for key in parameter_types()}
+    if hasattr(cfg.controller, "gain"):
+        values["controller.gain"] = effective_gain(cfg)
+    return values
 
 
 def episode_frame(cfg: Config, outcomes, metrics, seeds) -> pd.DataFrame:
     """Assemble the per-episode rows (identity, parameters, metrics)."""
-    from navexp.results import parameter_values
-
     n = len(outcomes)
     names = np.array([o.value for o in Outcome])
     data: dict[str, object] = {
@@ -244,21 +290,21 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds) -> pd.DataFrame:
     for key, value in parameter_values(cfg).items():
         data[key] = value
     data["outcome"] = names[outcomes]
-    data["success"] = outcomes == P.OUTCOME_SUCCESS
-    data["collision"] = outcomes == P.OUTCOME_COLLISION
-    data["timeout"] = outcomes == P.OUTCOME_TIMEOUT
+    data["success"] = outcomes == R.OUTCOME_SUCCESS
+    data["collision"] = outcomes == R.OUTCOME_COLLISION
+    data["timeout"] = outcomes == R.OUTCOME_TIMEOUT
     for name, col in METRICS:
         data[name] = metrics[:, col]
-    data["steps"] = metrics[:, P.M_STEPS].astype(np.int64)
+    data["steps"] = metrics[:, R.M_STEPS].astype(np.int64)
     return pd.DataFrame(data, index=pd.RangeIndex(n))
 
 
-def _trace_frames(trace_r, trace_o, arrays, dt):
+def _trace_frames(trace_r, trace_o, chunk, dt):
     """Long-format trace frames of the traced episodes (rows up to each episode's end)."""
     robot_rows = []
     obstacle_rows = []
     for e in range(trace_r.shape[0]):
-        valid = ~np.isnan(trace_r[e, :, P.T_X])
+        valid = ~np.isnan(trace_r[e, :, R.T_X])
         steps = np.flatnonzero(valid)
         robot_rows.append(
             pd.DataFrame(
@@ -266,17 +312,17 @@ def _trace_frames(trace_r, trace_o, arrays, dt):
                     "episode": e,
                     "step": steps,
                     "t": steps * dt,
-                    "x": trace_r[e, steps, P.T_X],
-                    "y": trace_r[e, steps, P.T_Y],
-                    "theta": trace_r[e, steps, P.T_THETA],
-                    "u": trace_r[e, steps, P.T_U],
-                    "clearance": trace_r[e, steps, P.T_CLEARANCE],
-                    "target_x": arrays["poses"][e, P.S_TARGET_X],
-                    "target_y": arrays["poses"][e, P.S_TARGET_Y],
+                    "x": trace_r[e, steps, R.T_X],
+                    "y": trace_r[e, steps, R.T_Y],
+                    "theta": trace_r[e, steps, R.T_THETA],
+                    "u": trace_r[e, steps, R.T_U],
+                    "clearance": trace_r[e, steps, R.T_CLEARANCE],
+                    "target_x": chunk.poses[e, R.S_TARGET_X],
+                    "target_y": chunk.poses[e, R.S_TARGET_Y],
                 }
             )
         )
-        n_discs = arrays["counts"][e, P.C_DISCS]
+        n_discs = chunk.crowd.counts[e, R.C_DISCS]
         xy = trace_o[e][steps][:, :n_discs]
         s_idx, o_idx = np.meshgrid(steps, np.arange(n_discs), indexing="ij")
         obstacle_rows.append(
@@ -289,7 +335,7 @@ def _trace_frames(trace_r, trace_o, arrays, dt):
                     "x": xy[:, :, 0].ravel(),
                     "y": xy[:, :, 1].ravel(),
                     "radius": np.broadcast_to(
-                        arrays["discs"][e, :n_discs, P.D_RADIUS], s_idx.shape
+                        chunk.crowd.discs[e, :n_discs, R.D_RADIUS], s_idx.shape
                     ).ravel(),
                 }
             )

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from navexp import reference
-from navexp.batch import max_steps, pack_params, run_chunk, sample_chunk
+from navexp.batch import batch_kernel, run_chunk, sample_chunk
 from navexp.config import (
     Config,
     IntegratedControllerConfig,
@@ -25,10 +25,9 @@ from navexp.config import (
     SensorConfig,
     SimConfig,
     VOControllerConfig,
+    max_steps,
 )
-from navexp.kernels import params as P
-from navexp.kernels.episode import episode_kernel
-from navexp.kernels.sensing import beam_offsets
+from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
 
 AREA = 20.0 * 16.0  # m^2 of the default crowd region
@@ -54,34 +53,21 @@ def throughput(controller: str, obstacles: int, beams: int, threads: int, episod
     """Best-of-``repeats`` kernel throughput on one chunk of ``episodes`` episodes."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
     scenario = build_scenario(cfg.scenario)
-    kernel = episode_kernel(controller, scenario.motion)
-    params = pack_params(cfg, scenario)
-    offsets = beam_offsets(beams, cfg.sensor.fov)
+    bk = batch_kernel(cfg, scenario)
     t0 = time.perf_counter()
-    seeds, arrays = sample_chunk(cfg, scenario, np.arange(episodes))
+    chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     sample_s = time.perf_counter() - t0
     outcome = np.empty(episodes, dtype=np.int64)
-    metrics = np.empty((episodes, P.N_METRICS))
-    no_trace_r = np.empty((0, max_steps(cfg) + 1, P.N_TRACE))
-    no_trace_o = np.empty((0, max_steps(cfg) + 1, arrays["discs"].shape[1], 2))
+    metrics = np.empty((episodes, R.N_METRICS))
+    no_trace_r = np.empty((0, max_steps(cfg) + 1, R.N_TRACE))
+    no_trace_o = np.empty((0, max_steps(cfg) + 1, chunk.crowd.discs.shape[1], 2))
     numba.set_num_threads(threads)
     best = np.inf
     for _ in range(repeats):
         t0 = time.perf_counter()
-        run_chunk(
-            kernel,
-            params,
-            offsets,
-            scenario,
-            seeds,
-            arrays,
-            outcome,
-            metrics,
-            no_trace_r,
-            no_trace_o,
-        )
+        run_chunk(bk, chunk, outcome, metrics, no_trace_r, no_trace_o)
         best = min(best, time.perf_counter() - t0)
-    steps = float(metrics[:, P.M_STEPS].sum())
+    steps = float(metrics[:, R.M_STEPS].sum())
     return {
         "controller": controller, "obstacles": obstacles, "beams": beams, "threads": threads,
         "episodes": episodes, "steps": steps, "run_s": best,
@@ -109,12 +95,14 @@ import json, time
 t0 = time.perf_counter()
 from navexp.benchmark import bench_config
 from navexp import run_batch
-from navexp.kernels.episode import episode_kernel
+from navexp.batch import batch_kernel
+from navexp.scenarios import build_scenario
 out = {"import_s": time.perf_counter() - t0}
 for controller in ("integrated", "vo"):
     t0 = time.perf_counter()
-    run_batch(bench_config(controller, 10, 90, 2, 1.0))
-    stats = episode_kernel(controller, "linear").stats
+    cfg = bench_config(controller, 10, 90, 2, 1.0)
+    run_batch(cfg)
+    stats = batch_kernel(cfg, build_scenario(cfg.scenario)).kernel.stats
     out[controller] = {"first_call_s": time.perf_counter() - t0,
                        "cache_hits": sum(stats.cache_hits.values()),
                        "cache_misses": sum(stats.cache_misses.values())}

@@ -1,42 +1,64 @@
-"""Typed configuration of a navexp run: one frozen dataclass per config group.
+"""Typed configuration of a navexp run and the one registry of what can be run.
 
-The defaults are those of ``ALGORITHM.md`` (units: metres, seconds, radians).
-Hydra composes ``conf/`` against these schemas (see :mod:`navexp.hydra_store`),
-so an unknown key or a wrong type fails at compose time; :func:`validate` checks
-the values and raises :class:`ConfigError` with one line naming the key, the
-value and the rule, before any simulation starts.
+One frozen dataclass per config group, the single source of every default
+(units: metres, seconds, radians). Each group checks its own values
+(``check``) and raises :class:`ConfigError` with one line naming the key, the
+value and the rule. The registry (:data:`CONTROLLERS`, :data:`SCENARIOS`,
+:data:`CROWD_MODELS`) ties each name to its config dataclass and its
+implementation; Hydra's schemas (:mod:`navexp.hydra_store`), the Parquet
+columns (:mod:`navexp.store`) and the kernels (:mod:`navexp.batch`) are all
+derived from it.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+import operator
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
-CONTROLLERS = ("integrated", "vo")
-SCENARIOS = ("crowd", "groups", "pedestrians")
-WALLS = ("none", "corridor")
-FALLBACKS = ("longest_range", "turn")
-VO_SHAPES = ("enclosing", "members")
-PEDESTRIAN_DATASETS = ("eth", "hotel", "zara1", "zara2", "univ")
+import numpy as np
+
+from navexp.errors import ConfigError
+from navexp.kernels import crowd_linear, crowd_replay, integrated, velocity_obstacle
+from navexp.kernels.records import record
+from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
+from navexp.scenarios.pedestrians import DATASET_FILES, PedestrianScenario
+from navexp.scenarios.walls import WALL_LAYOUTS
+
+__all__ = ["ConfigError"]  # re-exported: navexp.config.ConfigError is the public name
 
 
-class ConfigError(ValueError):
-    """A configuration value breaks a rule; the message names key, value and rule."""
+def _require(ok: bool, key: str, value: Any, rule: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value!r}: must be {rule}")
+
+
+def _require_order(group: str, low: str, high: str, obj: Any) -> None:
+    """``group.high >= group.low``."""
+    lo, hi = getattr(obj, low), getattr(obj, high)
+    _require(hi >= lo, f"{group}.{high}", hi, f">= {group}.{low} ({lo})")
 
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """Dubins car (paper eq. 1-3)."""
+    """Dubins car: ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``."""
 
     speed: float = 1.0  # V, m/s, constant forward speed
     max_turn_rate: float = 1.0  # U_max, rad/s, bound on |u|
     radius: float = 0.25  # m, body radius: d(t) <= radius is a collision
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.speed > 0, "robot.speed", self.speed, "> 0")
+        _require(self.max_turn_rate > 0, "robot.max_turn_rate", self.max_turn_rate, "> 0")
+        _require(self.radius >= 0, "robot.radius", self.radius, ">= 0")
+
 
 @dataclass(frozen=True)
 class IntegratedControllerConfig:
-    """The integrated-representation controller (ALGORITHM.md section 4)."""
+    """The integrated-representation controller (:mod:`navexp.kernels.integrated`)."""
 
     name: str = "integrated"
     d_safe: float = 0.5  # m, safety distance
@@ -45,10 +67,26 @@ class IntegratedControllerConfig:
     fallback: str = "longest_range"  # when nothing is free: longest_range | turn
     orbit_escape: bool = True  # go straight while the free target is inside the turning circle
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        rng = run.sensor.range
+        _require(self.look_ahead > 0, "controller.look_ahead", self.look_ahead, "> 0")
+        _require(self.look_ahead <= rng, "controller.look_ahead", self.look_ahead,
+                 f"<= sensor.range ({rng})")  # fmt: skip
+        _require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
+        _require(self.fallback in integrated.FALLBACKS, "controller.fallback", self.fallback,
+                 f"one of {tuple(integrated.FALLBACKS)}")  # fmt: skip
+
+    def kernel_params(self, run: Config) -> np.ndarray:
+        """The kernel's record (the gain in effect, enums as their codes)."""
+        return record(integrated.PARAMS, d_safe=self.d_safe, look_ahead=self.look_ahead,
+                      gain=effective_gain(run), fallback=integrated.FALLBACKS[self.fallback],
+                      orbit_escape=self.orbit_escape)  # fmt: skip
+
 
 @dataclass(frozen=True)
 class VOControllerConfig:
-    """The velocity-obstacle baseline (ALGORITHM.md section 5)."""
+    """The velocity-obstacle baseline (:mod:`navexp.kernels.velocity_obstacle`)."""
 
     name: str = "vo"
     d_safe: float = 0.5  # m, safety distance added to each obstacle radius
@@ -58,9 +96,36 @@ class VOControllerConfig:
     velocity_noise_std: float = 0.0  # m/s, Gaussian noise on obstacle velocities
     wall_disc_radius: float = 0.25  # d_wall, m, walls are sampled into discs
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.horizon > 0, "controller.horizon", self.horizon, "> 0")
+        _require(self.candidates >= 2, "controller.candidates", self.candidates, ">= 2")
+        _require(self.shape in velocity_obstacle.SHAPES, "controller.shape", self.shape,
+                 f"one of {tuple(velocity_obstacle.SHAPES)}")  # fmt: skip
+        _require(self.velocity_noise_std >= 0, "controller.velocity_noise_std",
+                 self.velocity_noise_std, ">= 0")  # fmt: skip
+        _require(self.wall_disc_radius > 0, "controller.wall_disc_radius", self.wall_disc_radius,
+                 "> 0")  # fmt: skip
+
+    def kernel_params(self, run: Config) -> np.ndarray:
+        """The kernel's record (enums as their codes)."""
+        return record(velocity_obstacle.PARAMS, d_safe=self.d_safe, horizon=self.horizon,
+                      candidates=self.candidates, shape=velocity_obstacle.SHAPES[self.shape],
+                      velocity_noise_std=self.velocity_noise_std,
+                      wall_disc_radius=self.wall_disc_radius)  # fmt: skip
+
+
+class _Sampled:
+    """A scenario config's sampler, looked up by ``name`` in :data:`SCENARIOS`."""
+
+    @property
+    def sampler(self) -> type:
+        """The sampler class (see :func:`navexp.scenarios.build_scenario`)."""
+        return SCENARIOS[self.name].sampler
+
 
 @dataclass(frozen=True)
-class ScenarioConfig:
+class ScenarioConfig(_Sampled):
     """A synthetic crowd in the region [0, length] x [-width/2, width/2].
 
     ``name`` selects the sampler: ``crowd`` (independent discs) or ``groups``
@@ -83,9 +148,27 @@ class ScenarioConfig:
     jitter_amplitude: float = 0.15  # m, groups: amplitude of each member's jitter
     jitter_frequency: float = 1.0  # rad/s, groups: mean angular frequency of the jitter
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.target_radius > 0, "scenario.target_radius", self.target_radius, "> 0")
+        _require(self.density >= 0, "scenario.density", self.density, ">= 0")
+        _require(self.obstacle_speed_max >= 0, "scenario.obstacle_speed_max",
+                 self.obstacle_speed_max, ">= 0")  # fmt: skip
+        _require(self.radius_min > 0, "scenario.radius_min", self.radius_min, "> 0")
+        _require_order("scenario", "radius_min", "radius_max", self)
+        _require(self.length > 0, "scenario.length", self.length, "> 0")
+        _require(self.width > 0, "scenario.width", self.width, "> 0")
+        _require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls,
+                 f"one of {WALL_LAYOUTS}")  # fmt: skip
+        _require(self.group_size_min >= 1, "scenario.group_size_min", self.group_size_min, ">= 1")
+        _require_order("scenario", "group_size_min", "group_size_max", self)
+        _require(self.group_spread >= 0, "scenario.group_spread", self.group_spread, ">= 0")
+        _require(self.jitter_amplitude >= 0, "scenario.jitter_amplitude", self.jitter_amplitude,
+                 ">= 0")  # fmt: skip
+
 
 @dataclass(frozen=True)
-class PedestrianScenarioConfig:
+class PedestrianScenarioConfig(_Sampled):
     """Recorded pedestrians (ETH/UCY) replayed as moving discs."""
 
     name: str = "pedestrians"
@@ -98,16 +181,36 @@ class PedestrianScenarioConfig:
     start_clearance: float = 0.5  # m, starts closer than this to a pedestrian are resampled
     min_recording_left: float = 30.0  # s, start times leave at least this much recording
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.target_radius > 0, "scenario.target_radius", self.target_radius, "> 0")
+        _require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
+                 self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
+        _require(self.pedestrian_radius > 0, "scenario.pedestrian_radius", self.pedestrian_radius,
+                 "> 0")  # fmt: skip
+        _require(self.min_distance > 0, "scenario.min_distance", self.min_distance, "> 0")
+        _require(self.start_clearance >= 0, "scenario.start_clearance", self.start_clearance,
+                 ">= 0")  # fmt: skip
+        _require_order("scenario", "min_distance", "max_distance", self)
+
 
 @dataclass(frozen=True)
 class SensorConfig:
-    """2-D range scanner."""
+    """2-D range scanner: ``beams`` rays evenly spread over ``fov``, exact ranges up to ``range``."""
 
     beams: int = 360  # K, beams evenly spread over the field of view
     range: float = 5.0  # R_s, m, maximum range
     fov: float = 2.0 * math.pi  # rad, field of view centred on the heading
     noise_std: float = 0.0  # m, Gaussian range noise
     dropout: float = 0.0  # probability that a beam returns nothing (range R_s)
+
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.beams >= 1, "sensor.beams", self.beams, ">= 1")
+        _require(self.range > 0, "sensor.range", self.range, "> 0")
+        _require(0 < self.fov <= 2 * math.pi + 1e-12, "sensor.fov", self.fov, "in (0, 2 pi]")
+        _require(self.noise_std >= 0, "sensor.noise_std", self.noise_std, ">= 0")
+        _require(0 <= self.dropout < 1, "sensor.dropout", self.dropout, "in [0, 1)")
 
 
 @dataclass(frozen=True)
@@ -125,26 +228,70 @@ class SimConfig:
     overwrite: bool = False  # recompute parts that exist
     progress: bool = True  # show a progress bar
 
+    def check(self, run: Config) -> None:
+        """Raise :class:`ConfigError` on the first broken rule."""
+        _require(self.dt > 0, "sim.dt", self.dt, "> 0")
+        _require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
+        _require(self.episodes >= 1, "sim.episodes", self.episodes, ">= 1")
+        _require(self.seed >= 0, "sim.seed", self.seed, ">= 0")
+        _require(self.trace_episodes >= 0, "sim.trace_episodes", self.trace_episodes, ">= 0")
+        _require(self.chunk_size >= 1, "sim.chunk_size", self.chunk_size, ">= 1")
+        _require(self.threads >= 0, "sim.threads", self.threads, ">= 0")
+
+
+class Controller(NamedTuple):
+    """A registered controller: its keys and its kernel module (``workspace``, ``control``)."""
+
+    config: type
+    kernel: Any
+
+
+class Scenario(NamedTuple):
+    """A registered scenario: its keys and its sampler class (:mod:`navexp.scenarios`)."""
+
+    config: type
+    sampler: type
+
+
+CONTROLLERS = {
+    "integrated": Controller(IntegratedControllerConfig, integrated),
+    "vo": Controller(VOControllerConfig, velocity_obstacle),
+}
+SCENARIOS = {
+    "crowd": Scenario(ScenarioConfig, CrowdScenario),
+    "groups": Scenario(ScenarioConfig, GroupsScenario),
+    "pedestrians": Scenario(PedestrianScenarioConfig, PedestrianScenario),
+}
+CROWD_MODELS = {"linear": crowd_linear, "replay": crowd_replay}
+"""Crowd-model kernel modules (``start``, ``place``, ``advance``) by name."""
+
+GROUP_CLASSES = {
+    "robot": (RobotConfig,),
+    "controller": tuple(c.config for c in CONTROLLERS.values()),
+    "scenario": tuple(dict.fromkeys(s.config for s in SCENARIOS.values())),
+    "sensor": (SensorConfig,),
+    "sim": (SimConfig,),
+}
+"""Every dataclass each config group can hold, in registry order."""
+ControllerConfig = functools.reduce(operator.or_, GROUP_CLASSES["controller"])
+ScenarioConfigs = functools.reduce(operator.or_, GROUP_CLASSES["scenario"])
+
 
 @dataclass(frozen=True)
 class Config:
     """A whole run: one sweep point."""
 
     robot: RobotConfig = field(default_factory=RobotConfig)
-    controller: Any = field(default_factory=IntegratedControllerConfig)
-    scenario: Any = field(default_factory=ScenarioConfig)
+    controller: ControllerConfig = field(default_factory=IntegratedControllerConfig)
+    scenario: ScenarioConfigs = field(default_factory=ScenarioConfig)
     sensor: SensorConfig = field(default_factory=SensorConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     study: str = "default"
     study_dir: str = "outputs/studies/default"
 
 
-_CONTROLLER_TYPES = {"integrated": IntegratedControllerConfig, "vo": VOControllerConfig}
-_SCENARIO_TYPES = {
-    "crowd": ScenarioConfig,
-    "groups": ScenarioConfig,
-    "pedestrians": PedestrianScenarioConfig,
-}
+EXECUTION_FIELDS = ("sim.chunk_size", "sim.threads", "sim.overwrite", "sim.progress")
+"""Config fields that say how a run executes, not what it computes: no columns, no part key."""
 
 
 def _build(cls: type, data: dict[str, Any], where: str) -> Any:
@@ -172,135 +319,57 @@ def config_from_dict(data: dict[str, Any]) -> Config:
     """
     data = dict(data)
     data.pop("hydra", None)
-    controller = dict(data.get("controller", {}))
-    name = controller.get("name", "integrated")
-    if name not in _CONTROLLER_TYPES:
-        raise ConfigError(f"controller.name={name!r}: must be one of {', '.join(CONTROLLERS)}")
-    scenario = dict(data.get("scenario", {}))
-    sname = scenario.get("name", "crowd")
-    if sname not in _SCENARIO_TYPES:
-        raise ConfigError(f"scenario.name={sname!r}: must be one of {', '.join(SCENARIOS)}")
     known_top = {f.name for f in fields(Config)}
     for key in data:
         if key not in known_top:
             raise ConfigError(f"{key}: unknown key (known: {', '.join(sorted(known_top))})")
-    return Config(
-        robot=_build(RobotConfig, dict(data.get("robot", {})), "robot"),
-        controller=_build(_CONTROLLER_TYPES[name], controller, "controller"),
-        scenario=_build(_SCENARIO_TYPES[sname], scenario, "scenario"),
-        sensor=_build(SensorConfig, dict(data.get("sensor", {})), "sensor"),
-        sim=_build(SimConfig, dict(data.get("sim", {})), "sim"),
-        study=str(data.get("study", "default")),
-        study_dir=str(data.get("study_dir", "outputs/studies/default")),
-    )
-
-
-def _require(ok: bool, key: str, value: Any, rule: str) -> None:
-    if not ok:
-        raise ConfigError(f"{key}={value!r}: must be {rule}")
-
-
-def _require_order(group: str, low: str, high: str, obj: Any) -> None:
-    """``group.high >= group.low``."""
-    lo, hi = getattr(obj, low), getattr(obj, high)
-    _require(hi >= lo, f"{group}.{high}", hi, f">= {group}.{low} ({lo})")
+    groups = {g: dict(data.get(g, {})) for g in GROUP_CLASSES}
+    classes = {g: c[0] for g, c in GROUP_CLASSES.items()}
+    for group, registry in (("controller", CONTROLLERS), ("scenario", SCENARIOS)):
+        name = groups[group].get("name", next(iter(registry)))
+        if name not in registry:
+            raise ConfigError(f"{group}.name={name!r}: must be one of {', '.join(registry)}")
+        classes[group] = registry[name].config
+    built = {g: _build(classes[g], groups[g], g) for g in GROUP_CLASSES}
+    top = {k: str(data[k]) for k in ("study", "study_dir") if k in data}
+    return Config(**built, **top)
 
 
 def validate(cfg: Config) -> Config:
     """Check every value rule; raise :class:`ConfigError` on the first broken one.
-
-    Parameters
-    ----------
-    cfg : Config
 
     Returns
     -------
     Config
         The same object, for chaining.
     """
-    r, c, s, sen, sim = cfg.robot, cfg.controller, cfg.scenario, cfg.sensor, cfg.sim
-    _require(r.speed > 0, "robot.speed", r.speed, "> 0")
-    _require(r.max_turn_rate > 0, "robot.max_turn_rate", r.max_turn_rate, "> 0")
-    _require(r.radius >= 0, "robot.radius", r.radius, ">= 0")
-    _require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {CONTROLLERS}")
-    _require(c.d_safe > r.radius, "controller.d_safe", c.d_safe, f"> robot.radius ({r.radius})")
-    if c.name == "integrated":
-        _require(c.look_ahead > 0, "controller.look_ahead", c.look_ahead, "> 0")
-        _require(
-            c.look_ahead <= sen.range,
-            "controller.look_ahead",
-            c.look_ahead,
-            f"<= sensor.range ({sen.range})",
-        )
-        _require(c.gain is None or c.gain > 0, "controller.gain", c.gain, "> 0 or null")
-        _require(c.fallback in FALLBACKS, "controller.fallback", c.fallback, f"one of {FALLBACKS}")
-    else:
-        _require(c.horizon > 0, "controller.horizon", c.horizon, "> 0")
-        _require(c.candidates >= 2, "controller.candidates", c.candidates, ">= 2")
-        _require(c.shape in VO_SHAPES, "controller.shape", c.shape, f"one of {VO_SHAPES}")
-        _require(
-            c.velocity_noise_std >= 0,
-            "controller.velocity_noise_std",
-            c.velocity_noise_std,
-            ">= 0",
-        )
-        _require(c.wall_disc_radius > 0, "controller.wall_disc_radius", c.wall_disc_radius, "> 0")
-    _require(s.name in SCENARIOS, "scenario.name", s.name, f"one of {SCENARIOS}")
-    _require(s.target_radius > 0, "scenario.target_radius", s.target_radius, "> 0")
-    if s.name == "pedestrians":
-        _require(
-            s.data_file is not None or s.dataset in PEDESTRIAN_DATASETS,
-            "scenario.dataset",
-            s.dataset,
-            f"one of {PEDESTRIAN_DATASETS}",
-        )
-        _require(s.pedestrian_radius > 0, "scenario.pedestrian_radius", s.pedestrian_radius, "> 0")
-        _require(s.min_distance > 0, "scenario.min_distance", s.min_distance, "> 0")
-        _require(s.start_clearance >= 0, "scenario.start_clearance", s.start_clearance, ">= 0")
-        _require_order("scenario", "min_distance", "max_distance", s)
-    else:
-        _require(s.density >= 0, "scenario.density", s.density, ">= 0")
-        _require(
-            s.obstacle_speed_max >= 0, "scenario.obstacle_speed_max", s.obstacle_speed_max, ">= 0"
-        )
-        _require(s.radius_min > 0, "scenario.radius_min", s.radius_min, "> 0")
-        _require_order("scenario", "radius_min", "radius_max", s)
-        _require(s.length > 0, "scenario.length", s.length, "> 0")
-        _require(s.width > 0, "scenario.width", s.width, "> 0")
-        _require(s.walls in WALLS, "scenario.walls", s.walls, f"one of {WALLS}")
-        _require(s.group_size_min >= 1, "scenario.group_size_min", s.group_size_min, ">= 1")
-        _require_order("scenario", "group_size_min", "group_size_max", s)
-        _require(s.group_spread >= 0, "scenario.group_spread", s.group_spread, ">= 0")
-        _require(s.jitter_amplitude >= 0, "scenario.jitter_amplitude", s.jitter_amplitude, ">= 0")
-    _require(sen.beams >= 1, "sensor.beams", sen.beams, ">= 1")
-    _require(sen.range > 0, "sensor.range", sen.range, "> 0")
-    _require(0 < sen.fov <= 2 * math.pi + 1e-12, "sensor.fov", sen.fov, "in (0, 2 pi]")
-    _require(sen.noise_std >= 0, "sensor.noise_std", sen.noise_std, ">= 0")
-    _require(0 <= sen.dropout < 1, "sensor.dropout", sen.dropout, "in [0, 1)")
-    _require(sim.dt > 0, "sim.dt", sim.dt, "> 0")
-    _require(sim.max_time >= sim.dt, "sim.max_time", sim.max_time, f">= sim.dt ({sim.dt})")
-    _require(sim.episodes >= 1, "sim.episodes", sim.episodes, ">= 1")
-    _require(sim.seed >= 0, "sim.seed", sim.seed, ">= 0")
-    _require(sim.trace_episodes >= 0, "sim.trace_episodes", sim.trace_episodes, ">= 0")
-    _require(sim.chunk_size >= 1, "sim.chunk_size", sim.chunk_size, ">= 1")
-    _require(sim.threads >= 0, "sim.threads", sim.threads, ">= 0")
+    cfg.robot.check(cfg)
+    c = cfg.controller
+    _require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {tuple(CONTROLLERS)}")
+    _require(c.d_safe > cfg.robot.radius, "controller.d_safe", c.d_safe,
+             f"> robot.radius ({cfg.robot.radius})")  # fmt: skip
+    c.check(cfg)
+    _require(cfg.scenario.name in SCENARIOS, "scenario.name", cfg.scenario.name,
+             f"one of {tuple(SCENARIOS)}")  # fmt: skip
+    cfg.scenario.check(cfg)
+    cfg.sensor.check(cfg)
+    cfg.sim.check(cfg)
     return cfg
 
 
+def max_steps(cfg: Config) -> int:
+    """Control periods before a timeout: ``round(max_time / dt)``."""
+    return int(round(cfg.sim.max_time / cfg.sim.dt))
+
+
+def effective_gain(cfg: Config) -> float:
+    """The integrated controller's gain k, 1/s (``1 / dt`` when unset)."""
+    gain = getattr(cfg.controller, "gain", None)
+    return 1.0 / cfg.sim.dt if gain is None else float(gain)
+
+
 def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
-    """Flatten a (nested) dataclass or dict into ``{"group.key": value}``.
-
-    Parameters
-    ----------
-    obj : dataclass or dict
-    prefix : str
-        Prepended to every key (used in the recursion).
-
-    Returns
-    -------
-    dict
-        Dotted keys in definition order.
-    """
+    """Flatten a (nested) dataclass or dict into ``{"group.key": value}`` in definition order."""
     data = asdict(obj) if is_dataclass(obj) else dict(obj)
     flat: dict[str, Any] = {}
     for key, value in data.items():

@@ -1,30 +1,211 @@
-"""All figures of a study, from its folder: what ``pipelines/plot.py`` makes."""
+"""Figures of a study (no simulation here): rates with Wilson intervals, time to goal
+and path efficiency, minimum clearance, trajectories from traces, and
+:func:`make_figures`, which writes them all for ``pipelines/plot.py``."""
 
 from __future__ import annotations
 
 import logging
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 
-from navexp import plots
-from navexp.results import read_study
-from navexp.study import TRACE_DIR
+from navexp.store import parameter_fields, read_study, read_traces
 
 log = logging.getLogger("navexp")
 
 FIGURE_DIR = "_figures"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
+Z95 = 1.959963984540054  # two-sided 95% normal quantile
+COLORS = {"integrated": "tab:blue", "vo": "tab:orange"}
 
 
-def read_traces(study_dir: Path, kind: str) -> pd.DataFrame:
-    """All ``robot`` or ``obstacles`` trace files of a study (empty frame if none)."""
-    files = sorted((Path(study_dir) / TRACE_DIR).glob(f"{kind}-*.parquet"))
-    return (
-        pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
-        if files
-        else pd.DataFrame()
+def wilson_interval(successes, n, z: float = Z95):
+    """Wilson score interval of a binomial proportion (Wilson, JASA 1927).
+
+    Parameters
+    ----------
+    successes, n : array_like
+        Counts; ``n > 0``.
+    z : float
+        Normal quantile (1.96 for 95%).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Lower and upper bounds.
+    """
+    k = np.asarray(successes, dtype=float)
+    n = np.asarray(n, dtype=float)
+    p = k / n
+    denom = 1 + z**2 / n
+    centre = (p + z**2 / (2 * n)) / denom
+    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denom
+    return np.clip(centre - half, 0.0, p), np.clip(centre + half, p, 1.0)
+
+
+def swept_parameters(df: pd.DataFrame) -> list[str]:
+    """Parameter columns (and ``scenario``) that take more than one value in ``df``."""
+    candidates = ["scenario"] + [c for c in parameter_fields() if c in df.columns]
+    return [c for c in candidates if df[c].nunique(dropna=True) > 1]
+
+
+def _series(df: pd.DataFrame, x: str):
+    """Lines to draw: one per controller and combination of the other swept parameters.
+
+    Yields ``(label, style, rows)``; the controller sets the line style (and the
+    colour when nothing else is swept), the other parameters a colour from viridis.
+    """
+    others = [p for p in swept_parameters(df) if p != x]
+    combos = sorted(df.groupby(others, dropna=False).groups) if others else [()]
+    for key, rows in df.groupby(["controller"] + others, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        controller, rest = key[0], key[1:]
+        label = ", ".join(
+            [str(controller)] + [f"{k}={v}" for k, v in zip(others, rest, strict=True)]
+        )
+        style = {"ls": "-" if controller == "integrated" else "--", "marker": "o"}
+        if others:
+            rest = rest if len(others) > 1 else rest[0]
+            style["color"] = plt.cm.viridis(combos.index(rest) / max(len(combos) - 1, 1))
+        else:
+            style["color"] = COLORS.get(controller)
+        yield label, style, rows
+
+
+def _legend(ax, n_lines: int) -> None:
+    if n_lines > 4:  # many lines: keep the legend off the data
+        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    else:
+        ax.legend(fontsize="small")
+
+
+def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
+    """Episodes, success and collision rates with 95% Wilson intervals per group."""
+    g = df.groupby(by, dropna=False)
+    out = g.agg(episodes=("success", "size"), successes=("success", "sum"),
+                collisions=("collision", "sum"), timeouts=("timeout", "sum"),
+                time_to_goal=("time_to_goal", "mean"),
+                path_efficiency=("path_efficiency", "mean"),
+                min_clearance=("min_clearance", "median")).reset_index()  # fmt: skip
+    for name, col in (("success", "successes"), ("collision", "collisions")):
+        out[f"{name}_rate"] = out[col] / out["episodes"]
+        lo, hi = wilson_interval(out[col], out["episodes"])
+        out[f"{name}_lo"], out[f"{name}_hi"] = lo, hi
+    return out
+
+
+def rates_figure(df: pd.DataFrame, x: str):
+    """Success and collision rate against ``x`` per controller, 95% Wilson intervals."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    n_lines = 0
+    for label, style, rows in _series(df, x):
+        n_lines += 1
+        s = rate_summary(rows, [x]).sort_values(x)
+        for ax, name in zip(axes, ("success", "collision"), strict=True):
+            rate = s[f"{name}_rate"]
+            err = np.clip([rate - s[f"{name}_lo"], s[f"{name}_hi"] - rate], 0.0, None)
+            ax.errorbar(s[x], rate, yerr=err, capsize=3, label=label, **style)
+    for ax, name in zip(axes, ("success", "collision"), strict=True):
+        ax.set_xlabel(x)
+        ax.set_ylabel(f"{name} rate")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    _legend(axes[1], n_lines)
+    fig.suptitle("Outcome rates (95% Wilson intervals)")
+    fig.tight_layout()
+    return fig
+
+
+def _mean_ci(values: pd.Series) -> tuple[float, float]:
+    v = values.dropna()
+    if len(v) == 0:
+        return math.nan, math.nan
+    half = Z95 * v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else 0.0
+    return float(v.mean()), float(half)
+
+
+def efficiency_figure(df: pd.DataFrame, x: str):
+    """Time to goal and path efficiency (successful episodes) against ``x``, mean +- 95% CI."""
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    n_lines = 0
+    for label, style, rows in _series(df, x):
+        n_lines += 1
+        for ax, metric in zip(axes, ("time_to_goal", "path_efficiency"), strict=True):
+            stats = [(v, *_mean_ci(g[metric])) for v, g in rows.groupby(x)]
+            xs = [v for v, _, _ in stats]  # numbers, or categories such as scenario.dataset
+            mean = np.array([m for _, m, _ in stats])
+            half = np.array([h for _, _, h in stats])
+            ax.errorbar(xs, mean, yerr=half, capsize=3, label=label, **style)
+    axes[0].set_ylabel("time to goal (s)")
+    axes[1].set_ylabel("path efficiency")
+    for ax in axes:
+        ax.set_xlabel(x)
+        ax.grid(alpha=0.3)
+    _legend(axes[1], n_lines)
+    fig.suptitle("Successful episodes (mean, 95% CI)")
+    fig.tight_layout()
+    return fig
+
+
+def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: float | None = None):
+    """Distribution (empirical CDF) of each episode's minimum clearance per controller."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    finite = df[np.isfinite(df["min_clearance"])]
+    for controller, rows in finite.groupby("controller"):
+        v = np.sort(rows["min_clearance"].to_numpy())
+        ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", label=controller,
+                color=COLORS.get(controller))  # fmt: skip
+    if radius is not None:
+        ax.axvline(radius, color="k", ls=":", label="robot radius (collision)")
+    if d_safe is not None:
+        ax.axvline(d_safe, color="k", ls="--", label="d_safe")
+    ax.set_xlabel("minimum clearance d(t) over the episode (m)")
+    ax.set_ylabel("fraction of episodes")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target_radius: float = 0.5,
+                      instants: int = 5):  # fmt: skip
+    """Both controllers' paths through the same crowd; obstacles at a few instants, fading.
+
+    Parameters
+    ----------
+    robot, obstacles : pandas.DataFrame
+        Trace rows of one episode (columns ``controller, t, x, y, target_x, target_y`` and
+        ``controller, t, obstacle, x, y, radius``); obstacles are drawn from the
+        longest trace (the crowd is the same for both controllers).
+    """
+    fig, ax = plt.subplots(figsize=(9, 6))
+    longest = obstacles.groupby("controller")["t"].max().idxmax()
+    crowd = obstacles[obstacles["controller"] == longest]
+    times = np.unique(crowd["t"])
+    picks = times[np.linspace(0, len(times) - 1, min(instants, len(times))).astype(int)]
+    for i, t in enumerate(picks):
+        alpha = 0.15 + 0.6 * (i + 1) / len(picks)
+        for row in crowd[crowd["t"] == t].itertuples():
+            ax.add_patch(plt.Circle((row.x, row.y), row.radius, color="grey", alpha=alpha, lw=0))
+    for controller, rows in robot.groupby("controller"):
+        rows = rows.sort_values("t")
+        ax.plot(rows["x"], rows["y"], color=COLORS.get(controller), lw=2, label=controller)
+        ax.plot(rows["x"].iloc[-1], rows["y"].iloc[-1], "x", color=COLORS.get(controller))
+    first_rows = robot.sort_values("t").iloc[0]
+    target = (first_rows["target_x"], first_rows["target_y"])
+    ax.add_patch(plt.Circle(target, target_radius, color="tab:green", alpha=0.5, label="target"))
+    ax.plot(first_rows["x"], first_rows["y"], "ko", label="start")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(
+        f"Same crowd, both controllers (obstacles at t = {', '.join(f'{t:.0f}' for t in picks)} s, darker = later)"
     )
+    ax.legend(fontsize="small", loc="upper left")
+    fig.tight_layout()
+    return fig
 
 
 def paired_episode(robot: pd.DataFrame, episodes: pd.DataFrame) -> int | None:
@@ -47,16 +228,16 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     df = read_study(study_dir)
     if df.empty:
         raise ValueError(f"{study_dir}: no episodes to plot")
-    swept = plots.swept_parameters(df)
+    swept = swept_parameters(df)
     x = x or (swept[0] if swept else "scenario.density")
     if x not in df.columns:
         raise ValueError(
             f"x={x!r}: not a column of {study_dir} (swept: {', '.join(swept) or 'none'})"
         )
     figures = {
-        "rates": plots.rates_figure(df, x),
-        "efficiency": plots.efficiency_figure(df[df.success], x),
-        "clearance": plots.clearance_figure(
+        "rates": rates_figure(df, x),
+        "efficiency": efficiency_figure(df[df.success], x),
+        "clearance": clearance_figure(
             df,
             d_safe=float(df["controller.d_safe"].median()),
             radius=float(df["robot.radius"].median()),
@@ -67,7 +248,7 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     if seed is not None:
         obstacles = read_traces(study_dir, "obstacles")
         row = df[df.seed == seed].iloc[0]
-        figures["trajectories"] = plots.trajectory_figure(
+        figures["trajectories"] = trajectory_figure(
             robot[robot.seed == seed], obstacles[obstacles.seed == seed],
             target_radius=float(row["scenario.target_radius"]),
         )  # fmt: skip

@@ -1,17 +1,26 @@
-"""Hydra glue (the only module that imports hydra): schemas in the ConfigStore,
-the config-to-dataclass bridge, and the pre-flight check of a whole sweep.
+"""Hydra glue (the only module that imports hydra): schemas in the ConfigStore, the
+config-to-dataclass bridge, the pre-flight sweeper and the command-line wrapper.
 
-Every group's node is backed by a dataclass schema of :mod:`navexp.config`, so
-an unknown key or a wrong type fails at compose time. :func:`preflight` composes
-every point of a sweep and validates it before any job starts, so bad input
-fails at once with one line and exit status 2.
+Every config group's node is a schema made from its dataclass in the registry
+of :mod:`navexp.config`, so an unknown key or a wrong type fails at compose
+time, and adding a controller or scenario adds its schema here by itself.
+
+Pre-flight (:func:`preflight`), before Hydra starts: the command line is read by
+Hydra's own argument parser, the sweep expanded by Hydra's override parser and
+basic sweeper (``hydra.sweeper.params`` first, then the command line), and
+every job's config composed by Hydra's compose API; each is validated and its
+first episode sampled, and the announcement says how many points are already
+complete. (Hydra callbacks cannot stop a run: Hydra turns their exceptions into
+warnings; a custom sweeper would have to live in the ``hydra_plugins`` package.) :func:`run_cli` runs an entry point so
+that a configuration error (Hydra's or navexp's) ends in one line
+``navexp: error: ...`` and exit status 2, before anything is written; any other
+error keeps its traceback.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import itertools
-import re
+import os
 import sys
 import typing
 from dataclasses import MISSING, dataclass, field
@@ -20,29 +29,39 @@ from typing import Any
 
 import numpy as np
 from hydra import compose, initialize_config_dir
+from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+from hydra._internal.utils import get_args_parser
 from hydra.core.config_store import ConfigStore
 from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from navexp import config as C
+from navexp.batch import episode_seeds
+from navexp.scenarios import build_scenario
+from navexp.store import part_is_complete, part_path
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "conf"
 EXIT_BAD_CONFIG = 2
+CONFIG_ERRORS = (HydraException, OmegaConfBaseException, C.ConfigError)
+"""What counts as bad input: a one-line error and exit 2, not a traceback."""
 
 
-def _mutable(cls: type) -> type:
-    """A non-frozen copy of a frozen config dataclass (OmegaConf makes frozen ones read-only)."""
+def _mutable(cls: type, **defaults: Any) -> type:
+    """A non-frozen copy of a frozen config dataclass (OmegaConf makes frozen ones read-only),
+    with some defaults replaced (a registry name as ``name``)."""
     hints = typing.get_type_hints(cls)
     specs = []
     for f in dataclasses.fields(cls):
-        default = (
-            field(default=f.default)
-            if f.default is not MISSING
-            else field(default_factory=f.default_factory)
-        )
+        if f.name in defaults:
+            default = field(default=defaults[f.name])
+        elif f.default is not MISSING:
+            default = field(default=f.default)
+        else:
+            default = field(default_factory=f.default_factory)
         specs.append((f.name, hints[f.name], default))
     return dataclasses.make_dataclass(f"{cls.__name__}Schema", specs)
 
@@ -61,18 +80,18 @@ class RunSchema:
 
 
 def register_configs() -> None:
-    """Store the schemas: ``config_schema`` and ``<group>/<name>_schema``."""
+    """Store the schemas: ``config_schema`` and ``schema/<group>/<name>``.
+
+    A conf file extends its schema with ``/schema/<group>/<name>@_here_``; the
+    schemas live outside the selectable groups so Hydra never offers them as options.
+    """
     cs = ConfigStore.instance()
     cs.store(name="config_schema", node=RunSchema)
-    cs.store(group="robot", name="robot_schema", node=_mutable(C.RobotConfig))
-    cs.store(
-        group="controller", name="integrated_schema", node=_mutable(C.IntegratedControllerConfig)
-    )
-    cs.store(group="controller", name="vo_schema", node=_mutable(C.VOControllerConfig))
-    cs.store(group="scenario", name="crowd_schema", node=_mutable(C.ScenarioConfig))
-    cs.store(group="scenario", name="pedestrians_schema", node=_mutable(C.PedestrianScenarioConfig))
-    cs.store(group="sensor", name="sensor_schema", node=_mutable(C.SensorConfig))
-    cs.store(group="sim", name="sim_schema", node=_mutable(C.SimConfig))
+    for group in ("robot", "sensor", "sim"):
+        cs.store(group=f"schema/{group}", name="default", node=_mutable(C.GROUP_CLASSES[group][0]))
+    for group, registry in (("controller", C.CONTROLLERS), ("scenario", C.SCENARIOS)):
+        for name, entry in registry.items():
+            cs.store(group=f"schema/{group}", name=name, node=_mutable(entry.config, name=name))
 
 
 def resolved_dict(cfg: DictConfig) -> dict:
@@ -88,69 +107,113 @@ def to_config(cfg: DictConfig) -> C.Config:
     return C.validate(C.config_from_dict(resolved_dict(cfg)))
 
 
-def _sweep_points(overrides: list[str], sweeper_params: dict[str, str]) -> list[list[str]]:
-    """Every combination of the sweep (config ``hydra.sweeper.params`` under the command line)."""
-    parser = OverridesParser.create()
-    cli = parser.parse_overrides(overrides)
-    by_key = {o.get_key_element(): o for o in parser.parse_overrides(
-        [f"{k}={v}" for k, v in sweeper_params.items()])}  # fmt: skip
-    for o in cli:
-        by_key[o.get_key_element()] = o
-    axes = []
-    for key, o in by_key.items():
-        if o.is_sweep_override():
-            axes.append([f"{key}={v}" for v in o.sweep_string_iterator()])
-        else:
-            axes.append([o.input_line])
-    return [list(p) for p in itertools.product(*axes)] if axes else [[]]
-
-
 def check_feasible(cfg: C.Config) -> None:
     """Sample the first episode's scenario: a crowd too dense to place fails here, not in a job."""
-    from navexp.batch import episode_seeds
-    from navexp.scenarios import build_scenario
-
     seed = episode_seeds(cfg, np.arange(1))[0]
     build_scenario(cfg.scenario, horizon=cfg.sim.max_time).sample(np.random.default_rng(seed))
 
 
-def preflight(argv: list[str], config_name: str = "config") -> list[C.Config]:
-    """Compose and validate every sweep point of a command line; return their configs.
+def announce(configs: list[C.Config]) -> None:
+    """Say how many sweep points are already complete (they will be skipped)."""
+    done = sum(
+        not c.sim.overwrite and part_is_complete(part_path(c), c.sim.episodes) for c in configs
+    )
+    print(f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; "
+          f"{len(configs) - done} to run", flush=True)  # fmt: skip
 
-    On a bad key, type or value print one line ``navexp: error: ...`` to stderr
-    and exit with status 2, before anything runs or is written.
+
+def is_multirun() -> bool:
+    """Whether the running Hydra job is one of a multirun."""
+    mode = HydraConfig.get().mode
+    return mode is not None and mode.name == "MULTIRUN"
+
+
+def sweep_jobs(config: DictConfig, overrides: list[str]) -> list[list[str]]:
+    """The overrides of every job of a multirun, as Hydra's basic sweeper expands them
+    (the primary ``config``'s ``hydra.sweeper.params`` first, then ``overrides``)."""
+    params = config.hydra.sweeper.get("params") or {}
+    lines = [f"{k}={v}" for k, v in params.items()] + list(overrides)
+    parsed = OverridesParser.create().parse_overrides(lines)
+    return [list(job) for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
+
+
+def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] | None:
+    """Compose and validate every sweep point of a command line; announce them.
+
+    Parameters
+    ----------
+    argv : list of str
+        The command line after the script (Hydra's flags and overrides).
+    config_dir : Path
+        The entry point's config folder (``--config-dir`` and ``--config-path`` win).
+
+    Returns
+    -------
+    list of Config, or None
+        The points' configs; None for Hydra's informational flags (``--help``,
+        ``--cfg``, ``--info``, ...), which Hydra answers itself.
+
+    Raises
+    ------
+    ConfigError, HydraException, OmegaConfBaseException
+        On the first bad point (:func:`run_cli` makes it one line and exit 2).
     """
-    overrides = [a for a in argv if not a.startswith("-") and not a.startswith("hydra")]
-    multirun = "-m" in argv or "--multirun" in argv
+    args = get_args_parser().parse_args(argv)
+    if args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
+        return None
+    folder = Path(args.config_dir or args.config_path or config_dir).resolve()
+    name = args.config_name or "config"
+    parser = OverridesParser.create()
+    fixed = [
+        o.input_line for o in parser.parse_overrides(args.overrides) if not o.is_sweep_override()
+    ]
+    GlobalHydra.instance().clear()
     try:
-        GlobalHydra.instance().clear()
-        with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-            parser = OverridesParser.create()
-            base = [
-                o.input_line for o in parser.parse_overrides(overrides) if not o.is_sweep_override()
+        with initialize_config_dir(config_dir=str(folder), version_base="1.3"):
+            if args.multirun:
+                head = compose(name, overrides=fixed, return_hydra_config=True)
+                jobs = sweep_jobs(head, args.overrides)
+            else:
+                jobs = [args.overrides]
+            configs = [
+                to_config(compose(name, overrides=job, return_hydra_config=True)) for job in jobs
             ]
-            head = compose(config_name, overrides=base, return_hydra_config=True)
-            params = head.hydra.sweeper.get("params")
-            params = OmegaConf.to_container(params, resolve=False) if params else {}
-            swept = {k: str(v) for k, v in params.items()} if multirun else {}
-            points = _sweep_points(overrides, swept) if multirun else [overrides]
-            configs = [to_config(compose(config_name, overrides=point)) for point in points]
-            for run in configs:
-                check_feasible(run)
-    except (HydraException, OmegaConfBaseException, C.ConfigError, ValueError) as err:
-        message = str(err).split("Config search path")[0]
-        if err.__cause__ is not None and str(err.__cause__) not in message:
-            message = f"{message}: {str(err.__cause__).splitlines()[0]}"
-        message = " ".join(message.split())
-        message = re.sub(
-            r"To append to your config use \S+: ", "", message
-        )  # not for typed configs
-        message = re.sub(r" \w+_schema\b", "", message)  # schemas are not options to choose
-        print(f"navexp: error: {message}", file=sys.stderr)
-        sys.exit(EXIT_BAD_CONFIG)
     finally:
         GlobalHydra.instance().clear()
+    for run in configs:
+        check_feasible(run)
+    announce(configs)
     return configs
+
+
+def error_line(err: BaseException) -> str:
+    """One line for a configuration error: the message (without Hydra's search path and
+    its hint to append keys with ``+``, which typed configs refuse) and its cause."""
+    text = str(err).split("Config search path")[0]
+    lines = [ln for ln in text.splitlines() if not ln.startswith("To append to your config use")]
+    message = " ".join(" ".join(lines).split())
+    cause = err.__cause__
+    if cause is not None and str(cause) and str(cause).splitlines()[0] not in message:
+        message = f"{message}: {str(cause).splitlines()[0]}"
+    return message
+
+
+def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | None = None) -> int:
+    """Run a ``@hydra.main`` entry point; a configuration error becomes one line and exit 2.
+
+    ``check`` (e.g. :func:`preflight` of ``sys.argv``) runs first. Hydra is asked
+    to raise its errors (``HYDRA_FULL_ERROR=1``) instead of printing them, so that
+    this function can tell bad input from a bug: any other error keeps its traceback.
+    """
+    os.environ["HYDRA_FULL_ERROR"] = "1"
+    try:
+        if check is not None:
+            check()
+        main()
+    except CONFIG_ERRORS as err:
+        print(f"navexp: error: {error_line(err)}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    return 0
 
 
 register_configs()

@@ -2,13 +2,13 @@
 
 from enum import Enum
 
-from navexp.kernels.params import OUTCOME_COLLISION, OUTCOME_SUCCESS, OUTCOME_TIMEOUT
+from navexp.kernels.records import OUTCOME_COLLISION, OUTCOME_SUCCESS, OUTCOME_TIMEOUT
 
 
 class Outcome(str, Enum):
     """How an episode ended (values are the ``outcome`` column's strings).
 
-    Members are ordered by their kernel codes (``navexp.kernels.params.OUTCOME_*``).
+    Members are ordered by their kernel codes (``navexp.kernels.records.OUTCOME_*``).
     """
 
     SUCCESS = "success"

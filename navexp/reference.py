@@ -12,7 +12,9 @@ import math
 
 import numpy as np
 
-from navexp.kernels import params as P
+from navexp.config import effective_gain, max_steps
+from navexp.kernels import records as P
+from navexp.kernels.sensing import beam_offsets
 
 
 def wrap(a):
@@ -270,9 +272,6 @@ def run_episode(cfg, sample, bounds):
         ``outcome`` (kernel code), ``steps``, ``min_clearance`` and the
         trajectory ``xy`` (steps + 1, 2).
     """
-    from navexp.batch import effective_gain, max_steps
-    from navexp.kernels.sensing import beam_offsets
-
     c, r, sen = cfg.controller, cfg.robot, cfg.sensor
     offsets = beam_offsets(sen.beams, sen.fov)
     x, y, theta, tx, ty = sample.pose

@@ -6,10 +6,13 @@
 Writes PNG and PDF under <study_dir>/_figures/.
 """
 
+import sys
+
 import hydra
 from omegaconf import DictConfig
 
 from navexp.figures import make_figures
+from navexp.hydra_store import run_cli
 
 
 @hydra.main(config_path="../conf", config_name="plot", version_base="1.3")
@@ -19,4 +22,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))

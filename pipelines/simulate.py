@@ -8,7 +8,6 @@ A point whose part exists and is complete is skipped; sim.overwrite=true recompu
 """
 
 import dataclasses
-import logging
 import os
 import sys
 
@@ -17,11 +16,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 from tqdm import tqdm
 
-from navexp.hydra_store import preflight, resolved_dict, to_config
-from navexp.results import part_is_complete, part_path
-from navexp.study import run_point
-
-log = logging.getLogger("navexp")
+from navexp.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
+from navexp.store import run_point
 
 
 def threads_per_job(requested: int) -> int:
@@ -30,14 +26,14 @@ def threads_per_job(requested: int) -> int:
         return requested
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     jobs = 1
-    hc = HydraConfig.get()
-    if hc.mode is not None and hc.mode.name == "MULTIRUN":
-        n_jobs = hc.launcher.get("n_jobs", 1)
+    if is_multirun():
+        n_jobs = HydraConfig.get().launcher.get("n_jobs", 1)
         jobs = cores if n_jobs is None or n_jobs < 1 else n_jobs
     return max(1, cores // max(1, jobs))
 
 
-def run(cfg: DictConfig) -> str:
+@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+def main(cfg: DictConfig) -> str:
     """One job: typed config, thread count, simulate or skip, write the part."""
     config = to_config(cfg)
     threads = threads_per_job(config.sim.threads)
@@ -53,20 +49,5 @@ def run(cfg: DictConfig) -> str:
     return status
 
 
-@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
-def main(cfg: DictConfig) -> str:
-    return run(cfg)
-
-
-def announce(configs) -> None:
-    """Say how many sweep points are already complete (they will be skipped)."""
-    done = sum(
-        not c.sim.overwrite and part_is_complete(part_path(c), c.sim.episodes) for c in configs
-    )
-    print(f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; {len(configs) - done} to run",
-          flush=True)  # fmt: skip
-
-
 if __name__ == "__main__":
-    announce(preflight(sys.argv[1:]))
-    main()
+    sys.exit(run_cli(main, check=lambda: preflight(sys.argv[1:])))

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from conftest import make_config
 
-from navexp import reference, run_batch, simulate_batch
+from navexp import reference, run_batch, run_batch_with_traces
 from navexp.batch import episode_seeds
 from navexp.config import ConfigError
 from navexp.scenarios import build_scenario
@@ -121,7 +121,7 @@ def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls):
     cfg = dataclasses.replace(
         cfg, scenario=dataclasses.replace(cfg.scenario, walls=walls, width=8.0)
     )
-    result = simulate_batch(cfg)
+    result = run_batch_with_traces(cfg)
     scenario = build_scenario(cfg.scenario)
     seeds = episode_seeds(cfg, np.arange(6))
     for e, seq in enumerate(seeds):
@@ -137,7 +137,7 @@ def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls):
 
 def test_traces_have_robot_and_obstacles():
     cfg = make_config("integrated", "groups", episodes=5, trace_episodes=2, max_time=5.0)
-    result = simulate_batch(cfg)
+    result = run_batch_with_traces(cfg)
     assert set(result.robot_trace.episode) == {0, 1}
     steps0 = result.episodes.steps[0]
     assert len(result.robot_trace[result.robot_trace.episode == 0]) == steps0 + 1

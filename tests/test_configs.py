@@ -10,7 +10,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from navexp.config import ConfigError, IntegratedControllerConfig, VOControllerConfig
 from navexp.hydra_store import CONFIG_DIR, preflight, to_config
-from navexp.results import part_key
+from navexp.store import part_key
 
 GROUPS = {g: sorted(p.stem for p in (CONFIG_DIR / g).glob("*.yaml"))
           for g in ("robot", "controller", "scenario", "sensor", "sim")}  # fmt: skip

@@ -1,13 +1,13 @@
 """The integrated-representation controller: blocked set against a direct per-heading
-check, and the properties of ALGORITHM.md section 4."""
+check, and the properties of the controller (README "Models")."""
 
 import math
 
 import numpy as np
 import pytest
+from kernel_records import integrated_params, setup
 
 from navexp import reference
-from navexp.kernels import params as P
 from navexp.kernels.integrated import (
     blocked_half_width,
     blocked_headings,
@@ -15,11 +15,6 @@ from navexp.kernels.integrated import (
     integrated_control,
 )
 from navexp.kernels.sensing import beam_offsets
-
-
-def trig(offsets):
-    """Cosine and sine of the beam offsets, as the episode kernel passes them."""
-    return np.cos(offsets), np.sin(offsets)
 
 
 def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe):
@@ -36,17 +31,13 @@ def random_ranges(rng, beams, max_range=5.0, p_return=0.3):
     return ranges
 
 
-def control_params(d_safe=0.5, look_ahead=3.0, gain=10.0, u_max=1.0, fov=2 * math.pi, fallback=0.0):
-    v = np.zeros(P.N_PARAMS)
-    v[P.P_RANGE] = 5.0
-    v[P.P_FOV] = fov
-    v[P.P_LOOK_AHEAD] = look_ahead
-    v[P.P_D_SAFE] = d_safe
-    v[P.P_MAX_TURN_RATE] = u_max
-    v[P.P_GAIN] = gain
-    v[P.P_DT] = 0.1
-    v[P.P_FALLBACK] = fallback
-    return v
+def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **params):
+    """The kernel's turn rate on a given scan (records and workspace built here)."""
+    beams = len(offsets)
+    ws = (ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_), offsets,
+          np.cos(offsets), np.sin(offsets))  # fmt: skip
+    return integrated_control(x, y, theta, tx, ty, ranges, integrated_params(**params),
+                              setup(u_max=u_max, fov=fov), ws)  # fmt: skip
 
 
 def test_half_width_cases_agree_where_they_meet():
@@ -102,18 +93,10 @@ def test_close_points_merge_into_one_sector():
 def test_free_target_direction_turns_toward_it():
     offsets = beam_offsets(360, 2 * math.pi)
     ranges = np.full(360, 5.0)
-    params = control_params(gain=10.0)
-    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
     # target to the left: turn left at full rate; small error: proportional
-    assert (
-        integrated_control(0, 0, 0, 0, 10, ranges, offsets, *trig(offsets), params, diff, blocked)
-        == 1.0
-    )
-    assert (
-        integrated_control(0, 0, 0, 10, -10, ranges, offsets, *trig(offsets), params, diff, blocked)
-        == -1.0
-    )
-    u = integrated_control(0, 0, 0, 10, 0.5, ranges, offsets, *trig(offsets), params, diff, blocked)
+    assert control(0, 0, 0, 0, 10, ranges, offsets, gain=10.0) == 1.0
+    assert control(0, 0, 0, 10, -10, ranges, offsets, gain=10.0) == -1.0
+    u = control(0, 0, 0, 10, 0.5, ranges, offsets, gain=10.0)
     assert u == pytest.approx(10.0 * math.atan2(0.5, 10))
 
 
@@ -121,9 +104,7 @@ def test_blocked_target_goes_to_nearest_free_heading():
     offsets = beam_offsets(360, 2 * math.pi)
     ranges = np.full(360, 5.0)
     ranges[np.abs(offsets) < 0.05] = 2.0  # a wall segment right ahead, target behind it
-    params = control_params(gain=1.0, u_max=10.0)
-    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
-    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), params, diff, blocked)
+    u = control(0, 0, 0, 10, 0, ranges, offsets, u_max=10.0, gain=1.0)
     kernel_blocked_set = kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5)
     free = offsets[~kernel_blocked_set]
     assert abs(u) == pytest.approx(np.abs(free).min())
@@ -138,39 +119,27 @@ def test_target_behind_close_obstacles_is_not_hidden():
     offsets = beam_offsets(360, 2 * math.pi)
     ranges = np.full(360, 5.0)
     ranges[np.abs(offsets - 0.3) < 0.02] = 2.5
-    params = control_params(gain=1.0)
-    diff, blocked = np.zeros(361, np.int64), np.zeros(360, np.bool_)
     tx, ty = math.cos(0.3), math.sin(0.3)
-    u = integrated_control(0, 0, 0, tx, ty, ranges, offsets, *trig(offsets), params, diff, blocked)
-    assert u == pytest.approx(0.3)
+    assert control(0, 0, 0, tx, ty, ranges, offsets, gain=1.0) == pytest.approx(0.3)
 
 
 def test_nothing_free_falls_back():
     offsets = beam_offsets(36, 2 * math.pi)
     ranges = np.full(36, 0.4)
     ranges[5] = 0.45
-    diff, blocked = np.zeros(37, np.int64), np.zeros(36, np.bool_)
-    u = integrated_control(0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), control_params(gain=1.0, u_max=10.0),
-                           diff, blocked)  # fmt: skip
+    u = control(0, 0, 0, 10, 0, ranges, offsets, u_max=10.0, gain=1.0)
     assert u == pytest.approx(offsets[5])
     ranges[offsets > 0] = 0.45
-    u = integrated_control(
-        0, 0, 0, 10, 0, ranges, offsets, *trig(offsets), control_params(fallback=1.0), diff, blocked
-    )
-    assert u == 1.0
+    assert control(0, 0, 0, 10, 0, ranges, offsets, fallback="turn") == 1.0
 
 
 def test_controller_matches_reference_on_random_scans(rng):
     offsets = beam_offsets(180, 2 * math.pi)
-    diff, blocked = np.zeros(181, np.int64), np.zeros(180, np.bool_)
-    params = control_params(gain=3.0)
     for _ in range(100):
         ranges = random_ranges(rng, 180, p_return=rng.uniform(0.02, 0.5))
         tx, ty = rng.uniform(-10, 10, 2)
         theta = rng.uniform(-math.pi, math.pi)
-        got = integrated_control(
-            0, 0, theta, tx, ty, ranges, offsets, *trig(offsets), params, diff, blocked
-        )
+        got = control(0, 0, theta, tx, ty, ranges, offsets, gain=3.0)
         want = reference.integrated_control(0, 0, theta, (tx, ty), ranges, offsets, 2 * math.pi,
                                             5.0, 3.0, 0.5, 1.0, 3.0)  # fmt: skip
         assert got == pytest.approx(want, abs=1e-9)

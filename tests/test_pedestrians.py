@@ -10,7 +10,7 @@ from conftest import make_config
 from navexp import run_batch
 from navexp.batch import episode_seeds
 from navexp.config import PedestrianScenarioConfig
-from navexp.kernels.motion import replay_tracks
+from navexp.kernels.crowd_replay import replay_tracks
 from navexp.scenarios import build_scenario
 from navexp.scenarios.pedestrians import (
     DATASET_FILES,

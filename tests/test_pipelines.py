@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from navexp.results import read_metadata, result_schema
+from navexp.store import read_metadata, result_schema
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -12,6 +12,8 @@ from conftest import make_config
 from test_pipelines import ROOT, run_cli
 
 from navexp import run_batch
+from navexp.config import ConfigError
+from navexp.hydra_store import run_cli as navexp_cli
 
 BAD_INPUTS = [
     ("robot.speed=0", "robot.speed=0.0: must be > 0"),
@@ -42,6 +44,29 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, 
     assert message in lines[0]
     assert "Traceback" not in proc.stderr + proc.stdout
     assert not study.exists() and not (tmp_path / "multirun").exists()
+
+
+@pytest.mark.parametrize("flag", [["--config-name", "config"], ["--config-name=config"]])
+def test_hydra_flags_reach_hydra_and_preflight_alike(tmp_path, flag):
+    # pre-flight reads the command line with Hydra's own parser, so Hydra's flags work
+    study = tmp_path / "study"
+    proc = run_cli("simulate.py", *flag, "-m", "controller=integrated,vo", "debug=smoke",
+                   f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    assert "2 sweep point(s): 0 complete, skipped; 2 to run" in proc.stdout
+    assert len(list(study.glob("part-*.parquet"))) == 2
+
+
+def test_only_configuration_errors_become_one_line(capsys):
+    def bad_input():
+        raise ConfigError("robot.speed=0.0: must be > 0")
+
+    def bug():
+        raise ZeroDivisionError("a bug")
+
+    assert navexp_cli(bad_input) == 2
+    assert capsys.readouterr().err == "navexp: error: robot.speed=0.0: must be > 0\n"
+    with pytest.raises(ZeroDivisionError):
+        navexp_cli(bug)  # a bug is not swallowed: it keeps its traceback
 
 
 def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):

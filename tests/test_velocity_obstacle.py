@@ -4,10 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from kernel_records import obstacles, setup, vo_params
 
 from navexp import reference
-from navexp.kernels import params as P
 from navexp.kernels.velocity_obstacle import (
+    SHAPE_ENCLOSING,
+    SHAPE_MEMBERS,
     enclosing_circle,
     time_to_collision,
     vo_control,
@@ -15,19 +17,10 @@ from navexp.kernels.velocity_obstacle import (
 )
 
 
-def vo_params(candidates=21, horizon=5.0, d_safe=0.5):
-    v = np.zeros(P.N_PARAMS)
-    v[P.P_SPEED] = 1.0
-    v[P.P_MAX_TURN_RATE] = 1.0
-    v[P.P_DT] = 0.1
-    v[P.P_HORIZON] = horizon
-    v[P.P_CANDIDATES] = candidates
-    v[P.P_D_SAFE] = d_safe
-    return v
-
-
 def vo_scratch(n, candidates=21):
-    return np.empty((max(n, 1), 5)), np.empty(candidates), np.empty(candidates, dtype=np.bool_)
+    """A VO workspace for ``n`` discs: VO discs, reachable ones, candidate scratch."""
+    discs = np.empty((max(n, 1), 5))
+    return discs, np.empty_like(discs), np.empty(candidates), np.empty(candidates, dtype=np.bool_)
 
 
 def test_time_to_collision_matches_dense_sampling(rng):
@@ -70,7 +63,18 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
         discs = random_discs(rng, int(rng.integers(1, 15)))
         theta = rng.uniform(-math.pi, math.pi)
         u = vo_control(
-            0.0, 0.0, theta, 10.0, 0.0, discs, len(discs), params, 1, 0, *vo_scratch(len(discs))
+            0.0,
+            0.0,
+            theta,
+            10.0,
+            0.0,
+            discs,
+            len(discs),
+            params,
+            setup(),
+            1,
+            0,
+            vo_scratch(len(discs)),
         )
         us = np.linspace(-1, 1, 21)
         psi = theta + us * 0.1
@@ -93,8 +97,10 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
 def test_no_obstacles_heads_to_target():
     params = vo_params()
     empty = np.zeros((0, 5))
-    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, 1, 0, *vo_scratch(0)) == 1.0
-    assert vo_control(0, 0, 0, 10, 0, empty, 0, params, 1, 0, *vo_scratch(0)) == pytest.approx(0.0)
+    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, setup(), 1, 0, vo_scratch(0)) == 1.0
+    assert vo_control(
+        0, 0, 0, 10, 0, empty, 0, params, setup(), 1, 0, vo_scratch(0)
+    ) == pytest.approx(0.0)
 
 
 def test_enclosing_circle_is_the_minimal_one(rng):
@@ -117,15 +123,12 @@ def test_vo_obstacles_groups_and_walls():
     gvx, gvy = np.array([0.2, 0.0]), np.zeros(2)
     walls = np.array([[10.0, 0.0]])
     out = np.zeros((5, 5))
-    n = vo_obstacles(
-        ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_ENCLOSING, 0.25, out
-    )
+    obs = obstacles(ox, oy, ovx, ovy, orad, group, gvx, gvy, wall_discs=walls)
+    n = vo_obstacles(obs, SHAPE_ENCLOSING, 0.25, out)
     assert n == 3
     assert out[0] == pytest.approx([0.5, 0.0, 0.2, 0.0, 1.0])
     assert out[1] == pytest.approx([5.0, 5.0, 0.0, 0.0, 0.3])
     assert out[2] == pytest.approx([10.0, 0.0, 0.0, 0.0, 0.25])
-    n = vo_obstacles(
-        ox, oy, ovx, ovy, orad, group, 3, gvx, gvy, walls, 1, P.SHAPE_MEMBERS, 0.25, out
-    )
+    n = vo_obstacles(obs, SHAPE_MEMBERS, 0.25, out)
     assert n == 4
     assert out[1, :3] == pytest.approx([1.0, 0.0, 0.3])

@@ -1,10 +1,5 @@
-# The integrated-representation controller (ALGORITHM.md section 4).
+# The integrated-representation controller. Keys, units and defaults:
+# navexp.config.IntegratedControllerConfig (d_safe, look_ahead, gain, fallback, orbit_escape).
 defaults:
-  - integrated_schema
+  - /schema/controller/integrated@_here_
   - _self_
-name: integrated
-d_safe: 0.5         # m
-look_ahead: 3.0     # C, m (<= sensor.range)
-gain: null          # k, 1/s; null means 1 / sim.dt
-fallback: longest_range  # longest_range | turn
-orbit_escape: true  # go straight while the free target is inside the turning circle

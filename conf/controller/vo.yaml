@@ -1,11 +1,5 @@
-# The velocity-obstacle baseline (ALGORITHM.md section 5).
+# The velocity-obstacle baseline. Keys, units and defaults: navexp.config.VOControllerConfig
+# (d_safe, horizon, candidates, shape, velocity_noise_std, wall_disc_radius).
 defaults:
-  - vo_schema
+  - /schema/controller/vo@_here_
   - _self_
-name: vo
-d_safe: 0.5               # m
-horizon: 5.0              # tau, s
-candidates: 21            # M
-shape: enclosing          # enclosing | members
-velocity_noise_std: 0.0   # m/s
-wall_disc_radius: 0.25    # m

@@ -1,6 +1,4 @@
+# Keys, units and defaults: navexp.config.RobotConfig.
 defaults:
-  - robot_schema
+  - /schema/robot/default@_here_
   - _self_
-speed: 1.0          # V, m/s
-max_turn_rate: 1.0  # U_max, rad/s
-radius: 0.25        # m

@@ -1,13 +1,6 @@
 # Groups of 2-6 discs moving together, jittering: non-convex, deforming obstacles.
+# Keys, units and defaults: navexp.config.ScenarioConfig (group_size_min/max, group_spread,
+# jitter_amplitude, jitter_frequency, and the crowd keys).
 defaults:
-  - crowd_schema
+  - /schema/scenario/groups@_here_
   - _self_
-name: groups
-density: 0.05             # groups per m^2
-obstacle_speed_max: 0.5   # m/s
-group_size_min: 2
-group_size_max: 6
-group_spread: 0.6         # m
-jitter_amplitude: 0.15    # m
-jitter_frequency: 1.0     # rad/s
-walls: none

@@ -1,38 +1,30 @@
 """The episode loop: all episodes of a batch in parallel (``prange`` over episodes).
 
-One kernel is compiled per (controller, motion model) by :func:`episode_kernel`;
-the choice is a compile-time constant, so nothing is dispatched per step. Each
-episode runs until success, collision (when ``stop_on_collision``) or
-``max_steps`` periods, and writes its outcome and metrics (ALGORITHM.md section 6).
+Each sampling period ``dt``: the crowd model
+places the obstacles at ``t = step * dt``; the true clearance
+``d(t) = min_i (|x - c_i| - r_i)`` (and walls) is recorded; ``d(t) <= radius``
+is a collision; the robot succeeds when it is within ``target_radius`` of the
+target, or its last period's arc entered that circle; else the controller picks
+``u``, the robot moves one exact Dubins arc and the crowd advances. An episode
+ends at success, at a collision (when ``stop_on_collision``) or after
+``max_steps`` periods (timeout). Metrics: time to goal, path length ``steps V dt``,
+path efficiency (straight-line distance to the target circle / path length),
+``min_t d(t)``, time with ``d(t) < d_safe``, mean ``|u|``.
+
+One kernel is compiled per (controller, crowd model) by :func:`episode_kernel`:
+the controller's and crowd model's kernels are globals of the compiled loop,
+so nothing is dispatched per step, and numba caches each combination on disk.
 """
 
 import functools
 import math
+import types
 
-import numpy as np
 from numba import prange
 
 from navexp.kernels.dubins import dubins_min_distance, dubins_step
-from navexp.kernels.integrated import integrated_control
 from navexp.kernels.jit import jit_parallel
-from navexp.kernels.motion import advance_anchors, place_members, replay_tracks
-from navexp.kernels.params import (
-    A_VX,
-    A_VY,
-    A_X,
-    A_Y,
-    C_ANCHORS,
-    C_DISCS,
-    C_WALL_DISCS,
-    C_WALLS,
-    CONTROLLER_INTEGRATED,
-    CONTROLLER_VO,
-    D_AMP,
-    D_FREQ,
-    D_OFF_X,
-    D_OFF_Y,
-    D_PHASE,
-    D_RADIUS,
+from navexp.kernels.records import (
     M_MEAN_ABS_TURN_RATE,
     M_MIN_CLEARANCE,
     M_PATH_EFFICIENCY,
@@ -40,30 +32,9 @@ from navexp.kernels.params import (
     M_STEPS,
     M_TIME_TO_GOAL,
     M_UNSAFE_TIME,
-    MOTION_LINEAR,
-    MOTION_REPLAY,
     OUTCOME_COLLISION,
     OUTCOME_SUCCESS,
     OUTCOME_TIMEOUT,
-    P_CANDIDATES,
-    P_D_SAFE,
-    P_DROPOUT,
-    P_DT,
-    P_FOV,
-    P_FRAME_DT,
-    P_MAX_STEPS,
-    P_NOISE_STD,
-    P_RADIUS,
-    P_RANGE,
-    P_SPEED,
-    P_STOP_ON_COLLISION,
-    P_TARGET_RADIUS,
-    P_VO_SHAPE,
-    P_WALL_DISC_RADIUS,
-    P_X_MAX,
-    P_X_MIN,
-    P_Y_MAX,
-    P_Y_MIN,
     S_TARGET_X,
     S_TARGET_Y,
     S_THETA,
@@ -74,154 +45,134 @@ from navexp.kernels.params import (
     T_U,
     T_X,
     T_Y,
+    CrowdInputs,
 )
-from navexp.kernels.sensing import clearance, corrupt_scan, scan_exact
-from navexp.kernels.velocity_obstacle import vo_control, vo_obstacles
+from navexp.kernels.sensing import clearance
 
-CONTROLLER_IDS = {"integrated": CONTROLLER_INTEGRATED, "vo": CONTROLLER_VO}
-MOTION_IDS = {"linear": MOTION_LINEAR, "replay": MOTION_REPLAY}
+
+def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
+                  counts, track_x, track_y, t0, poses, seeds, outcome, metrics, trace_robot,
+                  trace_obstacles):  # fmt: skip
+    """Template of the batch kernel; ``controller_*`` and ``crowd_*`` are bound per kernel.
+
+    Only arrays cross into the ``prange`` region (numba passes no tuples there):
+    the records come as one-element arrays and the crowd as its arrays, and the
+    loop body bundles them again.
+    """
+    n_traced = trace_robot.shape[0]
+    for e in prange(seeds.shape[0]):
+        setup = setups[0]
+        params = all_params[0]
+        speed = setup.robot.speed
+        radius = setup.robot.radius
+        dt = setup.sim.dt
+        max_steps = setup.sim.max_steps
+        stop = setup.sim.stop_on_collision
+        target_r = setup.world.target_radius
+        d_safe = params.d_safe
+        crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
+                            track_y, t0)  # fmt: skip
+        seed = seeds[e]
+        obs, state = crowd_start(crowd, e)  # noqa: F821
+        ws = controller_workspace(params, setup, offsets, obs)  # noqa: F821
+        x = poses[e, S_X]
+        y = poses[e, S_Y]
+        theta = poses[e, S_THETA]
+        tx = poses[e, S_TARGET_X]
+        ty = poses[e, S_TARGET_Y]
+        result = OUTCOME_TIMEOUT
+        collided = False
+        min_clear = math.inf
+        unsafe = 0
+        sum_abs_u = 0.0
+        steps = 0
+        reached = False  # the last period's path entered the target
+        for step in range(max_steps + 1):
+            t = step * dt
+            crowd_place(state, obs, crowd, setup.world, e, t)  # noqa: F821
+            d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
+            min_clear = min(min_clear, d)
+            if e < n_traced:
+                trace_robot[e, step, T_X] = x
+                trace_robot[e, step, T_Y] = y
+                trace_robot[e, step, T_THETA] = theta
+                trace_robot[e, step, T_CLEARANCE] = d
+                for i in range(obs.count):
+                    present = obs.radius[i] > 0.0
+                    trace_obstacles[e, step, i, 0] = obs.x[i] if present else math.nan
+                    trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
+            if d <= radius:
+                collided = True
+                if stop:
+                    break
+            if reached or math.hypot(tx - x, ty - y) <= target_r:
+                result = OUTCOME_SUCCESS
+                break
+            if step == max_steps:
+                break
+            if d < d_safe:
+                unsafe += 1
+            u = controller_control(params, setup, (x, y, theta), (tx, ty), obs, seed, step, ws)  # noqa: F821
+            if e < n_traced:
+                trace_robot[e, step, T_U] = u
+            sum_abs_u += abs(u)
+            steps += 1
+            x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
+            reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
+            x, y, theta = x1, y1, theta1
+            crowd_advance(state, obs, crowd, setup.world, e, dt)  # noqa: F821
+        if collided:
+            result = OUTCOME_COLLISION
+        outcome[e] = result
+        path = steps * speed * dt
+        metrics[e, M_STEPS] = steps
+        metrics[e, M_PATH_LENGTH] = path
+        metrics[e, M_MIN_CLEARANCE] = min_clear
+        metrics[e, M_UNSAFE_TIME] = unsafe * dt
+        metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
+        if result == OUTCOME_SUCCESS:
+            metrics[e, M_TIME_TO_GOAL] = steps * dt
+            straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
+            metrics[e, M_PATH_EFFICIENCY] = straight / path if path > 0.0 else 1.0
+        else:
+            metrics[e, M_TIME_TO_GOAL] = math.nan
+            metrics[e, M_PATH_EFFICIENCY] = math.nan
 
 
 @functools.cache
-def episode_kernel(controller, motion):
-    """The compiled batch kernel for one controller and motion model.
+def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
+    """The compiled batch kernel for one controller and crowd model.
 
     Parameters
     ----------
-    controller : {"integrated", "vo"}
-    motion : {"linear", "replay"}
+    controller : module
+        A controller kernel module (``workspace``, ``control``; see
+        :mod:`navexp.kernels.integrated`).
+    crowd_model : module
+        A crowd-model kernel module (``start``, ``place``, ``advance``; see
+        :mod:`navexp.kernels.crowd_linear`).
 
     Returns
     -------
     callable
-        ``kernel(params, offsets, seeds, poses, counts, anchors, discs, disc_group,
-        walls, wall_discs, track_x, track_y, t0, outcome, metrics, trace_robot,
-        trace_obstacles)``; see :func:`navexp.batch.run_chunk` for the shapes.
+        ``kernel(setup, params, offsets, *crowd, poses, seeds, outcome, metrics,
+        trace_robot, trace_obstacles)``: a one-element
+        :data:`~navexp.kernels.records.SETUP` array, a one-element array of the
+        controller's ``PARAMS``, the beam offsets (K,), the fields of
+        :class:`~navexp.kernels.records.CrowdInputs` in order, poses (E, N_POSE),
+        seeds (E,) uint64; outputs outcome (E,) int64, metrics (E, N_METRICS),
+        traces (E_traced, steps + 1, N_TRACE) and (E_traced, steps + 1, D, 2).
     """
-    ctrl = CONTROLLER_IDS[controller]
-    mot = MOTION_IDS[motion]
-
-    def run_episodes(params, offsets, seeds, poses, counts, anchors, discs, disc_group, walls,
-                     wall_discs, track_x, track_y, t0, outcome, metrics, trace_robot,
-                     trace_obstacles):  # fmt: skip
-        n_episodes = seeds.shape[0]
-        beams = offsets.shape[0]
-        max_discs = discs.shape[1]
-        n_traced = trace_robot.shape[0]
-        max_steps = int(params[P_MAX_STEPS])
-        speed = params[P_SPEED]
-        dt = params[P_DT]
-        radius = params[P_RADIUS]
-        d_safe = params[P_D_SAFE]
-        target_r = params[P_TARGET_RADIUS]
-        stop = params[P_STOP_ON_COLLISION] > 0.0
-        beam_cos = np.cos(offsets)
-        beam_sin = np.sin(offsets)
-        for e in prange(n_episodes):
-            seed = seeds[e]
-            ranges = np.empty(beams)
-            diff = np.zeros(beams + 1, dtype=np.int64)
-            blocked = np.zeros(beams, dtype=np.bool_)
-            ox = np.empty(max_discs)
-            oy = np.empty(max_discs)
-            ovx = np.empty(max_discs)
-            ovy = np.empty(max_discs)
-            orad = np.zeros(max_discs)
-            ax = anchors[e, :, A_X].copy()
-            ay = anchors[e, :, A_Y].copy()
-            avx = anchors[e, :, A_VX].copy()
-            avy = anchors[e, :, A_VY].copy()
-            vo_discs = np.empty((max_discs + wall_discs.shape[1], 5))
-            vo_work = np.empty_like(vo_discs)
-            cand_d = np.empty(max(int(params[P_CANDIDATES]), 1))
-            cand_done = np.empty(cand_d.shape[0], dtype=np.bool_)
-            n_anchors = counts[e, C_ANCHORS]
-            n_discs = counts[e, C_DISCS]
-            n_walls = counts[e, C_WALLS]
-            n_wall_discs = counts[e, C_WALL_DISCS]
-            x = poses[e, S_X]
-            y = poses[e, S_Y]
-            theta = poses[e, S_THETA]
-            tx = poses[e, S_TARGET_X]
-            ty = poses[e, S_TARGET_Y]
-            result = OUTCOME_TIMEOUT
-            collided = False
-            min_clear = math.inf
-            unsafe = 0
-            sum_abs_u = 0.0
-            steps = 0
-            reached = False  # the last period's path entered the target
-            for step in range(max_steps + 1):
-                t = step * dt
-                if mot == MOTION_LINEAR:
-                    place_members(t, ax, ay, avx, avy, disc_group[e], discs[e, :, D_OFF_X],
-                                  discs[e, :, D_OFF_Y], discs[e, :, D_AMP], discs[e, :, D_FREQ],
-                                  discs[e, :, D_PHASE], discs[e, :, D_RADIUS], n_discs,
-                                  ox, oy, ovx, ovy, orad)  # fmt: skip
-                else:
-                    replay_tracks(t0[e] + t, params[P_FRAME_DT], track_x, track_y, disc_group[e],
-                                  n_discs, discs[e, 0, D_RADIUS], ox, oy, ovx, ovy, orad)  # fmt: skip
-                d = clearance(x, y, ox, oy, orad, n_discs, walls[e], n_walls)
-                min_clear = min(min_clear, d)
-                if e < n_traced:
-                    trace_robot[e, step, T_X] = x
-                    trace_robot[e, step, T_Y] = y
-                    trace_robot[e, step, T_THETA] = theta
-                    trace_robot[e, step, T_CLEARANCE] = d
-                    for i in range(n_discs):
-                        trace_obstacles[e, step, i, 0] = ox[i] if orad[i] > 0.0 else math.nan
-                        trace_obstacles[e, step, i, 1] = oy[i] if orad[i] > 0.0 else math.nan
-                if d <= radius:
-                    collided = True
-                    if stop:
-                        break
-                if reached or math.hypot(tx - x, ty - y) <= target_r:
-                    result = OUTCOME_SUCCESS
-                    break
-                if step == max_steps:
-                    break
-                if d < d_safe:
-                    unsafe += 1
-                if ctrl == CONTROLLER_INTEGRATED:
-                    scan_exact(x, y, theta, beam_cos, beam_sin, params[P_FOV], params[P_RANGE], ox,
-                               oy, orad, n_discs, walls[e], n_walls, ranges)  # fmt: skip
-                    corrupt_scan(ranges, params[P_RANGE], params[P_NOISE_STD], params[P_DROPOUT],
-                                 seed, step)  # fmt: skip
-                    u = integrated_control(x, y, theta, tx, ty, ranges, offsets, beam_cos,
-                                           beam_sin, params, diff, blocked)  # fmt: skip
-                else:
-                    n_vo = vo_obstacles(ox, oy, ovx, ovy, orad, disc_group[e], n_discs, avx, avy,
-                                        wall_discs[e], n_wall_discs, params[P_VO_SHAPE],
-                                        params[P_WALL_DISC_RADIUS],
-                                        vo_discs)  # fmt: skip
-                    u = vo_control(x, y, theta, tx, ty, vo_discs, n_vo, params, seed, step, vo_work,
-                                   cand_d, cand_done)  # fmt: skip
-                if e < n_traced:
-                    trace_robot[e, step, T_U] = u
-                sum_abs_u += abs(u)
-                steps += 1
-                x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
-                reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-                x, y, theta = x1, y1, theta1
-                if mot == MOTION_LINEAR:
-                    advance_anchors(ax, ay, avx, avy, n_anchors, dt, params[P_X_MIN],
-                                    params[P_X_MAX], params[P_Y_MIN], params[P_Y_MAX])  # fmt: skip
-            if collided:
-                result = OUTCOME_COLLISION
-            outcome[e] = result
-            path = steps * speed * dt
-            metrics[e, M_STEPS] = steps
-            metrics[e, M_PATH_LENGTH] = path
-            metrics[e, M_MIN_CLEARANCE] = min_clear
-            metrics[e, M_UNSAFE_TIME] = unsafe * dt
-            metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
-            if result == OUTCOME_SUCCESS:
-                metrics[e, M_TIME_TO_GOAL] = steps * dt
-                straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
-                metrics[e, M_PATH_EFFICIENCY] = straight / path if path > 0.0 else 1.0
-            else:
-                metrics[e, M_TIME_TO_GOAL] = math.nan
-                metrics[e, M_PATH_EFFICIENCY] = math.nan
-
-    run_episodes.__name__ = run_episodes.__qualname__ = f"run_episodes_{controller}_{motion}"
-    return jit_parallel(run_episodes)
+    short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
+    name = f"run_episodes_{short[0]}_{short[1]}"
+    bound = dict(
+        _run_episodes.__globals__,
+        controller_workspace=controller.workspace,
+        controller_control=controller.control,
+        crowd_start=crowd_model.start,
+        crowd_place=crowd_model.place,
+        crowd_advance=crowd_model.advance,
+    )
+    func = types.FunctionType(_run_episodes.__code__, bound, name)
+    func.__qualname__ = name
+    return jit_parallel(func)

@@ -1,30 +1,69 @@
-"""The integrated-representation controller (Savkin & Wang 2014; ALGORITHM.md section 4).
+"""The integrated-representation controller (Savkin & Wang 2014), from the current scan only.
 
-From the current scan only: every return point blocks an interval of headings
-whose look-ahead segment would pass within ``d_safe`` of it; the union of the
-intervals (a difference array over the heading grid) is the blocked set. The
-robot heads for the target when its direction is free, else for the free
-heading nearest to it, with a saturated proportional turn law.
+Let the scan return points ``q_k = rho_k (cos a_k, sin a_k)`` in the robot frame
+(beams with ``rho_k < R_s``). A heading ``psi`` is *blocked* when the straight
+look-ahead segment ``{s (cos psi, sin psi) : 0 <= s <= C}`` passes within
+``d_safe`` of some ``q_k``, or some ``q_k`` with ``rho_k <= d_safe`` lies less than
+90 degrees off ``psi``. Return point ``k`` blocks the interval ``|psi - a_k| <
+h(rho_k)`` with
+
+    h(rho) = pi / 2                                   rho <= d_safe
+           = asin(d_safe / rho)                       rho^2 <= C^2 + d_safe^2
+           = acos((rho^2 + C^2 - d_safe^2) / (2 rho C))  rho < C + d_safe
+           = 0                                        otherwise,
+
+and the blocked set is the union of these intervals over the heading grid (one
+heading per beam, by a difference array). The controller:
+
+1. heads for the target when its direction is inside the field of view and free
+   for a segment of length ``min(C, distance to target)``;
+2. else for the free grid heading nearest the target (ties: nearer the current
+   heading, then to the left);
+3. else falls back (``longest_range``: the longest beam; ``turn``: full rate
+   towards the side with the larger mean range);
+4. turns with the saturated law ``u = clip(k * wrap(psi* - theta), -U_max, U_max)``.
+
+With ``orbit_escape`` the robot goes straight for a period when it heads for a
+free target that lies inside the full-rate turning circle (radius ``V / U_max``),
+which it would otherwise orbit for ever.
+
+Reference: A. V. Savkin and C. Wang, "Seeking a path through the crowd: robot
+navigation in unknown dynamic environments with moving obstacles based on an
+integrated environment representation", Robotics and Autonomous Systems 62(10),
+2014.
+
+Controller interface (every controller kernel module has these): a ``PARAMS``
+record dtype with at least ``d_safe``; ``workspace(params, setup, offsets,
+obstacles)`` -> the scratch arrays of one episode (``offsets``: beam directions,
+rad); ``control(params, setup, pose, target, obstacles, seed, step,
+workspace)`` -> the turn rate u (rad/s) for one period.
 """
 
 import math
 
+import numpy as np
+
 from navexp.kernels.geometry import wrap_angle
 from navexp.kernels.jit import jit
-from navexp.kernels.params import (
-    FALLBACK_TURN,
-    P_D_SAFE,
-    P_DT,
-    P_FALLBACK,
-    P_FOV,
-    P_GAIN,
-    P_LOOK_AHEAD,
-    P_MAX_TURN_RATE,
-    P_ORBIT_ESCAPE,
-    P_RANGE,
-    P_SPEED,
-    P_TARGET_RADIUS,
+from navexp.kernels.sensing import corrupt_scan, scan_exact
+
+FALLBACK_LONGEST_RANGE = 0
+FALLBACK_TURN = 1
+FALLBACKS = {"longest_range": FALLBACK_LONGEST_RANGE, "turn": FALLBACK_TURN}
+
+
+PARAMS = np.dtype(
+    [
+        ("d_safe", np.float64),  # m, safety distance
+        ("look_ahead", np.float64),  # C, m
+        ("gain", np.float64),  # k, 1/s (the gain in effect)
+        ("fallback", np.int64),  # FALLBACK_LONGEST_RANGE | FALLBACK_TURN
+        ("orbit_escape", np.bool_),
+    ],
+    align=True,
 )
+"""The integrated controller's parameter record (:func:`navexp.kernels.records.record`)."""
+
 
 TIE_EPS = 1e-9  # rad: headings this close in distance to the target count as tied
 GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
@@ -171,8 +210,7 @@ def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, 
 
 
 @jit
-def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, beam_cos, beam_sin, params,
-                       diff, blocked):  # fmt: skip
+def integrated_control(x, y, theta, target_x, target_y, ranges, p, setup, ws):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
     Parameters
@@ -181,20 +219,19 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, beam_co
         Robot pose (m, m, rad).
     target_x, target_y : float
         Target centre, m.
-    ranges, offsets : ndarray, shape (K,)
-        Scan (m) and beam offsets relative to the heading (rad).
-    beam_cos, beam_sin : ndarray, shape (K,)
-        Cosine and sine of the offsets.
-    params : ndarray
-        Parameter vector (:mod:`navexp.kernels.params`).
-    diff, blocked : ndarray
-        Scratch of shapes (K + 1,) int64 and (K,) bool.
+    ranges : ndarray, shape (K,)
+        Scan, m (``setup.sensor.range`` where nothing is hit).
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
+    ws : tuple
+        The episode's :func:`workspace`.
     """
-    max_range = params[P_RANGE]
-    fov = params[P_FOV]
-    look_ahead = params[P_LOOK_AHEAD]
-    d_safe = params[P_D_SAFE]
-    u_max = params[P_MAX_TURN_RATE]
+    _, diff, blocked, offsets, beam_cos, beam_sin = ws
+    max_range = setup.sensor.range
+    fov = setup.sensor.fov
+    look_ahead = p.look_ahead
+    d_safe = p.d_safe
+    u_max = setup.robot.max_turn_rate
     dist = math.hypot(target_x - x, target_y - y)
     target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
     in_view = abs(target_rel) <= 0.5 * fov
@@ -208,7 +245,7 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, beam_co
         k = choose_free_heading(target_rel, offsets, blocked)
         if k >= 0:
             desired_rel = offsets[k]
-        elif params[P_FALLBACK] == FALLBACK_TURN:
+        elif p.fallback == FALLBACK_TURN:
             left = 0.0
             n_left = 0
             right = 0.0
@@ -229,16 +266,34 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, offsets, beam_co
                 if ranges[j] > ranges[best]:
                     best = j
             desired_rel = offsets[best]
-    gain = params[P_GAIN]
-    if gain <= 0.0:
-        gain = 1.0 / params[P_DT]
-    u = min(max(gain * wrap_angle(desired_rel), -u_max), u_max)
+    u = min(max(p.gain * wrap_angle(desired_rel), -u_max), u_max)
     if (
-        params[P_ORBIT_ESCAPE] > 0.0
+        p.orbit_escape
         and desired_rel == target_rel
         and abs(u) == u_max
         and target_inside_turn(x, y, theta, target_x, target_y, math.copysign(1.0, u),
-                               params[P_SPEED] / u_max, params[P_TARGET_RADIUS])
+                               setup.robot.speed / u_max, setup.world.target_radius)
     ):  # fmt: skip
         return 0.0  # the target is inside the turning circle: straighten out to reach it
     return u
+
+
+@jit
+def workspace(p, setup, offsets, obs):
+    """Scratch of one episode: ranges, difference array, blocked set, beam offsets,
+    cosines and sines."""
+    beams = offsets.shape[0]
+    return (np.empty(beams), np.zeros(beams + 1, dtype=np.int64), np.zeros(beams, dtype=np.bool_),
+            offsets, np.cos(offsets), np.sin(offsets))  # fmt: skip
+
+
+@jit
+def control(p, setup, pose, target, obs, seed, step, ws):
+    """Scan the obstacles (exact ranges, then noise and dropout) and choose the turn rate."""
+    x, y, theta = pose
+    sensor = setup.sensor
+    ranges, _, _, _, beam_cos, beam_sin = ws
+    scan_exact(x, y, theta, beam_cos, beam_sin, sensor.fov, sensor.range, obs.x, obs.y,
+               obs.radius, obs.count, obs.walls, obs.n_walls, ranges)  # fmt: skip
+    corrupt_scan(ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
+    return integrated_control(x, y, theta, target[0], target[1], ranges, p, setup, ws)

@@ -1,4 +1,13 @@
-"""Range scanner and true clearance d(t) (ALGORITHM.md sections 1 and 3).
+"""Range scanner and true clearance d(t).
+
+Beam ``k`` of ``K`` leaves the robot at ``theta + offset_k``, ``offset_k = -fov/2 +
+(k + 1/2) fov / K``, and returns the distance to the first obstacle point along it
+(``R_s`` when there is none): for a disc ``|p - c| <= r`` the smallest ``t >= 0``
+with ``|o + t u - c| = r``, i.e. ``t = b - sqrt(b^2 - (|c - o|^2 - r^2))``,
+``b = (c - o).u``; for a segment the ray-segment intersection (Ericson,
+*Real-Time Collision Detection*, 2005, 5.3.2 and 5.1.9). Optional Gaussian range
+noise (clipped to ``[0, R_s]``) and beam dropout use the counter-based generator.
+The true clearance is ``d(t) = min(min_i |x - c_i| - r_i, min_w dist(x, w))``, at least 0.
 
 The scan is exact: each beam's range is the nearest ray-disc or ray-segment
 intersection. Only the beams inside the angular interval an obstacle subtends

@@ -1,26 +1,47 @@
-"""The velocity-obstacle baseline (Fiorini & Shiller, IJRR 1998; ALGORITHM.md section 5).
+"""The velocity-obstacle baseline (Fiorini & Shiller, IJRR 17(7), 1998).
 
 Unlike the integrated controller it is given each obstacle as a disc with known
-centre, radius and velocity. Candidate headings are those reachable in one
-period; a candidate collides with a disc if the relative straight-line motion
-comes within ``r_i + d_safe`` inside the horizon.
+centre ``c_i``, radius ``r_i`` and velocity ``v_i``. The candidates are the
+``M`` turn rates ``u_j = -U_max + 2 U_max j / (M - 1)``, each giving the heading
+``psi_j = theta + u_j dt`` and velocity ``w_j = V (cos psi_j, sin psi_j)``. With
+``p = c_i - x`` and relative velocity ``w = w_j - v_i``, candidate ``j`` collides
+with disc ``i`` at the first ``t`` in ``[0, tau]`` with ``|p - w t| < r_i + d_safe``:
+
+    t = (p.w - sqrt((p.w)^2 - |w|^2 (|p|^2 - (r_i + d_safe)^2))) / |w|^2.
+
+Inside the inflated disc a candidate collides at ``t = 0`` only if it closes the
+distance (``p.w > 0``). The controller takes the free candidate whose heading
+is nearest the target direction; if none is free, the one that collides latest
+(ties: nearer the target direction). Groups are given as their minimal enclosing
+circle moving with the group (or as their member discs), walls as discs of
+``wall_disc_radius`` along them. Interface as in :mod:`navexp.kernels.integrated`.
 """
 
 import math
 
+import numpy as np
+
 from navexp.kernels.geometry import wrap_angle
 from navexp.kernels.jit import jit
-from navexp.kernels.params import (
-    P_CANDIDATES,
-    P_D_SAFE,
-    P_DT,
-    P_HORIZON,
-    P_MAX_TURN_RATE,
-    P_SPEED,
-    P_VELOCITY_NOISE_STD,
-    SHAPE_MEMBERS,
-)
 from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
+
+SHAPE_ENCLOSING = 0
+SHAPE_MEMBERS = 1
+SHAPES = {"enclosing": SHAPE_ENCLOSING, "members": SHAPE_MEMBERS}
+
+
+PARAMS = np.dtype(
+    [
+        ("d_safe", np.float64),  # m, added to each obstacle radius
+        ("horizon", np.float64),  # tau, s
+        ("candidates", np.int64),  # M
+        ("shape", np.int64),  # SHAPE_ENCLOSING | SHAPE_MEMBERS
+        ("velocity_noise_std", np.float64),  # m/s, Gaussian noise on the given velocities
+        ("wall_disc_radius", np.float64),  # m
+    ],
+    align=True,
+)
+"""The VO baseline's parameter record (:func:`navexp.kernels.records.record`)."""
 
 
 @jit
@@ -138,15 +159,16 @@ def enclosing_circle(xs, ys, rs, start, stop):
 
 
 @jit
-def vo_obstacles(ox, oy, ovx, ovy, orad, group, n_obs, group_vx, group_vy, wall_discs, n_wall_discs,
-                 shape, wall_radius, out):  # fmt: skip
+def vo_obstacles(obs, shape, wall_radius, out):
     """Fill ``out`` (rows ``x, y, vx, vy, r``) with the discs the VO baseline reasons about.
 
-    Discs of one group are consecutive and share ``group[i]``; with
+    Discs of one group are consecutive and share ``obs.group[i]``; with
     ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
     enclosing circle moving with the group's velocity. Walls come as discs of
     ``wall_radius``. Returns the number of rows written.
     """
+    ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
+    n_obs = obs.count
     n = 0
     i = 0
     while i < n_obs:
@@ -168,14 +190,14 @@ def vo_obstacles(ox, oy, ovx, ovy, orad, group, n_obs, group_vx, group_vy, wall_
             cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
             out[n, 0] = cx
             out[n, 1] = cy
-            out[n, 2] = group_vx[group[i]]
-            out[n, 3] = group_vy[group[i]]
+            out[n, 2] = obs.group_vx[group[i]]
+            out[n, 3] = obs.group_vy[group[i]]
             out[n, 4] = r
             n += 1
         i = j
-    for w in range(n_wall_discs):
-        out[n, 0] = wall_discs[w, 0]
-        out[n, 1] = wall_discs[w, 1]
+    for w in range(obs.n_wall_discs):
+        out[n, 0] = obs.wall_discs[w, 0]
+        out[n, 1] = obs.wall_discs[w, 1]
         out[n, 2] = 0.0
         out[n, 3] = 0.0
         out[n, 4] = wall_radius
@@ -190,8 +212,7 @@ def _candidate_rate(j, m, u_max):
 
 
 @jit
-def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, step, work, cand_d,
-               cand_done):  # fmt: skip
+def vo_control(x, y, theta, target_x, target_y, discs, n_discs, p, setup, seed, step, ws):
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
 
     Candidates are tried from the one nearest the target direction outwards; the
@@ -208,22 +229,22 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
     discs : ndarray, shape (>= n_discs, 5)
         Obstacles as ``x, y, vx, vy, r`` (ground truth, :func:`vo_obstacles`).
     n_discs : int
-    params : ndarray
-        Parameter vector (:mod:`navexp.kernels.params`).
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
     seed, step : int
         Keys of the velocity noise.
-    work : ndarray, shape (>= n_discs, 5)
-        Scratch: the obstacles that can be reached within the horizon, relative to the robot.
-    cand_d, cand_done : ndarray, shape (M,)
-        Scratch (float, bool).
+    ws : tuple
+        The episode's :func:`workspace`; its scratch ``work`` holds the obstacles
+        that can be reached within the horizon, relative to the robot.
     """
-    speed = params[P_SPEED]
-    u_max = params[P_MAX_TURN_RATE]
-    dt = params[P_DT]
-    horizon = params[P_HORIZON]
-    d_safe = params[P_D_SAFE]
-    noise = params[P_VELOCITY_NOISE_STD]
-    m = int(params[P_CANDIDATES])
+    _, work, cand_d, cand_done = ws
+    speed = setup.robot.speed
+    u_max = setup.robot.max_turn_rate
+    dt = setup.sim.dt
+    horizon = p.horizon
+    d_safe = p.d_safe
+    noise = p.velocity_noise_std
+    m = p.candidates
     # obstacles that could come within reach inside the horizon (distance culling)
     n = 0
     for i in range(n_discs):
@@ -281,3 +302,20 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, params, seed, st
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
             best, best_t = j, t_min
     return _candidate_rate(best, m, u_max)
+
+
+@jit
+def workspace(p, setup, offsets, obs):
+    """Scratch of one episode: the VO discs, the reachable ones, candidate distances and marks."""
+    discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
+    cand_d = np.empty(max(p.candidates, 1))
+    return discs, np.empty_like(discs), cand_d, np.empty(cand_d.shape[0], dtype=np.bool_)
+
+
+@jit
+def control(p, setup, pose, target, obs, seed, step, ws):
+    """Turn the true obstacles into VO discs and choose the turn rate."""
+    discs = ws[0]
+    n = vo_obstacles(obs, p.shape, p.wall_disc_radius, discs)
+    return vo_control(pose[0], pose[1], pose[2], target[0], target[1], discs, n, p, setup, seed,
+                      step, ws)  # fmt: skip

@@ -2,9 +2,25 @@
 
 :func:`build_scenario` turns a scenario config into a :class:`Scenario`, whose
 ``sample(rng)`` draws one episode (:class:`EpisodeSample`) from a NumPy
-``Generator`` seeded per episode (ALGORITHM.md section 7).
+``Generator`` seeded per episode. Which sampler a scenario name uses is said
+once, in :data:`navexp.config.SCENARIOS`.
 """
 
-from navexp.scenarios.base import EpisodeSample, Scenario, build_scenario
+from navexp.scenarios.base import EpisodeSample, Scenario
+
+
+def build_scenario(cfg, horizon: float = 100.0) -> Scenario:
+    """The :class:`Scenario` of a scenario config (its registered sampler).
+
+    Parameters
+    ----------
+    cfg : a scenario config dataclass
+        Its ``sampler`` names the class (from the registry).
+    horizon : float
+        The episode's ``sim.max_time``, s: bounds which recorded pedestrians an
+        episode needs; it never changes what an episode sees.
+    """
+    return cfg.sampler(cfg, horizon)
+
 
 __all__ = ["EpisodeSample", "Scenario", "build_scenario"]

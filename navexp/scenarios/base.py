@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from navexp.kernels.params import N_ANCHOR, N_DISC, N_POSE
+from navexp.kernels.records import N_ANCHOR, N_DISC, N_POSE
 
 
 @dataclass
@@ -47,7 +47,8 @@ class Scenario:
     Attributes
     ----------
     motion : str
-        ``"linear"`` or ``"replay"`` (selects the episode kernel).
+        The crowd model that moves its obstacles (a key of
+        :data:`navexp.config.CROWD_MODELS`: ``"linear"`` or ``"replay"``).
     bounds : tuple of float
         ``(x_min, x_max, y_min, y_max)``: anchors reflect off these edges, m.
     track_x, track_y : ndarray, shape (F, P)
@@ -67,22 +68,3 @@ class Scenario:
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw one episode's initial state."""
         raise NotImplementedError
-
-
-def build_scenario(cfg, horizon: float = 100.0) -> Scenario:
-    """The :class:`Scenario` for a scenario config (``cfg.name`` selects it).
-
-    ``horizon`` (s, the episode's ``sim.max_time``) bounds which recorded
-    pedestrians an episode needs; it never changes what an episode sees.
-    """
-    from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
-
-    if cfg.name == "crowd":
-        return CrowdScenario(cfg)
-    if cfg.name == "groups":
-        return GroupsScenario(cfg)
-    if cfg.name == "pedestrians":
-        from navexp.scenarios.pedestrians import PedestrianScenario
-
-        return PedestrianScenario(cfg, horizon)
-    raise ValueError(f"scenario.name={cfg.name!r}: unknown scenario")

@@ -1,4 +1,4 @@
-"""Synthetic crowds (ALGORITHM.md section 8): independent discs (``crowd``) or
+"""Synthetic crowds: independent discs (``crowd``) or
 groups of discs moving together with a jittering shape (``groups``).
 
 The robot starts at the origin heading at the target ``(L, 0)``; obstacles fill
@@ -7,10 +7,12 @@ The robot starts at the origin heading at the target ``(L, 0)``; obstacles fill
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from navexp.config import ConfigError, ScenarioConfig
-from navexp.kernels.params import (
+from navexp.errors import ConfigError
+from navexp.kernels.records import (
     D_AMP,
     D_FREQ,
     D_OFF_X,
@@ -22,6 +24,9 @@ from navexp.kernels.params import (
 from navexp.scenarios.base import EpisodeSample, Scenario
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
 from navexp.scenarios.walls import wall_segments
+
+if TYPE_CHECKING:  # type hints only: navexp.config imports this module
+    from navexp.config import ScenarioConfig
 
 
 def initial_offsets(discs: np.ndarray) -> np.ndarray:
@@ -36,7 +41,7 @@ def initial_offsets(discs: np.ndarray) -> np.ndarray:
 class CrowdScenario(Scenario):
     """Independent moving discs."""
 
-    def __init__(self, cfg: ScenarioConfig) -> None:
+    def __init__(self, cfg: ScenarioConfig, horizon: float = 100.0) -> None:
         super().__init__()
         self.cfg = cfg
         self.bounds = (0.0, cfg.length, -0.5 * cfg.width, 0.5 * cfg.width)

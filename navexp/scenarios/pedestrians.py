@@ -13,12 +13,17 @@ import functools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from navexp.config import ConfigError, PedestrianScenarioConfig
-from navexp.kernels.params import D_RADIUS, N_DISC
+from navexp.errors import ConfigError
+from navexp.kernels.crowd_replay import replay_tracks
+from navexp.kernels.records import D_RADIUS, N_DISC
 from navexp.scenarios.base import EpisodeSample, Scenario
+
+if TYPE_CHECKING:  # type hints only: navexp.config imports this module
+    from navexp.config import PedestrianScenarioConfig
 
 FRAME_DT = 0.4  # s between consecutive annotated frames, in every file
 DATASET_FILES = {
@@ -33,7 +38,7 @@ EXTENT_QUANTILES = (0.02, 0.98)  # walkable extent: robust to a few stray annota
 MAX_TRIES = 10_000
 
 
-class PedestrianDataError(ValueError):
+class PedestrianDataError(ConfigError):
     """A malformed recording; the message names the file and the line."""
 
 
@@ -229,8 +234,6 @@ class PedestrianScenario(Scenario):
 
     def positions_at(self, t: float) -> np.ndarray:
         """Positions (P, 2) of all pedestrians at time ``t`` (NaN where absent), interpolated."""
-        from navexp.kernels.motion import replay_tracks
-
         n = self.track_x.shape[1]
         cols = np.arange(n, dtype=np.int64)
         ox, oy, ovx, ovy, orad = (np.empty(n) for _ in range(5))

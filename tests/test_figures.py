@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from navexp.plots import rate_summary, swept_parameters, wilson_interval
+from navexp.figures import rate_summary, swept_parameters, wilson_interval
 
 
 def test_wilson_interval_hand_values():

@@ -1,39 +1,38 @@
-"""The Parquet schema of per-episode results, atomic part writes, provenance, reading.
+"""The study on disk: the Parquet schema, part names, atomic writes, completeness,
+provenance, traces and reading a study back.
 
-Every part of a study has the same Arrow schema (:func:`result_schema`): the
-identity columns, one dotted column per config parameter (the union over all
-controllers and scenarios, null where a field does not apply) and the metrics.
-So ``pandas.read_parquet(study_dir)`` reads a whole study in one call.
+A study is a folder of parts, one per sweep point (``part-<key>.parquet``, the key
+a hash of the config that determines its rows), plus ``_traces/`` (per-step
+traces of the first few episodes). Every part has the same Arrow schema
+(:func:`result_schema`): the identity columns, one dotted column per config
+parameter (the union over all registered controllers and scenarios, null where
+a field does not apply) and the metrics. So ``pandas.read_parquet(study_dir)``
+reads a whole study in one call; folders starting with ``_`` are skipped by pyarrow.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import logging
 import os
 import subprocess
-import typing
-from dataclasses import fields
 from datetime import datetime, timezone
 from pathlib import Path
 
+import numba
+import numpy
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from navexp.config import (
-    Config,
-    IntegratedControllerConfig,
-    PedestrianScenarioConfig,
-    RobotConfig,
-    ScenarioConfig,
-    SensorConfig,
-    SimConfig,
-    VOControllerConfig,
-    flatten,
-)
+import navexp
+from navexp.batch import parameter_types, run_batch_with_traces
+from navexp.config import EXECUTION_FIELDS, Config, flatten
 
-# config fields that say how a run executes, not what it computes: not columns
-EXECUTION_FIELDS = ("sim.chunk_size", "sim.threads", "sim.overwrite", "sim.progress")
+log = logging.getLogger("navexp")
+
+TRACE_DIR = "_traces"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
 
 IDENTITY_COLUMNS = (
     ("study", pa.string()),
@@ -55,34 +54,12 @@ METRIC_COLUMNS = (
     ("mean_abs_turn_rate", pa.float64()),
     ("steps", pa.int64()),
 )
-_GROUPS = (
-    ("robot", (RobotConfig,)),
-    ("controller", (IntegratedControllerConfig, VOControllerConfig)),
-    ("scenario", (ScenarioConfig, PedestrianScenarioConfig)),
-    ("sensor", (SensorConfig,)),
-    ("sim", (SimConfig,)),
-)
 _ARROW_TYPES = {float: pa.float64(), int: pa.int64(), bool: pa.bool_(), str: pa.string()}
 
 
-def _arrow_type(hint) -> pa.DataType:
-    """Arrow type of a resolved field type (``Optional[X]`` is a nullable ``X``)."""
-    args = [a for a in typing.get_args(hint) if a is not type(None)]
-    return _ARROW_TYPES[args[0] if args else hint]
-
-
 def parameter_fields() -> dict[str, pa.DataType]:
-    """Dotted parameter column -> Arrow type, over every group's schemas (``name`` excluded)."""
-    cols: dict[str, pa.DataType] = {}
-    for group, classes in _GROUPS:
-        for cls in classes:
-            hints = typing.get_type_hints(cls)
-            for f in fields(cls):
-                key = f"{group}.{f.name}"
-                if f.name == "name" or key in EXECUTION_FIELDS or key in cols:
-                    continue
-                cols[key] = _arrow_type(hints[f.name])
-    return cols
+    """Dotted parameter column -> Arrow type (:func:`navexp.batch.parameter_types`)."""
+    return {key: _ARROW_TYPES[t] for key, t in parameter_types().items()}
 
 
 def result_schema() -> pa.Schema:
@@ -91,24 +68,8 @@ def result_schema() -> pa.Schema:
     return pa.schema(list(IDENTITY_COLUMNS) + params + list(METRIC_COLUMNS))
 
 
-def parameter_values(cfg: Config) -> dict[str, object]:
-    """The parameter columns' values for one run (None where a field does not apply).
-
-    ``controller.gain`` is recorded as the gain in effect (``1 / sim.dt`` when unset).
-    """
-    from navexp.batch import effective_gain
-
-    flat = flatten(cfg)
-    values = {key: flat.get(key) for key in parameter_fields()}
-    if cfg.controller.name == "integrated":
-        values["controller.gain"] = effective_gain(cfg)
-    return values
-
-
 def part_key(cfg: Config) -> str:
     """A hash of everything that determines a part's rows (not threads, jobs or paths)."""
-    import hashlib
-
     flat = {k: v for k, v in flatten(cfg).items() if k not in EXECUTION_FIELDS}
     flat.pop("study_dir", None)
     text = json.dumps(flat, sort_keys=True, default=str)
@@ -146,11 +107,6 @@ def git_commit() -> str | None:
 
 def provenance(resolved_config: dict) -> dict[str, str]:
     """Metadata of a part: resolved config, versions, git commit, creation time (UTC)."""
-    import numba
-    import numpy
-
-    import navexp
-
     return {
         "navexp.config": json.dumps(resolved_config, sort_keys=True, default=str),
         "navexp.version": navexp.__version__,
@@ -202,3 +158,65 @@ def read_metadata(path: str | os.PathLike) -> dict[str, str]:
     """The provenance metadata of one part."""
     raw = pq.read_schema(path).metadata or {}
     return {k.decode(): v.decode() for k, v in raw.items()}
+
+
+def trace_paths(cfg: Config) -> tuple[Path, Path]:
+    """Robot and obstacle trace files of a run's part."""
+    key = part_key(cfg)
+    folder = Path(cfg.study_dir) / TRACE_DIR
+    return folder / f"robot-{key}.parquet", folder / f"obstacles-{key}.parquet"
+
+
+def _tag(frame: pd.DataFrame, episodes: pd.DataFrame, key: str) -> pd.DataFrame:
+    """Trace rows with the part, controller, scenario and episode seed (to pair controllers)."""
+    frame = frame.copy()
+    frame.insert(0, "part", key)
+    frame.insert(1, "controller", episodes["controller"].iloc[0])
+    frame.insert(2, "scenario", episodes["scenario"].iloc[0])
+    frame.insert(3, "seed", episodes["seed"].to_numpy()[frame["episode"].to_numpy()])
+    return frame
+
+
+def run_point(cfg: Config, resolved: dict, progress=None) -> tuple[str, Path]:
+    """Make sure the part of ``cfg`` exists; return ``("skipped" | "computed", path)``.
+
+    Parameters
+    ----------
+    cfg : Config
+        Validated run config.
+    resolved : dict
+        The resolved config as plain data (stored in the part's metadata).
+    progress : callable, optional
+        Called with the episodes finished after each chunk.
+    """
+    path = part_path(cfg)
+    if not cfg.sim.overwrite and part_is_complete(path, cfg.sim.episodes):
+        log.info("part %s exists and is complete: skipped", path.name)
+        return "skipped", path
+    if path.exists():
+        log.info("part %s is incomplete or unreadable: recomputing", path.name)
+    for stale in path.parent.glob(f".{path.name}.*.tmp"):  # left by a killed run
+        stale.unlink(missing_ok=True)
+    result = run_batch_with_traces(cfg, progress=progress)
+    key = part_key(cfg)
+    if len(result.robot_trace):
+        robot_path, obstacle_path = trace_paths(cfg)
+        for frame, where in (
+            (result.robot_trace, robot_path),
+            (result.obstacle_trace, obstacle_path),
+        ):
+            table = pa.Table.from_pandas(_tag(frame, result.episodes, key), preserve_index=False)
+            write_parquet_atomic(table, where)
+    write_parquet_atomic(to_table(result.episodes, provenance(resolved)), path)
+    log.info("wrote %s (%d episodes)", path, len(result.episodes))
+    return "computed", path
+
+
+def read_traces(study_dir: str | os.PathLike, kind: str) -> pd.DataFrame:
+    """All ``robot`` or ``obstacles`` trace files of a study (empty frame if none)."""
+    files = sorted((Path(study_dir) / TRACE_DIR).glob(f"{kind}-*.parquet"))
+    return (
+        pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+        if files
+        else pd.DataFrame()
+    )

@@ -1,0 +1,112 @@
+"""Crowd model ``linear``: anchors on straight lines reflecting off the region, member
+discs jittering around them (the ``crowd`` and ``groups`` scenarios).
+
+Anchor ``a`` moves as ``p_a(t + dt) = p_a(t) + v_a dt``, mirrored into
+``[x_min, x_max] x [y_min, y_max]`` at the edges (the velocity component normal to
+the edge flips). Member disc ``i`` of anchor ``a`` sits at
+
+    c_i(t) = p_a(t) + o_i + A_i (cos(w_i t + phi_i), sin(w_i t + phi_i))
+
+with velocity ``v_a + A_i w_i (-sin(w_i t + phi_i), cos(w_i t + phi_i))``. A plain
+crowd disc is a group of one member with no offset and no jitter; a group of
+several is one non-convex obstacle whose shape changes smoothly over time.
+
+Crowd-model interface (every crowd model module has these three kernels):
+``start(crowd, e) -> (obstacles, state)``, ``place(state, obstacles, crowd, world,
+e, t)`` (obstacles at time ``t``) and ``advance(state, obstacles, crowd, world, e,
+dt)`` (one period on).
+"""
+
+import math
+
+from navexp.kernels.jit import jit
+from navexp.kernels.records import (
+    A_VX,
+    A_VY,
+    A_X,
+    A_Y,
+    C_ANCHORS,
+    D_AMP,
+    D_FREQ,
+    D_OFF_X,
+    D_OFF_Y,
+    D_PHASE,
+    D_RADIUS,
+    obstacles_for,
+)
+
+
+@jit
+def reflect(p, v, lo, hi):
+    """Reflect position ``p`` and velocity ``v`` into ``[lo, hi]`` (mirror at the edges)."""
+    if hi <= lo:
+        return p, v
+    for _ in range(64):  # bounded: one or two reflections per step in practice
+        if p < lo:
+            p = 2.0 * lo - p
+            v = -v
+        elif p > hi:
+            p = 2.0 * hi - p
+            v = -v
+        else:
+            break
+    return p, v
+
+
+@jit
+def advance_anchors(ax, ay, avx, avy, n, dt, x_min, x_max, y_min, y_max):
+    """Move ``n`` anchors one period along straight lines, reflecting off the region edges."""
+    for i in range(n):
+        ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
+        ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
+
+
+@jit
+def place_members(t, ax, ay, avx, avy, discs, obs):
+    """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``.
+
+    ``discs`` is one episode's disc array (D, N_DISC); ``obs.group`` names each disc's anchor.
+    """
+    for i in range(obs.count):
+        a = obs.group[i]
+        amp = discs[i, D_AMP]
+        obs.radius[i] = discs[i, D_RADIUS]
+        if amp == 0.0:  # a rigid disc (the plain crowd): no jitter to evaluate
+            obs.x[i] = ax[a] + discs[i, D_OFF_X]
+            obs.y[i] = ay[a] + discs[i, D_OFF_Y]
+            obs.vx[i] = avx[a]
+            obs.vy[i] = avy[a]
+            continue
+        freq = discs[i, D_FREQ]
+        arg = freq * t + discs[i, D_PHASE]
+        c = math.cos(arg)
+        s = math.sin(arg)
+        obs.x[i] = ax[a] + discs[i, D_OFF_X] + amp * c
+        obs.y[i] = ay[a] + discs[i, D_OFF_Y] + amp * s
+        obs.vx[i] = avx[a] - amp * freq * s
+        obs.vy[i] = avy[a] + amp * freq * c
+
+
+@jit
+def start(crowd, e):
+    """Obstacles and state ``(ax, ay, avx, avy)`` (copies of the anchors) of episode ``e``."""
+    ax = crowd.anchors[e, :, A_X].copy()
+    ay = crowd.anchors[e, :, A_Y].copy()
+    avx = crowd.anchors[e, :, A_VX].copy()
+    avy = crowd.anchors[e, :, A_VY].copy()
+    return obstacles_for(crowd, e, avx, avy), (ax, ay, avx, avy)
+
+
+@jit
+def place(state, obs, crowd, world, e, t):
+    """The member discs at time ``t`` (s since the episode's start)."""
+    ax, ay, avx, avy = state
+    place_members(t, ax, ay, avx, avy, crowd.discs[e], obs)
+
+
+@jit
+def advance(state, obs, crowd, world, e, dt):
+    """Anchors one period on."""
+    ax, ay, avx, avy = state
+    advance_anchors(ax, ay, avx, avy, crowd.counts[e, C_ANCHORS], dt, world.x_min, world.x_max,
+                    world.y_min, world.y_max)  # fmt: skip

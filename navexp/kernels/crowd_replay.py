@@ -1,0 +1,85 @@
+"""Crowd model ``replay``: recorded pedestrian tracks, linearly interpolated.
+
+With annotated frames ``f`` every ``frame_dt`` seconds and ``s = t / frame_dt``,
+a pedestrian recorded in frames ``floor(s)`` and ``floor(s) + 1`` is at
+
+    c(t) = (1 - alpha) c_f + alpha c_{f+1},   alpha = s - floor(s),
+
+with velocity ``(c_{f+1} - c_f) / frame_dt``; outside its recorded frames it is
+absent (radius 0). Pedestrians do not react to the robot. Interface as in
+:mod:`navexp.kernels.crowd_linear`.
+"""
+
+import math
+
+import numpy as np
+
+from navexp.kernels.jit import jit
+from navexp.kernels.records import D_RADIUS, obstacles_for
+
+FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
+
+
+@jit
+def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx, ovy, orad):
+    """Recorded pedestrians at time ``t`` (s from the recording's first frame).
+
+    ``track_x[f, p]`` is NaN where pedestrian ``p`` is not recorded in frame ``f``.
+    A pedestrian is present (``orad > 0``) only between two recorded frames; its
+    velocity is the finite difference of those frames.
+    """
+    n_frames = track_x.shape[0]
+    pos = t / frame_dt
+    f = int(math.floor(pos + FRAME_EPS))  # t = k * frame_dt lands on frame k despite rounding
+    alpha = pos - f
+    if alpha < FRAME_EPS:
+        alpha = 0.0
+    for i in range(n):
+        p = columns[i]
+        orad[i] = 0.0
+        ox[i] = math.nan
+        oy[i] = math.nan
+        ovx[i] = 0.0
+        ovy[i] = 0.0
+        if f < 0 or f >= n_frames:
+            continue
+        x0 = track_x[f, p]
+        y0 = track_y[f, p]
+        if math.isnan(x0):
+            continue
+        if alpha == 0.0:
+            x1, y1 = x0, y0
+            if f + 1 < n_frames and not math.isnan(track_x[f + 1, p]):
+                x1, y1 = track_x[f + 1, p], track_y[f + 1, p]
+            elif f > 0 and not math.isnan(track_x[f - 1, p]):
+                x1 = 2.0 * x0 - track_x[f - 1, p]
+                y1 = 2.0 * y0 - track_y[f - 1, p]
+        else:
+            if f + 1 >= n_frames or math.isnan(track_x[f + 1, p]):
+                continue
+            x1, y1 = track_x[f + 1, p], track_y[f + 1, p]
+        ox[i] = x0 + alpha * (x1 - x0)
+        oy[i] = y0 + alpha * (y1 - y0)
+        ovx[i] = (x1 - x0) / frame_dt
+        ovy[i] = (y1 - y0) / frame_dt
+        orad[i] = radius
+
+
+@jit
+def start(crowd, e):
+    """Obstacles of episode ``e``; a replayed crowd has no state of its own."""
+    no_groups = np.zeros(1)
+    return obstacles_for(crowd, e, no_groups, no_groups), 0
+
+
+@jit
+def place(state, obs, crowd, world, e, t):
+    """The pedestrians recorded at ``t0 + t``."""
+    replay_tracks(crowd.t0[e] + t, world.frame_dt, crowd.track_x, crowd.track_y, obs.group,
+                  obs.count, crowd.discs[e, 0, D_RADIUS], obs.x, obs.y, obs.vx, obs.vy,
+                  obs.radius)  # fmt: skip
+
+
+@jit
+def advance(state, obs, crowd, world, e, dt):
+    """Nothing to advance: positions are read from the recording at each time."""
