@@ -12,7 +12,7 @@ from navexp.kernels.integrated import (
     blocked_half_width,
     blocked_headings,
     choose_free_heading,
-    integrated_control,
+    decide,
 )
 from navexp.kernels.sensing import beam_offsets
 
@@ -36,8 +36,8 @@ def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **
     beams = len(offsets)
     ws = (ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_), offsets,
           np.cos(offsets), np.sin(offsets))  # fmt: skip
-    return integrated_control(x, y, theta, tx, ty, ranges, integrated_params(**params),
-                              setup(u_max=u_max, fov=fov), ws)  # fmt: skip
+    return decide(integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty,
+                  1, 0, ws)  # fmt: skip
 
 
 def test_half_width_cases_agree_where_they_meet():

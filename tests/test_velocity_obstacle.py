@@ -8,19 +8,27 @@ from kernel_records import obstacles, setup, vo_params
 
 from navexp import reference
 from navexp.kernels.velocity_obstacle import (
-    SHAPE_ENCLOSING,
-    SHAPE_MEMBERS,
+    decide,
     enclosing_circle,
+    observe,
     time_to_collision,
-    vo_control,
-    vo_obstacles,
 )
 
 
-def vo_scratch(n, candidates=21):
-    """A VO workspace for ``n`` discs: VO discs, reachable ones, candidate scratch."""
-    discs = np.empty((max(n, 1), 5))
-    return discs, np.empty_like(discs), np.empty(candidates), np.empty(candidates, dtype=np.bool_)
+def vo_control(theta, target_x, target_y, discs, params=None):
+    """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r)."""
+    n = len(discs)
+    ws = (np.zeros((max(n, 1), 5)), np.empty((max(n, 1), 5)), np.empty(21),
+          np.empty(21, dtype=np.bool_), np.array([n]))  # fmt: skip
+    ws[0][:n] = discs
+    return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
+
+
+def vo_discs(obs, shape):
+    """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
+    ws = (np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64))
+    observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
+    return ws[0][: ws[4][0]]
 
 
 def test_time_to_collision_matches_dense_sampling(rng):
@@ -57,25 +65,11 @@ def random_discs(rng, n):
 
 
 def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
-    params = vo_params()
     found_free = 0
     for _ in range(200):
         discs = random_discs(rng, int(rng.integers(1, 15)))
         theta = rng.uniform(-math.pi, math.pi)
-        u = vo_control(
-            0.0,
-            0.0,
-            theta,
-            10.0,
-            0.0,
-            discs,
-            len(discs),
-            params,
-            setup(),
-            1,
-            0,
-            vo_scratch(len(discs)),
-        )
+        u = vo_control(theta, 10.0, 0.0, discs)
         us = np.linspace(-1, 1, 21)
         psi = theta + us * 0.1
         w = np.column_stack([np.cos(psi), np.sin(psi)])
@@ -95,12 +89,9 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
 
 
 def test_no_obstacles_heads_to_target():
-    params = vo_params()
     empty = np.zeros((0, 5))
-    assert vo_control(0, 0, 0, 0, 10, empty, 0, params, setup(), 1, 0, vo_scratch(0)) == 1.0
-    assert vo_control(
-        0, 0, 0, 10, 0, empty, 0, params, setup(), 1, 0, vo_scratch(0)
-    ) == pytest.approx(0.0)
+    assert vo_control(0, 0, 10, empty) == 1.0
+    assert vo_control(0, 10, 0, empty) == pytest.approx(0.0)
 
 
 def test_enclosing_circle_is_the_minimal_one(rng):
@@ -122,13 +113,12 @@ def test_vo_obstacles_groups_and_walls():
     group = np.array([0, 0, 1])
     gvx, gvy = np.array([0.2, 0.0]), np.zeros(2)
     walls = np.array([[10.0, 0.0]])
-    out = np.zeros((5, 5))
     obs = obstacles(ox, oy, ovx, ovy, orad, group, gvx, gvy, wall_discs=walls)
-    n = vo_obstacles(obs, SHAPE_ENCLOSING, 0.25, out)
-    assert n == 3
+    out = vo_discs(obs, "enclosing")
+    assert len(out) == 3
     assert out[0] == pytest.approx([0.5, 0.0, 0.2, 0.0, 1.0])
     assert out[1] == pytest.approx([5.0, 5.0, 0.0, 0.0, 0.3])
     assert out[2] == pytest.approx([10.0, 0.0, 0.0, 0.0, 0.25])
-    n = vo_obstacles(obs, SHAPE_MEMBERS, 0.25, out)
-    assert n == 4
+    out = vo_discs(obs, "members")
+    assert len(out) == 4
     assert out[1, :3] == pytest.approx([1.0, 0.0, 0.3])

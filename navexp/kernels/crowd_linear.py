@@ -12,9 +12,10 @@ crowd disc is a group of one member with no offset and no jitter; a group of
 several is one non-convex obstacle whose shape changes smoothly over time.
 
 Crowd-model interface (every crowd model module has these three kernels):
-``start(crowd, e) -> (obstacles, state)``, ``place(state, obstacles, crowd, world,
-e, t)`` (obstacles at time ``t``) and ``advance(state, obstacles, crowd, world, e,
-dt)`` (one period on).
+``start(crowd, world, e) -> (obstacles, state)`` (episode ``e``'s obstacle arrays
+and whatever the model keeps per episode), ``place(state, obstacles, t)`` (the
+obstacles at time ``t``) and ``advance(state, dt)`` (one period on). The state
+holds what the model needs, so that each step passes few arrays.
 """
 
 import math
@@ -54,19 +55,22 @@ def reflect(p, v, lo, hi):
 
 
 @jit
-def advance_anchors(ax, ay, avx, avy, n, dt, x_min, x_max, y_min, y_max):
-    """Move ``n`` anchors one period along straight lines, reflecting off the region edges."""
-    for i in range(n):
-        ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
-        ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
+def start(crowd, world, e):
+    """Obstacles and state of episode ``e``: copies of the anchors, the disc array, the
+    anchor count and the region."""
+    ax = crowd.anchors[e, :, A_X].copy()
+    ay = crowd.anchors[e, :, A_Y].copy()
+    avx = crowd.anchors[e, :, A_VX].copy()
+    avy = crowd.anchors[e, :, A_VY].copy()
+    region = (world.x_min, world.x_max, world.y_min, world.y_max)
+    state = (ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region)
+    return obstacles_for(crowd, e, avx, avy), state
 
 
 @jit
-def place_members(t, ax, ay, avx, avy, discs, obs):
-    """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``.
-
-    ``discs`` is one episode's disc array (D, N_DISC); ``obs.group`` names each disc's anchor.
-    """
+def place(state, obs, t):
+    """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``."""
+    ax, ay, avx, avy, discs, _, _ = state
     for i in range(obs.count):
         a = obs.group[i]
         amp = discs[i, D_AMP]
@@ -88,25 +92,9 @@ def place_members(t, ax, ay, avx, avy, discs, obs):
 
 
 @jit
-def start(crowd, e):
-    """Obstacles and state ``(ax, ay, avx, avy)`` (copies of the anchors) of episode ``e``."""
-    ax = crowd.anchors[e, :, A_X].copy()
-    ay = crowd.anchors[e, :, A_Y].copy()
-    avx = crowd.anchors[e, :, A_VX].copy()
-    avy = crowd.anchors[e, :, A_VY].copy()
-    return obstacles_for(crowd, e, avx, avy), (ax, ay, avx, avy)
-
-
-@jit
-def place(state, obs, crowd, world, e, t):
-    """The member discs at time ``t`` (s since the episode's start)."""
-    ax, ay, avx, avy = state
-    place_members(t, ax, ay, avx, avy, crowd.discs[e], obs)
-
-
-@jit
-def advance(state, obs, crowd, world, e, dt):
-    """Anchors one period on."""
-    ax, ay, avx, avy = state
-    advance_anchors(ax, ay, avx, avy, crowd.counts[e, C_ANCHORS], dt, world.x_min, world.x_max,
-                    world.y_min, world.y_max)  # fmt: skip
+def advance(state, dt):
+    """Anchors one period on, along straight lines, reflecting off the region edges."""
+    ax, ay, avx, avy, _, n, (x_min, x_max, y_min, y_max) = state
+    for i in range(n):
+        ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
+        ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)

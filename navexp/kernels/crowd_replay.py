@@ -66,20 +66,21 @@ def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx
 
 
 @jit
-def start(crowd, e):
-    """Obstacles of episode ``e``; a replayed crowd has no state of its own."""
+def start(crowd, world, e):
+    """Obstacles of episode ``e`` and the state: the recording, its start time and step."""
     no_groups = np.zeros(1)
-    return obstacles_for(crowd, e, no_groups, no_groups), 0
+    state = (crowd.track_x, crowd.track_y, crowd.t0[e], world.frame_dt, crowd.discs[e, 0, D_RADIUS])
+    return obstacles_for(crowd, e, no_groups, no_groups), state
 
 
 @jit
-def place(state, obs, crowd, world, e, t):
+def place(state, obs, t):
     """The pedestrians recorded at ``t0 + t``."""
-    replay_tracks(crowd.t0[e] + t, world.frame_dt, crowd.track_x, crowd.track_y, obs.group,
-                  obs.count, crowd.discs[e, 0, D_RADIUS], obs.x, obs.y, obs.vx, obs.vy,
-                  obs.radius)  # fmt: skip
+    track_x, track_y, t0, frame_dt, radius = state
+    replay_tracks(t0 + t, frame_dt, track_x, track_y, obs.group, obs.count, radius, obs.x, obs.y,
+                  obs.vx, obs.vy, obs.radius)  # fmt: skip
 
 
 @jit
-def advance(state, obs, crowd, world, e, dt):
+def advance(state, dt):
     """Nothing to advance: positions are read from the recording at each time."""

@@ -20,10 +20,11 @@ import functools
 import math
 import types
 
+import numpy as np
 from numba import prange
 
 from navexp.kernels.dubins import dubins_min_distance, dubins_step
-from navexp.kernels.jit import jit_parallel
+from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
     M_MEAN_ABS_TURN_RATE,
     M_MIN_CLEARANCE,
@@ -53,90 +54,105 @@ from navexp.kernels.sensing import clearance
 def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
                   counts, track_x, track_y, t0, poses, seeds, outcome, metrics, trace_robot,
                   trace_obstacles):  # fmt: skip
-    """Template of the batch kernel; ``controller_*`` and ``crowd_*`` are bound per kernel.
+    """Template of the batch kernel: every episode in parallel (``run_episode`` is bound).
 
     Only arrays cross into the ``prange`` region (numba passes no tuples there):
-    the records come as one-element arrays and the crowd as its arrays, and the
-    loop body bundles them again.
+    the records come as one-element arrays and the crowd as its arrays.
+    """
+    beam_cos = np.cos(offsets)  # once per batch: per episode it cost 12% of the speed
+    beam_sin = np.sin(offsets)
+    for e in prange(seeds.shape[0]):
+        run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs,  # noqa: F821
+                    disc_group, walls, wall_discs, counts, track_x, track_y, t0, poses, seeds,
+                    outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
+
+
+def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs, disc_group,
+                 walls, wall_discs, counts, track_x, track_y, t0, poses, seeds, outcome, metrics,
+                 trace_robot, trace_obstacles):  # fmt: skip
+    """Template of one episode; ``controller_*`` and ``crowd_*`` are bound per kernel.
+
+    A serial function of its own, so that numba's parallel transforms leave the
+    step loop alone (inside the ``prange`` body it ran about 7% slower).
     """
     n_traced = trace_robot.shape[0]
-    for e in prange(seeds.shape[0]):
-        setup = setups[0]
-        params = all_params[0]
-        speed = setup.robot.speed
-        radius = setup.robot.radius
-        dt = setup.sim.dt
-        max_steps = setup.sim.max_steps
-        stop = setup.sim.stop_on_collision
-        target_r = setup.world.target_radius
-        d_safe = params.d_safe
-        crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
-                            track_y, t0)  # fmt: skip
-        seed = seeds[e]
-        obs, state = crowd_start(crowd, e)  # noqa: F821
-        ws = controller_workspace(params, setup, offsets, obs)  # noqa: F821
-        x = poses[e, S_X]
-        y = poses[e, S_Y]
-        theta = poses[e, S_THETA]
-        tx = poses[e, S_TARGET_X]
-        ty = poses[e, S_TARGET_Y]
-        result = OUTCOME_TIMEOUT
-        collided = False
-        min_clear = math.inf
-        unsafe = 0
-        sum_abs_u = 0.0
-        steps = 0
-        reached = False  # the last period's path entered the target
-        for step in range(max_steps + 1):
-            t = step * dt
-            crowd_place(state, obs, crowd, setup.world, e, t)  # noqa: F821
-            d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
-            min_clear = min(min_clear, d)
-            if e < n_traced:
-                trace_robot[e, step, T_X] = x
-                trace_robot[e, step, T_Y] = y
-                trace_robot[e, step, T_THETA] = theta
-                trace_robot[e, step, T_CLEARANCE] = d
-                for i in range(obs.count):
-                    present = obs.radius[i] > 0.0
-                    trace_obstacles[e, step, i, 0] = obs.x[i] if present else math.nan
-                    trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
-            if d <= radius:
-                collided = True
-                if stop:
-                    break
-            if reached or math.hypot(tx - x, ty - y) <= target_r:
-                result = OUTCOME_SUCCESS
+    setup = setups[0]
+    params = all_params[0]
+    speed = setup.robot.speed
+    radius = setup.robot.radius
+    dt = setup.sim.dt
+    max_steps = setup.sim.max_steps
+    stop = setup.sim.stop_on_collision
+    target_r = setup.world.target_radius
+    d_safe = params.d_safe
+    crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
+                        track_y, t0)  # fmt: skip
+    seed = seeds[e]
+    obs, state = crowd_start(crowd, setup.world, e)  # noqa: F821
+    ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)  # noqa: F821
+    x = poses[e, S_X]
+    y = poses[e, S_Y]
+    theta = poses[e, S_THETA]
+    tx = poses[e, S_TARGET_X]
+    ty = poses[e, S_TARGET_Y]
+    result = OUTCOME_TIMEOUT
+    collided = False
+    min_clear = math.inf
+    unsafe = 0
+    sum_abs_u = 0.0
+    steps = 0
+    reached = False  # the last period's path entered the target
+    for step in range(max_steps + 1):
+        t = step * dt
+        crowd_place(state, obs, t)  # noqa: F821
+        d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
+        min_clear = min(min_clear, d)
+        if e < n_traced:
+            trace_robot[e, step, T_X] = x
+            trace_robot[e, step, T_Y] = y
+            trace_robot[e, step, T_THETA] = theta
+            trace_robot[e, step, T_CLEARANCE] = d
+            for i in range(obs.count):
+                present = obs.radius[i] > 0.0
+                trace_obstacles[e, step, i, 0] = obs.x[i] if present else math.nan
+                trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
+        if d <= radius:
+            collided = True
+            if stop:
                 break
-            if step == max_steps:
-                break
-            if d < d_safe:
-                unsafe += 1
-            u = controller_control(params, setup, (x, y, theta), (tx, ty), obs, seed, step, ws)  # noqa: F821
-            if e < n_traced:
-                trace_robot[e, step, T_U] = u
-            sum_abs_u += abs(u)
-            steps += 1
-            x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
-            reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-            x, y, theta = x1, y1, theta1
-            crowd_advance(state, obs, crowd, setup.world, e, dt)  # noqa: F821
-        if collided:
-            result = OUTCOME_COLLISION
-        outcome[e] = result
-        path = steps * speed * dt
-        metrics[e, M_STEPS] = steps
-        metrics[e, M_PATH_LENGTH] = path
-        metrics[e, M_MIN_CLEARANCE] = min_clear
-        metrics[e, M_UNSAFE_TIME] = unsafe * dt
-        metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
-        if result == OUTCOME_SUCCESS:
-            metrics[e, M_TIME_TO_GOAL] = steps * dt
-            straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
-            metrics[e, M_PATH_EFFICIENCY] = straight / path if path > 0.0 else 1.0
-        else:
-            metrics[e, M_TIME_TO_GOAL] = math.nan
-            metrics[e, M_PATH_EFFICIENCY] = math.nan
+        if reached or math.hypot(tx - x, ty - y) <= target_r:
+            result = OUTCOME_SUCCESS
+            break
+        if step == max_steps:
+            break
+        if d < d_safe:
+            unsafe += 1
+        controller_observe(params, setup, x, y, theta, obs, seed, step, ws)  # noqa: F821
+        u = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)  # noqa: F821
+        if e < n_traced:
+            trace_robot[e, step, T_U] = u
+        sum_abs_u += abs(u)
+        steps += 1
+        x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
+        reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
+        x, y, theta = x1, y1, theta1
+        crowd_advance(state, dt)  # noqa: F821
+    if collided:
+        result = OUTCOME_COLLISION
+    outcome[e] = result
+    path = steps * speed * dt
+    metrics[e, M_STEPS] = steps
+    metrics[e, M_PATH_LENGTH] = path
+    metrics[e, M_MIN_CLEARANCE] = min_clear
+    metrics[e, M_UNSAFE_TIME] = unsafe * dt
+    metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
+    if result == OUTCOME_SUCCESS:
+        metrics[e, M_TIME_TO_GOAL] = steps * dt
+        straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
+        metrics[e, M_PATH_EFFICIENCY] = straight / path if path > 0.0 else 1.0
+    else:
+        metrics[e, M_TIME_TO_GOAL] = math.nan
+        metrics[e, M_PATH_EFFICIENCY] = math.nan
 
 
 @functools.cache
@@ -146,7 +162,7 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     Parameters
     ----------
     controller : module
-        A controller kernel module (``workspace``, ``control``; see
+        A controller kernel module (``workspace``, ``observe``, ``decide``; see
         :mod:`navexp.kernels.integrated`).
     crowd_model : module
         A crowd-model kernel module (``start``, ``place``, ``advance``; see
@@ -168,11 +184,19 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     bound = dict(
         _run_episodes.__globals__,
         controller_workspace=controller.workspace,
-        controller_control=controller.control,
+        controller_observe=controller.observe,
+        controller_decide=controller.decide,
         crowd_start=crowd_model.start,
         crowd_place=crowd_model.place,
         crowd_advance=crowd_model.advance,
     )
-    func = types.FunctionType(_run_episodes.__code__, bound, name)
+    episode = jit(_bind(_run_episode, bound, f"{name}_one"))
+    return jit_parallel(_bind(_run_episodes, dict(bound, run_episode=episode), name))
+
+
+def _bind(template, globals_: dict, name: str) -> types.FunctionType:
+    """A copy of ``template`` whose globals are ``globals_`` (numba compiles and caches it
+    under ``name``, in this file's cache)."""
+    func = types.FunctionType(template.__code__, globals_, name)
     func.__qualname__ = name
-    return jit_parallel(func)
+    return func

@@ -33,10 +33,14 @@ integrated environment representation", Robotics and Autonomous Systems 62(10),
 2014.
 
 Controller interface (every controller kernel module has these): a ``PARAMS``
-record dtype with at least ``d_safe``; ``workspace(params, setup, offsets,
-obstacles)`` -> the scratch arrays of one episode (``offsets``: beam directions,
-rad); ``control(params, setup, pose, target, obstacles, seed, step,
-workspace)`` -> the turn rate u (rad/s) for one period.
+record dtype with at least ``d_safe``; ``workspace(params, setup, beams,
+obstacles)`` -> the tuple of scratch arrays of one episode (``beams``: the beam
+directions relative to the heading (rad), their cosines and sines); ``observe(params, setup, x, y, theta, obstacles, seed, step,
+workspace)``: what the controller is given of the obstacles, into its workspace
+(here: the scan); ``decide(params, setup, x, y, theta, target_x, target_y,
+seed, step, workspace)`` -> the turn rate u (rad/s) for one period. Two hooks
+rather than one, so that the episode loop calls each directly (a wrapper
+around both costs about 6% of the VO baseline's speed).
 """
 
 import math
@@ -210,23 +214,25 @@ def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, 
 
 
 @jit
-def integrated_control(x, y, theta, target_x, target_y, ranges, p, setup, ws):
+def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
     Parameters
     ----------
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
     x, y, theta : float
         Robot pose (m, m, rad).
     target_x, target_y : float
         Target centre, m.
-    ranges : ndarray, shape (K,)
-        Scan, m (``setup.sensor.range`` where nothing is hit).
-    p : PARAMS record
-    setup : navexp.kernels.records.SETUP record
+    seed, step : int
+        Unused (the scan's noise is drawn in :func:`observe`).
     ws : tuple
-        The episode's :func:`workspace`.
+        The episode's :func:`workspace`: the scan ``ranges`` (m, ``R_s`` where
+        nothing is hit), scratch ``diff`` (K + 1,) and ``blocked`` (K,), the beam
+        ``offsets`` relative to the heading (rad) and their cosines and sines.
     """
-    _, diff, blocked, offsets, beam_cos, beam_sin = ws
+    ranges, diff, blocked, offsets, beam_cos, beam_sin = ws
     max_range = setup.sensor.range
     fov = setup.sensor.fov
     look_ahead = p.look_ahead
@@ -279,21 +285,19 @@ def integrated_control(x, y, theta, target_x, target_y, ranges, p, setup, ws):
 
 
 @jit
-def workspace(p, setup, offsets, obs):
-    """Scratch of one episode: ranges, difference array, blocked set, beam offsets,
-    cosines and sines."""
-    beams = offsets.shape[0]
-    return (np.empty(beams), np.zeros(beams + 1, dtype=np.int64), np.zeros(beams, dtype=np.bool_),
-            offsets, np.cos(offsets), np.sin(offsets))  # fmt: skip
+def workspace(p, setup, beams, obs):
+    """Scratch of one episode (ranges, difference array, blocked set) and the beams."""
+    offsets, beam_cos, beam_sin = beams
+    k = offsets.shape[0]
+    return (np.empty(k), np.zeros(k + 1, dtype=np.int64), np.zeros(k, dtype=np.bool_), offsets,
+            beam_cos, beam_sin)  # fmt: skip
 
 
 @jit
-def control(p, setup, pose, target, obs, seed, step, ws):
-    """Scan the obstacles (exact ranges, then noise and dropout) and choose the turn rate."""
-    x, y, theta = pose
+def observe(p, setup, x, y, theta, obs, seed, step, ws):
+    """Scan the obstacles into ``ws[0]``: exact ranges, then noise and dropout."""
     sensor = setup.sensor
     ranges, _, _, _, beam_cos, beam_sin = ws
     scan_exact(x, y, theta, beam_cos, beam_sin, sensor.fov, sensor.range, obs.x, obs.y,
                obs.radius, obs.count, obs.walls, obs.n_walls, ranges)  # fmt: skip
     corrupt_scan(ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
-    return integrated_control(x, y, theta, target[0], target[1], ranges, p, setup, ws)

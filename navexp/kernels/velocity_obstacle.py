@@ -14,7 +14,8 @@ distance (``p.w > 0``). The controller takes the free candidate whose heading
 is nearest the target direction; if none is free, the one that collides latest
 (ties: nearer the target direction). Groups are given as their minimal enclosing
 circle moving with the group (or as their member discs), walls as discs of
-``wall_disc_radius`` along them. Interface as in :mod:`navexp.kernels.integrated`.
+``wall_disc_radius`` along them (:func:`observe`). Interface as in
+:mod:`navexp.kernels.integrated`.
 """
 
 import math
@@ -159,14 +160,18 @@ def enclosing_circle(xs, ys, rs, start, stop):
 
 
 @jit
-def vo_obstacles(obs, shape, wall_radius, out):
-    """Fill ``out`` (rows ``x, y, vx, vy, r``) with the discs the VO baseline reasons about.
+def observe(p, setup, x, y, theta, obs, seed, step, ws):
+    """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
+    ``ws[0]``, their number in ``ws[4][0]``.
 
     Discs of one group are consecutive and share ``obs.group[i]``; with
     ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
     enclosing circle moving with the group's velocity. Walls come as discs of
-    ``wall_radius``. Returns the number of rows written.
+    ``wall_disc_radius``.
     """
+    out = ws[0]
+    shape = p.shape
+    wall_radius = p.wall_disc_radius
     ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
     n_obs = obs.count
     n = 0
@@ -202,7 +207,7 @@ def vo_obstacles(obs, shape, wall_radius, out):
         out[n, 3] = 0.0
         out[n, 4] = wall_radius
         n += 1
-    return n
+    ws[4][0] = n
 
 
 @jit
@@ -212,7 +217,7 @@ def _candidate_rate(j, m, u_max):
 
 
 @jit
-def vo_control(x, y, theta, target_x, target_y, discs, n_discs, p, setup, seed, step, ws):
+def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
 
     Candidates are tried from the one nearest the target direction outwards; the
@@ -222,22 +227,21 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, p, setup, seed, 
 
     Parameters
     ----------
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
     x, y, theta : float
         Robot pose (m, m, rad).
     target_x, target_y : float
         Target centre, m.
-    discs : ndarray, shape (>= n_discs, 5)
-        Obstacles as ``x, y, vx, vy, r`` (ground truth, :func:`vo_obstacles`).
-    n_discs : int
-    p : PARAMS record
-    setup : navexp.kernels.records.SETUP record
     seed, step : int
         Keys of the velocity noise.
     ws : tuple
-        The episode's :func:`workspace`; its scratch ``work`` holds the obstacles
-        that can be reached within the horizon, relative to the robot.
+        The episode's :func:`workspace`: the discs given by :func:`observe`
+        (``x, y, vx, vy, r``, ground truth) and scratch; ``work`` holds the
+        obstacles that can be reached within the horizon, relative to the robot.
     """
-    _, work, cand_d, cand_done = ws
+    discs, work, cand_d, cand_done, count = ws
+    n_discs = count[0]
     speed = setup.robot.speed
     u_max = setup.robot.max_turn_rate
     dt = setup.sim.dt
@@ -305,17 +309,10 @@ def vo_control(x, y, theta, target_x, target_y, discs, n_discs, p, setup, seed, 
 
 
 @jit
-def workspace(p, setup, offsets, obs):
-    """Scratch of one episode: the VO discs, the reachable ones, candidate distances and marks."""
+def workspace(p, setup, beams, obs):
+    """Scratch of one episode: the VO discs, the reachable ones, candidate distances and
+    marks, and the number of VO discs."""
     discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
     cand_d = np.empty(max(p.candidates, 1))
-    return discs, np.empty_like(discs), cand_d, np.empty(cand_d.shape[0], dtype=np.bool_)
-
-
-@jit
-def control(p, setup, pose, target, obs, seed, step, ws):
-    """Turn the true obstacles into VO discs and choose the turn rate."""
-    discs = ws[0]
-    n = vo_obstacles(obs, p.shape, p.wall_disc_radius, discs)
-    return vo_control(pose[0], pose[1], pose[2], target[0], target[1], discs, n, p, setup, seed,
-                      step, ws)  # fmt: skip
+    return (discs, np.empty_like(discs), cand_d, np.empty(cand_d.shape[0], dtype=np.bool_),
+            np.zeros(1, dtype=np.int64))  # fmt: skip
