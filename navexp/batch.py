@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import typing
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any, NamedTuple
 
 import numba
@@ -26,6 +25,7 @@ from navexp.config import (
     GROUP_CLASSES,
     Config,
     effective_gain,
+    field_types,
     flatten,
     max_steps,
     validate,
@@ -186,15 +186,17 @@ def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trac
                   chunk.seeds.astype(np.uint64), outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
 
 
-def run_batch_with_traces(cfg: Config, progress=None) -> BatchResult:
-    """Run every episode of ``cfg``: the rows of :func:`run_batch` and the traces of the
-    first ``sim.trace_episodes`` episodes.
+def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchResult:
+    """Run the episodes ``first, ..., sim.episodes - 1`` of ``cfg``: their rows (as
+    :func:`run_batch`) and, from episode 0, the traces of the first ``sim.trace_episodes``.
 
     Parameters
     ----------
     cfg : Config
     progress : callable, optional
         Called with the number of episodes finished after each chunk.
+    first : int
+        The first episode to run: a row never depends on which others ran with it.
 
     Returns
     -------
@@ -206,15 +208,17 @@ def run_batch_with_traces(cfg: Config, progress=None) -> BatchResult:
     scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
     bk = batch_kernel(cfg, scenario)
     steps = max_steps(cfg)
-    n_total = cfg.sim.episodes
-    n_traced = min(cfg.sim.trace_episodes, n_total, cfg.sim.chunk_size)
-    outcomes = np.empty(n_total, dtype=np.int64)
-    metrics = np.empty((n_total, R.N_METRICS))
-    seeds = np.empty(n_total, dtype=np.int64)
+    episodes = np.arange(first, cfg.sim.episodes, dtype=np.int64)
+    n_traced = (
+        min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size) if first == 0 else 0
+    )
+    outcomes = np.empty(len(episodes), dtype=np.int64)
+    metrics = np.empty((len(episodes), R.N_METRICS))
+    seeds = np.empty(len(episodes), dtype=np.int64)
     robot_trace = obstacle_trace = pd.DataFrame()
-    for start in range(0, n_total, cfg.sim.chunk_size):
-        stop = min(start + cfg.sim.chunk_size, n_total)
-        chunk = sample_chunk(cfg, scenario, np.arange(start, stop))
+    for start in range(0, len(episodes), cfg.sim.chunk_size):
+        stop = min(start + cfg.sim.chunk_size, len(episodes))
+        chunk = sample_chunk(cfg, scenario, episodes[start:stop])
         seeds[start:stop] = chunk.seeds
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
@@ -224,7 +228,8 @@ def run_batch_with_traces(cfg: Config, progress=None) -> BatchResult:
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
             progress(stop - start)
-    return BatchResult(episode_frame(cfg, outcomes, metrics, seeds), robot_trace, obstacle_trace)
+    rows = episode_frame(cfg, outcomes, metrics, seeds, episodes)
+    return BatchResult(rows, robot_trace, obstacle_trace)
 
 
 def run_batch(cfg: Config, progress=None) -> pd.DataFrame:
@@ -249,18 +254,15 @@ def run_batch(cfg: Config, progress=None) -> pd.DataFrame:
 
 
 def parameter_types() -> dict[str, type]:
-    """Dotted parameter column -> Python type (``X | None`` as ``X``), over every registered
-    group dataclass, in registry order; ``name`` and execution fields excluded."""
+    """Dotted parameter column -> Python type, over every registered group dataclass, in
+    registry order; ``name`` and execution fields excluded."""
     cols: dict[str, type] = {}
     for group, classes in GROUP_CLASSES.items():
         for cls in classes:
-            hints = typing.get_type_hints(cls)
-            for f in fields(cls):
-                key = f"{group}.{f.name}"
-                if f.name == "name" or key in EXECUTION_FIELDS or key in cols:
-                    continue
-                args = [a for a in typing.get_args(hints[f.name]) if a is not type(None)]
-                cols[key] = args[0] if args else hints[f.name]
+            for name, kind in field_types(cls).items():
+                key = f"{group}.{name}"
+                if name != "name" and key not in EXECUTION_FIELDS:
+                    cols.setdefault(key, kind)
     return cols
 
 
@@ -276,7 +278,7 @@ def parameter_values(cfg: Config) -> dict[str, object]:
     return values
 
 
-def episode_frame(cfg: Config, outcomes, metrics, seeds) -> pd.DataFrame:
+def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFrame:
     """Assemble the per-episode rows (identity, parameters, metrics)."""
     n = len(outcomes)
     names = np.array([o.value for o in Outcome])
@@ -284,7 +286,7 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds) -> pd.DataFrame:
         "study": cfg.study,
         "controller": cfg.controller.name,
         "scenario": cfg.scenario.name,
-        "episode": np.arange(n, dtype=np.int64),
+        "episode": episodes,
         "seed": seeds,
     }
     for key, value in parameter_values(cfg).items():

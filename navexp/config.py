@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import math
 import operator
+import typing
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 from typing import Any, NamedTuple
 
@@ -27,12 +28,47 @@ from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
 from navexp.scenarios.pedestrians import DATASET_FILES, PedestrianScenario
 from navexp.scenarios.walls import WALL_LAYOUTS
 
-__all__ = ["ConfigError"]  # re-exported: navexp.config.ConfigError is the public name
+
+@functools.cache
+def field_types(cls: type) -> dict[str, type]:
+    """Field name -> declared type of a config dataclass (``X | None`` as ``X``)."""
+    hints = typing.get_type_hints(cls)
+    out = {}
+    for f in fields(cls):
+        args = [a for a in typing.get_args(hints[f.name]) if a is not type(None)]
+        out[f.name] = args[0] if args else hints[f.name]
+    return out
+
+
+class _Group:
+    """Base of the config groups: values canonical by their declared type, so that
+    ``SimConfig(max_time=30)`` and Hydra's ``30.0`` are the same config (same seeds,
+    same part). Each group's ``check(run)`` raises :class:`ConfigError` on its first
+    broken rule."""
+
+    def __post_init__(self) -> None:
+        for name, kind in field_types(type(self)).items():
+            value = getattr(self, name)
+            if isinstance(value, bool) or value is None:
+                continue
+            if kind is float and isinstance(value, int):
+                object.__setattr__(self, name, float(value))
+            elif kind is int and isinstance(value, float) and value.is_integer():
+                object.__setattr__(self, name, int(value))
 
 
 def _require(ok: bool, key: str, value: Any, rule: str) -> None:
     if not ok:
         raise ConfigError(f"{key}={value!r}: must be {rule}")
+
+
+def _bounds(group: str, obj: Any, **rules: str) -> None:
+    """Rules of the form ``name="> 0"`` or ``name=">= 1"`` on ``obj``'s fields, in order."""
+    for name, rule in rules.items():
+        op, bound = rule.split()
+        value = getattr(obj, name)
+        ok = value > float(bound) if op == ">" else value >= float(bound)
+        _require(ok, f"{group}.{name}", value, rule)
 
 
 def _require_order(group: str, low: str, high: str, obj: Any) -> None:
@@ -42,7 +78,7 @@ def _require_order(group: str, low: str, high: str, obj: Any) -> None:
 
 
 @dataclass(frozen=True)
-class RobotConfig:
+class RobotConfig(_Group):
     """Dubins car: ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``."""
 
     speed: float = 1.0  # V, m/s, constant forward speed
@@ -50,14 +86,11 @@ class RobotConfig:
     radius: float = 0.25  # m, body radius: d(t) <= radius is a collision
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.speed > 0, "robot.speed", self.speed, "> 0")
-        _require(self.max_turn_rate > 0, "robot.max_turn_rate", self.max_turn_rate, "> 0")
-        _require(self.radius >= 0, "robot.radius", self.radius, ">= 0")
+        _bounds("robot", self, speed="> 0", max_turn_rate="> 0", radius=">= 0")
 
 
 @dataclass(frozen=True)
-class IntegratedControllerConfig:
+class IntegratedControllerConfig(_Group):
     """The integrated-representation controller (:mod:`navexp.kernels.integrated`)."""
 
     name: str = "integrated"
@@ -68,9 +101,8 @@ class IntegratedControllerConfig:
     orbit_escape: bool = True  # go straight while the free target is inside the turning circle
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
         rng = run.sensor.range
-        _require(self.look_ahead > 0, "controller.look_ahead", self.look_ahead, "> 0")
+        _bounds("controller", self, look_ahead="> 0")
         _require(self.look_ahead <= rng, "controller.look_ahead", self.look_ahead,
                  f"<= sensor.range ({rng})")  # fmt: skip
         _require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
@@ -85,7 +117,7 @@ class IntegratedControllerConfig:
 
 
 @dataclass(frozen=True)
-class VOControllerConfig:
+class VOControllerConfig(_Group):
     """The velocity-obstacle baseline (:mod:`navexp.kernels.velocity_obstacle`)."""
 
     name: str = "vo"
@@ -97,15 +129,10 @@ class VOControllerConfig:
     wall_disc_radius: float = 0.25  # d_wall, m, walls are sampled into discs
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.horizon > 0, "controller.horizon", self.horizon, "> 0")
-        _require(self.candidates >= 2, "controller.candidates", self.candidates, ">= 2")
+        _bounds("controller", self, horizon="> 0", candidates=">= 2")
         _require(self.shape in velocity_obstacle.SHAPES, "controller.shape", self.shape,
                  f"one of {tuple(velocity_obstacle.SHAPES)}")  # fmt: skip
-        _require(self.velocity_noise_std >= 0, "controller.velocity_noise_std",
-                 self.velocity_noise_std, ">= 0")  # fmt: skip
-        _require(self.wall_disc_radius > 0, "controller.wall_disc_radius", self.wall_disc_radius,
-                 "> 0")  # fmt: skip
+        _bounds("controller", self, velocity_noise_std=">= 0", wall_disc_radius="> 0")
 
     def kernel_params(self, run: Config) -> np.ndarray:
         """The kernel's record (enums as their codes)."""
@@ -115,8 +142,8 @@ class VOControllerConfig:
                       wall_disc_radius=self.wall_disc_radius)  # fmt: skip
 
 
-class _Sampled:
-    """A scenario config's sampler, looked up by ``name`` in :data:`SCENARIOS`."""
+class _Sampled(_Group):
+    """A scenario config group: its sampler is looked up by ``name`` in :data:`SCENARIOS`."""
 
     @property
     def sampler(self) -> type:
@@ -149,22 +176,15 @@ class ScenarioConfig(_Sampled):
     jitter_frequency: float = 1.0  # rad/s, groups: mean angular frequency of the jitter
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.target_radius > 0, "scenario.target_radius", self.target_radius, "> 0")
-        _require(self.density >= 0, "scenario.density", self.density, ">= 0")
-        _require(self.obstacle_speed_max >= 0, "scenario.obstacle_speed_max",
-                 self.obstacle_speed_max, ">= 0")  # fmt: skip
-        _require(self.radius_min > 0, "scenario.radius_min", self.radius_min, "> 0")
+        _bounds("scenario", self, target_radius="> 0", start_clearance=">= 0", density=">= 0")
+        _bounds("scenario", self, obstacle_speed_max=">= 0", radius_min="> 0")
         _require_order("scenario", "radius_min", "radius_max", self)
-        _require(self.length > 0, "scenario.length", self.length, "> 0")
-        _require(self.width > 0, "scenario.width", self.width, "> 0")
+        _bounds("scenario", self, length="> 0", width="> 0")
         _require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls,
                  f"one of {WALL_LAYOUTS}")  # fmt: skip
-        _require(self.group_size_min >= 1, "scenario.group_size_min", self.group_size_min, ">= 1")
+        _bounds("scenario", self, group_size_min=">= 1")
         _require_order("scenario", "group_size_min", "group_size_max", self)
-        _require(self.group_spread >= 0, "scenario.group_spread", self.group_spread, ">= 0")
-        _require(self.jitter_amplitude >= 0, "scenario.jitter_amplitude", self.jitter_amplitude,
-                 ">= 0")  # fmt: skip
+        _bounds("scenario", self, group_spread=">= 0", jitter_amplitude=">= 0")
 
 
 @dataclass(frozen=True)
@@ -182,20 +202,17 @@ class PedestrianScenarioConfig(_Sampled):
     min_recording_left: float = 30.0  # s, start times leave at least this much recording
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.target_radius > 0, "scenario.target_radius", self.target_radius, "> 0")
+        _bounds("scenario", self, target_radius="> 0")
         _require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
                  self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
-        _require(self.pedestrian_radius > 0, "scenario.pedestrian_radius", self.pedestrian_radius,
-                 "> 0")  # fmt: skip
-        _require(self.min_distance > 0, "scenario.min_distance", self.min_distance, "> 0")
-        _require(self.start_clearance >= 0, "scenario.start_clearance", self.start_clearance,
-                 ">= 0")  # fmt: skip
+        _bounds(
+            "scenario", self, pedestrian_radius="> 0", min_distance="> 0", start_clearance=">= 0"
+        )
         _require_order("scenario", "min_distance", "max_distance", self)
 
 
 @dataclass(frozen=True)
-class SensorConfig:
+class SensorConfig(_Group):
     """2-D range scanner: ``beams`` rays evenly spread over ``fov``, exact ranges up to ``range``."""
 
     beams: int = 360  # K, beams evenly spread over the field of view
@@ -205,16 +222,13 @@ class SensorConfig:
     dropout: float = 0.0  # probability that a beam returns nothing (range R_s)
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.beams >= 1, "sensor.beams", self.beams, ">= 1")
-        _require(self.range > 0, "sensor.range", self.range, "> 0")
+        _bounds("sensor", self, beams=">= 1", range="> 0", noise_std=">= 0")
         _require(0 < self.fov <= 2 * math.pi + 1e-12, "sensor.fov", self.fov, "in (0, 2 pi]")
-        _require(self.noise_std >= 0, "sensor.noise_std", self.noise_std, ">= 0")
         _require(0 <= self.dropout < 1, "sensor.dropout", self.dropout, "in [0, 1)")
 
 
 @dataclass(frozen=True)
-class SimConfig:
+class SimConfig(_Group):
     """Episodes, time and execution."""
 
     dt: float = 0.1  # delta, s, sampling period
@@ -229,14 +243,10 @@ class SimConfig:
     progress: bool = True  # show a progress bar
 
     def check(self, run: Config) -> None:
-        """Raise :class:`ConfigError` on the first broken rule."""
-        _require(self.dt > 0, "sim.dt", self.dt, "> 0")
+        _bounds("sim", self, dt="> 0", episodes=">= 1", trace_episodes=">= 0", chunk_size=">= 1")
         _require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
-        _require(self.episodes >= 1, "sim.episodes", self.episodes, ">= 1")
-        _require(self.seed >= 0, "sim.seed", self.seed, ">= 0")
-        _require(self.trace_episodes >= 0, "sim.trace_episodes", self.trace_episodes, ">= 0")
-        _require(self.chunk_size >= 1, "sim.chunk_size", self.chunk_size, ">= 1")
-        _require(self.threads >= 0, "sim.threads", self.threads, ">= 0")
+        _require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
+        _bounds("sim", self, threads=">= 0")
 
 
 class Controller(NamedTuple):
@@ -290,15 +300,17 @@ class Config:
     study_dir: str = "outputs/studies/default"
 
 
-EXECUTION_FIELDS = ("sim.chunk_size", "sim.threads", "sim.overwrite", "sim.progress")
-"""Config fields that say how a run executes, not what it computes: no columns, no part key."""
+EXECUTION_FIELDS = ("sim.episodes", "sim.trace_episodes", "sim.chunk_size", "sim.threads",
+                    "sim.overwrite", "sim.progress")  # fmt: skip
+"""Config fields that say how much runs and how, not what a row holds: no columns, and
+not in the part key (a grown ``sim.episodes`` extends the same part)."""
 
 
-def _build(cls: type, data: dict[str, Any], where: str) -> Any:
+def _build(cls: type, data: dict[str, Any], where: str = "") -> Any:
     known = {f.name for f in fields(cls)}
     for key in data:
         if key not in known:
-            raise ConfigError(f"{where}.{key}: unknown key (known: {', '.join(sorted(known))})")
+            raise ConfigError(f"{where}{key}: unknown key (known: {', '.join(sorted(known))})")
     return cls(**data)
 
 
@@ -317,12 +329,7 @@ def config_from_dict(data: dict[str, Any]) -> Config:
     Config
         Not yet validated; call :func:`validate`.
     """
-    data = dict(data)
-    data.pop("hydra", None)
-    known_top = {f.name for f in fields(Config)}
-    for key in data:
-        if key not in known_top:
-            raise ConfigError(f"{key}: unknown key (known: {', '.join(sorted(known_top))})")
+    data = {k: v for k, v in data.items() if k != "hydra"}
     groups = {g: dict(data.get(g, {})) for g in GROUP_CLASSES}
     classes = {g: c[0] for g, c in GROUP_CLASSES.items()}
     for group, registry in (("controller", CONTROLLERS), ("scenario", SCENARIOS)):
@@ -330,19 +337,24 @@ def config_from_dict(data: dict[str, Any]) -> Config:
         if name not in registry:
             raise ConfigError(f"{group}.name={name!r}: must be one of {', '.join(registry)}")
         classes[group] = registry[name].config
-    built = {g: _build(classes[g], groups[g], g) for g in GROUP_CLASSES}
-    top = {k: str(data[k]) for k in ("study", "study_dir") if k in data}
-    return Config(**built, **top)
+    built = {g: _build(classes[g], groups[g], f"{g}.") for g in GROUP_CLASSES}
+    top = {k: (v if k in GROUP_CLASSES else str(v)) for k, v in data.items()}
+    return _build(Config, {**top, **built})
 
 
 def validate(cfg: Config) -> Config:
-    """Check every value rule; raise :class:`ConfigError` on the first broken one.
-
-    Returns
-    -------
-    Config
-        The same object, for chaining.
-    """
+    """Check every value rule, raise :class:`ConfigError` on the first broken one; return
+    ``cfg`` (for chaining)."""
+    for group in GROUP_CLASSES:
+        obj = getattr(cfg, group)
+        for name, kind in field_types(type(obj)).items():
+            value, key = getattr(obj, name), f"{group}.{name}"
+            if kind is float and value is not None:
+                _require(isinstance(value, int | float) and math.isfinite(value), key, value,
+                         "a finite number")  # fmt: skip
+            elif kind is int:
+                _require(isinstance(value, int) and not isinstance(value, bool), key, value,
+                         "an integer")  # fmt: skip
     cfg.robot.check(cfg)
     c = cfg.controller
     _require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {tuple(CONTROLLERS)}")
@@ -354,6 +366,9 @@ def validate(cfg: Config) -> Config:
     cfg.scenario.check(cfg)
     cfg.sensor.check(cfg)
     cfg.sim.check(cfg)
+    reach = cfg.sensor.range / cfg.sim.dt
+    _require(cfg.robot.speed <= reach, "robot.speed", cfg.robot.speed,
+             f"<= sensor.range / sim.dt ({reach:g}): the robot may not outrun its scan")  # fmt: skip
     return cfg
 
 

@@ -7,3 +7,7 @@ class ConfigError(ValueError):
     Entry points turn it into one line ``navexp: error: ...`` and exit status 2;
     any other exception is a bug and keeps its traceback.
     """
+
+
+class StudyError(ConfigError):
+    """A study folder that cannot be read as asked (the message names folder or file)."""

@@ -19,6 +19,7 @@ error keeps its traceback.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import os
 import sys
@@ -42,7 +43,7 @@ from omegaconf.errors import OmegaConfBaseException
 from navexp import config as C
 from navexp.batch import episode_seeds
 from navexp.scenarios import build_scenario
-from navexp.store import part_is_complete, part_path
+from navexp.store import part_fingerprint, part_state, traces_complete
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "conf"
 EXIT_BAD_CONFIG = 2
@@ -113,13 +114,24 @@ def check_feasible(cfg: C.Config) -> None:
     build_scenario(cfg.scenario, horizon=cfg.sim.max_time).sample(np.random.default_rng(seed))
 
 
+def point_status(cfg: C.Config) -> str:
+    """``complete`` (skipped) or what running ``cfg``'s point will do (see ``part_state``)."""
+    if cfg.sim.overwrite:
+        return "missing"
+    fingerprint = part_fingerprint(cfg)
+    state = part_state(cfg, fingerprint)[0]
+    return "traces" if state == "complete" and not traces_complete(cfg, fingerprint) else state
+
+
 def announce(configs: list[C.Config]) -> None:
-    """Say how many sweep points are already complete (they will be skipped)."""
-    done = sum(
-        not c.sim.overwrite and part_is_complete(part_path(c), c.sim.episodes) for c in configs
-    )
+    """Say how many sweep points are complete (skipped), and what the others need."""
+    counts = collections.Counter(point_status(c) for c in configs)
+    done = counts["complete"]
+    details = [f"{counts[k]} {label}" for k, label in (("short", "to extend"), ("stale", "stale"),
+               ("damaged", "damaged"), ("traces", "to trace")) if counts[k]]  # fmt: skip
+    extra = f" ({', '.join(details)})" if details else ""
     print(f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; "
-          f"{len(configs) - done} to run", flush=True)  # fmt: skip
+          f"{len(configs) - done} to run{extra}", flush=True)  # fmt: skip
 
 
 def is_multirun() -> bool:

@@ -55,10 +55,13 @@ class Scenario:
         Recorded positions (replay), NaN where absent; (1, 1) otherwise.
     frame_dt : float
         Seconds between recorded frames (replay).
+    data_files : tuple of str
+        Files whose contents the episodes depend on (part of a part's fingerprint).
     """
 
     motion = "linear"
     frame_dt = 0.4
+    data_files: tuple[str, ...] = ()
 
     def __init__(self) -> None:
         self.bounds = (0.0, 0.0, 0.0, 0.0)

@@ -85,9 +85,10 @@ def _frame_index(frame: int, first: int, step: int) -> int:
     return int(np.floor((frame - first) / step + 0.5))
 
 
-@functools.lru_cache(maxsize=16)
 def load_recording(path: str) -> Recording:
     """Read a recording with 4 (``frame id x y``) or 6 (``... vx vy``) columns.
+
+    Cached per file version: an edited file is read again.
 
     Raises
     ------
@@ -103,6 +104,13 @@ def load_recording(path: str) -> Recording:
     frames) and rounded, so a gap that is not a whole number of steps shifts what
     follows by at most 0.2 s.
     """
+    stat = Path(path).stat()
+    return _load_recording(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=16)
+def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
+    """:func:`load_recording` of one version of a file."""
     rows = []
     n_cols = None
     with open(path, encoding="utf-8") as fh:
@@ -179,7 +187,8 @@ class PedestrianScenario(Scenario):
         path = cfg.data_file if cfg.data_file else str(dataset_path(cfg.dataset))
         if cfg.data_file and not Path(path).is_file():
             raise ConfigError(f"scenario.data_file={path!r}: no such file")
-        self.recording = rec = load_recording(str(Path(path).resolve()))
+        self.data_files = (str(Path(path).resolve()),)
+        self.recording = rec = load_recording(self.data_files[0])
         self.track_x, self.track_y = rec.x, rec.y
         self.horizon = horizon
         self.along, self.across = flow_axes(rec)
