@@ -30,6 +30,7 @@ from navexp.config import (
     max_steps,
     validate,
 )
+from navexp.errors import ConfigError, memory_limit
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.sensing import beam_offsets
@@ -110,6 +111,34 @@ def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
     return BatchKernel(
         kernel, kernel_setup(cfg, scenario), cfg.controller.kernel_params(cfg), offsets
     )
+
+
+ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy, pandas, Arrow)
+
+
+def check_memory(cfg: Config, scenario: Scenario) -> None:
+    """Refuse a run that would plan more memory than :func:`navexp.errors.memory_limit`.
+
+    The estimate (rows, one chunk of inputs, traces as arrays and frames) is rough
+    but errs high; the message gives it.
+    """
+    limit = memory_limit()
+    discs = max(scenario.max_discs, 1)
+    steps = max_steps(cfg) + 1
+    traced = min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size)
+    trace = 8.0 * traced * steps * (R.N_TRACE + 9 * discs)
+    if trace > limit:
+        raise ConfigError(
+            f"sim.trace_episodes={cfg.sim.trace_episodes}: traces of {traced} episode(s) of "
+            f"{steps} steps (sim.max_time={cfg.sim.max_time}) need about {trace / 1e9:.3g} GB, "
+            f"more than the {limit / 1e9:.3g} GB a run may use"
+        )
+    rows = float(cfg.sim.episodes) * ROW_BYTES + 16.0 * cfg.sim.chunk_size * discs * R.N_DISC
+    if rows > limit:
+        raise ConfigError(
+            f"sim.episodes={cfg.sim.episodes}: needs about {rows / 1e9:.3g} GB, more than the "
+            f"{limit / 1e9:.3g} GB a run may use; split the point into several studies"
+        )
 
 
 def scenario_key(cfg: Config) -> int:
@@ -206,6 +235,7 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
     if cfg.sim.threads > 0:
         numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
     scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
+    check_memory(cfg, scenario)
     bk = batch_kernel(cfg, scenario)
     steps = max_steps(cfg)
     episodes = np.arange(first, cfg.sim.episodes, dtype=np.int64)

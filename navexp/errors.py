@@ -1,4 +1,9 @@
-"""The one exception type that means "the configuration is wrong", not "navexp is wrong"."""
+"""The exceptions that mean "the input is wrong", not "navexp is wrong", and the memory
+budget that input is checked against."""
+
+import os
+
+MEMORY_FRACTION = 0.5  # of physical memory: a run may plan to use at most this much
 
 
 class ConfigError(ValueError):
@@ -11,3 +16,8 @@ class ConfigError(ValueError):
 
 class StudyError(ConfigError):
     """A study folder that cannot be read as asked (the message names folder or file)."""
+
+
+def memory_limit() -> float:
+    """Bytes a run may plan to allocate: ``MEMORY_FRACTION`` of physical memory."""
+    return MEMORY_FRACTION * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")

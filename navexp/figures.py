@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from navexp.errors import ConfigError
 from navexp.store import parameter_fields, read_study, read_traces
 
 log = logging.getLogger("navexp")
@@ -226,14 +227,11 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     """Write the study's figures under ``<study_dir>/_figures``; return their paths."""
     study_dir = Path(study_dir)
     df = read_study(study_dir)
-    if df.empty:
-        raise ValueError(f"{study_dir}: no episodes to plot")
     swept = swept_parameters(df)
-    x = x or (swept[0] if swept else "scenario.density")
-    if x not in df.columns:
-        raise ValueError(
-            f"x={x!r}: not a column of {study_dir} (swept: {', '.join(swept) or 'none'})"
-        )
+    x = x or (swept[0] if swept else "controller")  # a swept parameter that the study has
+    if x not in df.columns or df[x].isna().all():
+        raise ConfigError(f"x={x!r}: not a parameter of {study_dir} "
+                          f"(swept: {', '.join(swept) or 'none'})")  # fmt: skip
     figures = {
         "rates": rates_figure(df, x),
         "efficiency": efficiency_figure(df[df.success], x),

@@ -41,7 +41,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from navexp import config as C
-from navexp.batch import episode_seeds
+from navexp.batch import check_memory, episode_seeds
 from navexp.scenarios import build_scenario
 from navexp.store import part_fingerprint, part_state, traces_complete
 
@@ -103,15 +103,41 @@ def resolved_dict(cfg: DictConfig) -> dict:
     return OmegaConf.to_container(cfg, resolve=True)
 
 
+def launch_dir() -> Path:
+    """The folder the command was started in (Hydra's jobs may run elsewhere)."""
+    try:
+        return Path(HydraConfig.get().runtime.cwd)
+    except ValueError:  # no Hydra job: pre-flight, compose API, tests
+        return Path.cwd()
+
+
 def to_config(cfg: DictConfig) -> C.Config:
-    """A validated :class:`navexp.config.Config` from a composed Hydra config."""
-    return C.validate(C.config_from_dict(resolved_dict(cfg)))
+    """A validated :class:`navexp.config.Config` from a composed Hydra config.
+
+    A relative ``study_dir`` is taken from the folder the command started in, so
+    that ``hydra.job.chdir=true`` or a cluster job writes the same parts.
+    """
+    run = C.validate(C.config_from_dict(resolved_dict(cfg)))
+    return dataclasses.replace(run, study_dir=str(launch_dir() / run.study_dir))
+
+
+def check_writable(study_dir: str) -> None:
+    """Raise :class:`ConfigError` unless parts can be written under ``study_dir``."""
+    folder = Path(study_dir)
+    existing = next(p for p in (folder, *folder.parents) if p.exists())
+    if not existing.is_dir():
+        raise C.ConfigError(f"study_dir={study_dir!r}: {existing} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise C.ConfigError(f"study_dir={study_dir!r}: {existing} is not writable")
 
 
 def check_feasible(cfg: C.Config) -> None:
-    """Sample the first episode's scenario: a crowd too dense to place fails here, not in a job."""
-    seed = episode_seeds(cfg, np.arange(1))[0]
-    build_scenario(cfg.scenario, horizon=cfg.sim.max_time).sample(np.random.default_rng(seed))
+    """What would fail in a job, found before any starts: the study folder, the memory a
+    run needs, a crowd too dense to place (the first episode is sampled)."""
+    check_writable(cfg.study_dir)
+    scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
+    check_memory(cfg, scenario)
+    scenario.sample(np.random.default_rng(episode_seeds(cfg, np.arange(1))[0]))
 
 
 def point_status(cfg: C.Config) -> str:

@@ -48,7 +48,7 @@ def test_every_experiment_composes_in_smoke_mode(experiment):
     assert len({part_key(r) for r in runs}) == n_points  # each point its own part
     for run in runs:
         assert run.study == cfg.study
-        assert run.study_dir == f"outputs/studies/{cfg.study}"
+        assert run.study_dir == str(Path.cwd() / f"outputs/studies/{cfg.study}")
         assert run.sim.episodes == 4  # debug overlay wins over the experiment
 
 
@@ -77,4 +77,4 @@ def test_bad_value_fails_validation_naming_the_key(composer):
 def test_defaults_match_the_dataclasses(composer):
     run = to_config(composer())
     assert run.controller == IntegratedControllerConfig()
-    assert Path(run.study_dir) == Path("outputs/studies/default")
+    assert Path(run.study_dir) == Path.cwd() / "outputs/studies/default"

@@ -30,6 +30,29 @@ BAD_INPUTS = [
     ("controller.look_ahed=2", "Could not override 'controller.look_ahed'"),
     ("robot.speed=fast", "could not be converted to Float"),
     ("scenario.density=3", "too dense to place without overlaps; placed"),
+    # non-finite or out-of-range values that used to end in a traceback or in rows of inf/NaN
+    ("scenario.density=inf", "scenario.density=inf: must be a finite number"),
+    ("scenario.length=inf", "scenario.length=inf: must be a finite number"),
+    ("scenario.radius_max=inf", "scenario.radius_max=inf: must be a finite number"),
+    ("sim.max_time=inf", "sim.max_time=inf: must be a finite number"),
+    ("sim.seed=99999999999999999999999", "sim.seed=99999999999999999999999: must be in [0, 2**63)"),
+    ("robot.speed=1e308", "robot.speed=1e+308: must be <= sensor.range / sim.dt (50)"),
+    ("controller.gain=inf", "controller.gain=inf: must be a finite number"),
+    ("scenario.jitter_frequency=nan", "scenario.jitter_frequency=nan: must be a finite number"),
+    ("sensor.noise_std=inf", "sensor.noise_std=inf: must be a finite number"),
+    ("scenario.start_clearance=-1", "scenario.start_clearance=-1.0: must be >= 0"),
+    # sizes checked against memory before anything is allocated
+    ("sim.episodes=1000000000", "sim.episodes=1000000000: needs about"),
+    ("sim.max_time=1e9", "sim.trace_episodes=1: traces of 1 episode(s) of 10000000001 steps"),
+    # fails at once instead of searching for minutes; the key to blame is named
+    (
+        "scenario.density=1e5",
+        "scenario.density=100000.0: 32000000 obstacles of radius >= 0.25 m cannot fit",
+    ),
+    (
+        "scenario.start_clearance=1000",
+        "scenario.start_clearance=1000.0: keeps too much of the region free",
+    ),
 ]
 
 
@@ -67,6 +90,45 @@ def test_only_configuration_errors_become_one_line(capsys):
     assert capsys.readouterr().err == "navexp: error: robot.speed=0.0: must be > 0\n"
     with pytest.raises(ZeroDivisionError):
         navexp_cli(bug)  # a bug is not swallowed: it keeps its traceback
+
+
+@pytest.mark.parametrize("override,message", [
+    ("scenario.data_file=/bin/ls", "ls:1: not a text file"),
+    ("scenario.min_recording_left=nan", "scenario.min_recording_left=nan: must be a finite number"),
+])  # fmt: skip
+def test_bad_pedestrian_input_exits_2_with_one_line(tmp_path, override, message):
+    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke",
+                   "scenario=pedestrians", override, f"study_dir={tmp_path / 'study'}",
+                   f"hydra.sweep.dir={tmp_path / 'multirun'}", check=False)  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("navexp: error: ") and message in lines[0]
+    assert not (tmp_path / "study").exists()
+
+
+def test_a_study_dir_that_cannot_be_written_fails_before_computing(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke",
+                   f"study_dir={blocker / 'study'}", f"hydra.sweep.dir={tmp_path / 'multirun'}",
+                   check=False)  # fmt: skip
+    assert proc.returncode == 2
+    assert (
+        proc.stderr.strip()
+        == f"navexp: error: study_dir='{blocker / 'study'}': {blocker} is not a folder"
+    )
+
+
+def test_a_job_in_another_folder_writes_the_same_parts(tmp_path):
+    # hydra.job.chdir=true runs each job in its own folder: a relative study_dir still
+    # means the folder the command started in, so a rerun resumes
+    relative = os.path.relpath(tmp_path / "study", ROOT)  # run_cli starts in ROOT
+    args = ["-m", "controller=integrated,vo", "debug=smoke", "hydra.job.chdir=true",
+            f"study_dir={relative}", f"hydra.sweep.dir={tmp_path / 'multirun'}"]  # fmt: skip
+    run_cli("simulate.py", *args)
+    again = run_cli("simulate.py", *args)
+    assert "2 sweep point(s): 2 complete, skipped; 0 to run" in again.stdout
+    assert len(list((tmp_path / "study").glob("part-*.parquet"))) == 2
 
 
 def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):

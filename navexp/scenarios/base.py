@@ -57,11 +57,14 @@ class Scenario:
         Seconds between recorded frames (replay).
     data_files : tuple of str
         Files whose contents the episodes depend on (part of a part's fingerprint).
+    max_discs : int
+        The most discs an episode can hold (for memory estimates).
     """
 
     motion = "linear"
     frame_dt = 0.4
     data_files: tuple[str, ...] = ()
+    max_discs = 0
 
     def __init__(self) -> None:
         self.bounds = (0.0, 0.0, 0.0, 0.0)

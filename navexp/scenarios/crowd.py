@@ -7,6 +7,7 @@ The robot starts at the origin heading at the target ``(L, 0)``; obstacles fill
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,6 +25,8 @@ from navexp.kernels.records import (
 from navexp.scenarios.base import EpisodeSample, Scenario
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
 from navexp.scenarios.walls import wall_segments
+
+PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the plane
 
 if TYPE_CHECKING:  # type hints only: navexp.config imports this module
     from navexp.config import ScenarioConfig
@@ -46,6 +49,14 @@ class CrowdScenario(Scenario):
         self.cfg = cfg
         self.bounds = (0.0, cfg.length, -0.5 * cfg.width, 0.5 * cfg.width)
         self.count = int(round(cfg.density * cfg.length * cfg.width))
+        fits = int(PACKING * cfg.length * cfg.width / (np.pi * cfg.radius_min**2))
+        if self.count > fits:  # fail at once: rejection placement would search for minutes
+            raise ConfigError(
+                f"scenario.density={cfg.density!r}: {self.count} obstacles of radius >= "
+                f"{cfg.radius_min} m cannot fit in the {cfg.length} x {cfg.width} m region "
+                f"(at most {fits}, density {fits / (cfg.length * cfg.width):.3g} per m^2)"
+            )
+        self.max_discs = self.count * (cfg.group_size_max if cfg.name == "groups" else 1)
         self.walls = wall_segments(cfg.walls, cfg.length, cfg.width, cfg.radius_max)
         self.pose = np.array([0.0, 0.0, 0.0, cfg.length, 0.0])
 
@@ -71,6 +82,11 @@ class CrowdScenario(Scenario):
             )
         except CrowdTooDense as err:
             reached = err.placed / (cfg.length * cfg.width)
+            if cfg.start_clearance > 0 and self._fits_without_clearance(bodies):
+                raise ConfigError(
+                    f"scenario.start_clearance={cfg.start_clearance!r}: keeps too much of the "
+                    f"region free; placed {err.placed} of {err.wanted} obstacles"
+                ) from None
             raise ConfigError(
                 f"scenario.density={cfg.density!r}: too dense to place without overlaps; "
                 f"placed {err.placed} of {err.wanted} obstacles (density {reached:.3g} per m^2)"
@@ -86,6 +102,15 @@ class CrowdScenario(Scenario):
         return EpisodeSample(
             pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
         )
+
+    def _fits_without_clearance(self, bodies: list[np.ndarray]) -> bool:
+        """Whether the bodies can be placed with no start clearance (to blame the right key)."""
+        shapes = [(initial_offsets(b), b[:, D_RADIUS]) for b in bodies]
+        try:
+            place_bodies(np.random.default_rng(0), shapes, self.bounds, np.zeros((0, 2)), 0.0)
+        except CrowdTooDense:
+            return False
+        return True
 
 
 class GroupsScenario(CrowdScenario):

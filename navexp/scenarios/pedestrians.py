@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from navexp.errors import ConfigError
+from navexp.errors import ConfigError, memory_limit
 from navexp.kernels.crowd_replay import replay_tracks
 from navexp.kernels.records import D_RADIUS, N_DISC
 from navexp.scenarios.base import EpisodeSample, Scenario
@@ -113,29 +113,33 @@ def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
     """:func:`load_recording` of one version of a file."""
     rows = []
     n_cols = None
-    with open(path, encoding="utf-8") as fh:
-        for lineno, line in enumerate(fh, start=1):
-            fields = line.split()
-            if not fields:
-                continue
-            where = f"{path}:{lineno}"
-            if len(fields) not in (4, 6):
-                raise PedestrianDataError(f"{where}: expected 4 or 6 columns, found {len(fields)}")
-            if n_cols is None:
-                n_cols = len(fields)
-            elif len(fields) != n_cols:
-                raise PedestrianDataError(
-                    f"{where}: {len(fields)} columns, earlier lines have {n_cols}"
-                )
-            try:
-                values = [float(f) for f in fields]
-            except ValueError:
-                raise PedestrianDataError(f"{where}: not a number in {line.strip()!r}") from None
-            if not np.isfinite(values).all():
-                raise PedestrianDataError(f"{where}: non-finite value in {line.strip()!r}")
-            frame = _parse_int(fields[0], where, "frame")
-            pid = _parse_int(fields[1], where, "pedestrian id")
-            rows.append((frame, pid, values[2], values[3], lineno))
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        line = Path(path).read_bytes()[: err.start].count(b"\n") + 1
+        raise PedestrianDataError(f"{path}:{line}: not a text file ({err.reason})") from None
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        where = f"{path}:{lineno}"
+        if len(fields) not in (4, 6):
+            raise PedestrianDataError(f"{where}: expected 4 or 6 columns, found {len(fields)}")
+        if n_cols is None:
+            n_cols = len(fields)
+        elif len(fields) != n_cols:
+            raise PedestrianDataError(
+                f"{where}: {len(fields)} columns, earlier lines have {n_cols}"
+            )
+        try:
+            values = [float(f) for f in fields]
+        except ValueError:
+            raise PedestrianDataError(f"{where}: not a number in {line.strip()!r}") from None
+        if not np.isfinite(values).all():
+            raise PedestrianDataError(f"{where}: non-finite value in {line.strip()!r}")
+        frame = _parse_int(fields[0], where, "frame")
+        pid = _parse_int(fields[1], where, "pedestrian id")
+        rows.append((frame, pid, values[2], values[3], lineno))
     if not rows:
         raise PedestrianDataError(f"{path}:1: no data rows")
     frames = np.array([r[0] for r in rows])
@@ -147,6 +151,15 @@ def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
     ids = np.unique([r[1] for r in rows])
     first = unique_frames[0]
     n_frames = _frame_index(unique_frames[-1], first, step) + 1
+    table_bytes = 2 * 8 * n_frames * len(ids)
+    if table_bytes > memory_limit():
+        big = int(np.argmax(gaps)) + 1  # the frame after the longest gap
+        lineno = next(r[4] for r in rows if r[0] == unique_frames[big])
+        raise PedestrianDataError(
+            f"{path}:{lineno}: frame {unique_frames[big]} comes {gaps[big - 1]} frames after the "
+            f"one before; the tables would need {table_bytes / 1e9:.3g} GB (limit "
+            f"{memory_limit() / 1e9:.3g} GB)"
+        )
     x = np.full((n_frames, len(ids)), np.nan)
     y = np.full((n_frames, len(ids)), np.nan)
     col = {pid: c for c, pid in enumerate(ids)}
@@ -190,6 +203,7 @@ class PedestrianScenario(Scenario):
         self.data_files = (str(Path(path).resolve()),)
         self.recording = rec = load_recording(self.data_files[0])
         self.track_x, self.track_y = rec.x, rec.y
+        self.max_discs = rec.x.shape[1]
         self.horizon = horizon
         self.along, self.across = flow_axes(rec)
         pts = np.column_stack([rec.x.ravel(), rec.y.ravel()])
@@ -223,8 +237,13 @@ class PedestrianScenario(Scenario):
                 continue
             break
         else:
+            key = (
+                f"scenario.data_file={cfg.data_file!r}"
+                if cfg.data_file
+                else f"scenario.dataset={cfg.dataset!r}"
+            )
             raise ConfigError(
-                f"scenario.dataset={cfg.dataset!r}: found no start and target "
+                f"{key}: found no start and target "
                 f"{cfg.min_distance}-{cfg.max_distance} m apart across the scene"
             )
         columns = self.columns_during(t0, t0 + self.horizon)
