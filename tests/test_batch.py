@@ -11,8 +11,9 @@ import pytest
 from conftest import make_config
 
 from navexp import reference, run_batch, run_batch_with_traces
-from navexp.batch import episode_seeds
+from navexp.batch import Chunk, _stack, batch_kernel, episode_seeds, run_chunk
 from navexp.config import ConfigError
+from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
 
 METRICS = ["outcome", "success", "collision", "timeout", "time_to_goal", "path_length",
@@ -24,9 +25,14 @@ METRICS = ["outcome", "success", "collision", "timeout", "time_to_goal", "path_l
 def test_outcomes_are_exclusive_and_sum_to_batch(controller, scenario):
     df = run_batch(make_config(controller, scenario, density=0.1, episodes=40))
     assert len(df) == 40
-    assert (df[["success", "collision", "timeout"]].sum(axis=1) == 1).all()
-    assert df["outcome"].value_counts().sum() == 40
     assert set(df["outcome"]) <= {"success", "collision", "timeout"}
+    # each outcome agrees with the metrics it implies (computed apart from the outcome code)
+    steps = round(df["sim.max_time"].iloc[0] / df["sim.dt"].iloc[0])
+    assert (df.timeout == ((df.steps == steps) & (df.min_clearance > 0.25))).all()
+    assert (
+        df.outcome
+        == np.where(df.collision, "collision", np.where(df.success, "success", "timeout"))
+    ).all()
     assert df.loc[df.success, "time_to_goal"].notna().all()
     assert df.loc[~df.success, "time_to_goal"].isna().all()
     assert (df.loc[df.collision, "min_clearance"] <= 0.25).all()
@@ -47,19 +53,33 @@ def test_no_obstacles_reaches_target_in_time(controller):
     assert (df.min_clearance == np.inf).all()
 
 
-def test_no_obstacles_from_a_bad_heading_turns_round():
+def run_kernel(cfg, samples):
+    """The numba episode kernel on given samples: outcome codes and metrics."""
+    scenario = build_scenario(cfg.scenario)
+    bk = batch_kernel(cfg, scenario)
+    seeds = np.arange(1, len(samples) + 1, dtype=np.int64)
+    chunk = Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
+    outcome = np.empty(len(samples), dtype=np.int64)
+    metrics = np.empty((len(samples), R.N_METRICS))
+    none = np.empty((0, 1, R.N_TRACE)), np.empty((0, 1, 1, 2))
+    run_chunk(bk, chunk, outcome, metrics, *none)
+    return outcome, metrics
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_no_obstacles_from_a_bad_heading_turns_round(controller):
     # start facing away: the robot must turn (radius R_m) and still arrive within the bound
-    cfg = make_config("integrated", density=0.0, episodes=1)
+    cfg = make_config(controller, density=0.0, episodes=1)
     scenario = build_scenario(cfg.scenario)
     sample = scenario.sample(np.random.default_rng(0))
     sample.pose[2] = math.pi
-    out = reference.run_episode(cfg, sample, scenario.bounds)
+    outcome, metrics = run_kernel(cfg, [sample])
     r_m = cfg.robot.speed / cfg.robot.max_turn_rate
-    assert out["outcome"] == 0
-    assert (
-        out["steps"] * cfg.sim.dt
-        <= (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
-    )
+    bound = (cfg.scenario.length + math.pi * r_m) / cfg.robot.speed + cfg.sim.dt
+    assert outcome[0] == R.OUTCOME_SUCCESS
+    assert metrics[0, R.M_STEPS] * cfg.sim.dt <= bound
+    assert metrics[0, R.M_STEPS] * cfg.sim.dt > cfg.scenario.length  # it did turn round
+    assert metrics[0, R.M_STEPS] == reference.run_episode(cfg, sample, scenario.bounds)["steps"]
 
 
 def test_same_crowd_for_both_controllers():
@@ -92,12 +112,60 @@ def test_episode_seed_depends_on_scenario_not_controller_gain():
 
 @pytest.mark.parametrize("controller", ["integrated", "vo"])
 def test_same_rows_for_one_and_two_threads(controller):
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one numba thread here: a threads test cannot fail on it")
     cfg = make_config(controller, "groups", density=0.08, episodes=24, chunk_size=10)
     numba.set_num_threads(1)
     one = run_batch(cfg)
-    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    numba.set_num_threads(2)
+    assert numba.get_num_threads() == 2
     two = run_batch(cfg)
     pd.testing.assert_frame_equal(one, two)
+
+
+def test_orbit_escape_reaches_a_target_inside_the_turning_circle():
+    # target 0.9 m to the left, robot turning radius 2 m: pure pursuit orbits it for ever
+    cfg = make_config("integrated", density=0.0, episodes=1, max_time=60.0)
+    cfg = dataclasses.replace(cfg, robot=dataclasses.replace(cfg.robot, max_turn_rate=0.5))
+    sample = build_scenario(cfg.scenario).sample(np.random.default_rng(0))
+    sample.pose[:] = [0.0, 0.0, 0.0, 0.0, 0.9]
+    escape, _ = run_kernel(cfg, [sample])
+    orbit = dataclasses.replace(
+        cfg, controller=dataclasses.replace(cfg.controller, orbit_escape=False)
+    )
+    circling, _ = run_kernel(orbit, [sample])
+    assert escape[0] == R.OUTCOME_SUCCESS and circling[0] == R.OUTCOME_TIMEOUT
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+def test_noise_changes_episodes_reproducibly(controller):
+    cfg = make_config(controller, density=0.1, episodes=30, max_time=30.0)
+    if controller == "integrated":
+        noisy = dataclasses.replace(
+            cfg, sensor=dataclasses.replace(cfg.sensor, noise_std=0.3, dropout=0.2)
+        )
+    else:
+        noisy = dataclasses.replace(
+            cfg, controller=dataclasses.replace(cfg.controller, velocity_noise_std=0.5)
+        )
+    a, b = run_batch(noisy), run_batch(noisy)
+    pd.testing.assert_frame_equal(a, b)
+    clean = run_batch(cfg)
+    assert (a.steps != clean.steps).any() or (a.min_clearance != clean.min_clearance).any()
+
+
+def test_without_stop_on_collision_episodes_run_on():
+    cfg = make_config("integrated", density=0.15, episodes=30, max_time=30.0)
+    stop = run_batch(cfg)
+    on = run_batch(
+        dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, stop_on_collision=False))
+    )
+    assert stop.collision.any()
+    pd.testing.assert_series_equal(stop.collision, on.collision)  # a contact is still a collision
+    hit = stop.collision.to_numpy()
+    assert (on.steps[hit] >= stop.steps[hit]).all() and (on.steps[hit] > stop.steps[hit]).any()
+    same = [c for c in stop.columns if c != "sim.stop_on_collision"]
+    pd.testing.assert_frame_equal(stop.loc[~hit, same], on.loc[~hit, same])
 
 
 def test_chunking_does_not_change_rows():

@@ -52,7 +52,9 @@ def test_half_width_cases_agree_where_they_meet():
     assert blocked_half_width(1.0, c, d) == pytest.approx(math.asin(0.5))
 
 
-@pytest.mark.parametrize("fov", [2 * math.pi, math.pi])
+@pytest.mark.parametrize(
+    "fov", [2 * math.pi, math.radians(350), math.radians(300), math.radians(275), math.pi]
+)
 @pytest.mark.parametrize("beams", [36, 360, 1440])
 def test_blocked_set_matches_direct_check(rng, fov, beams):
     offsets = beam_offsets(beams, fov)
@@ -105,8 +107,7 @@ def test_blocked_target_goes_to_nearest_free_heading():
     ranges = np.full(360, 5.0)
     ranges[np.abs(offsets) < 0.05] = 2.0  # a wall segment right ahead, target behind it
     u = control(0, 0, 0, 10, 0, ranges, offsets, u_max=10.0, gain=1.0)
-    kernel_blocked_set = kernel_blocked(ranges, 2 * math.pi, 5.0, 3.0, 0.5)
-    free = offsets[~kernel_blocked_set]
+    free = offsets[~reference.blocked_headings(ranges, offsets, 5.0, 3.0, 0.5)]
     assert abs(u) == pytest.approx(np.abs(free).min())
     assert u > 0  # tie between left and right: left
     want = reference.integrated_control(0, 0, 0, (10, 0), ranges, offsets, 2 * math.pi, 5.0, 3.0,

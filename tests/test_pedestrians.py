@@ -9,7 +9,7 @@ from conftest import make_config
 
 from navexp import run_batch
 from navexp.batch import episode_seeds
-from navexp.config import PedestrianScenarioConfig
+from navexp.config import ConfigError, PedestrianScenarioConfig
 from navexp.kernels.crowd_replay import replay_tracks
 from navexp.scenarios import build_scenario
 from navexp.scenarios.pedestrians import (
@@ -147,8 +147,13 @@ def test_data_file_points_at_any_recording(tmp_path):
     ],
 )
 def test_recordings_match_the_published_crowd_sizes(name, mean, peak):
-    # pedestrians per annotated frame, as the data README states them
+    # pedestrians per annotated frame, as the data README (navexp/data/pedestrians) states
+    # them, and every annotation of the file in the tables (counted from its raw lines)
+    raw = np.loadtxt(dataset_path(name), usecols=(0, 1))
+    _, per_raw_frame = np.unique(raw[:, 0], return_counts=True)
     rec = load_recording(str(dataset_path(name)))
+    assert (~np.isnan(rec.x)).sum() == len(raw)
+    assert per_raw_frame.max() == peak
     per_frame = (~np.isnan(rec.x)).sum(axis=1)
     assert per_frame[per_frame > 0].mean() == pytest.approx(mean, abs=0.05)
     assert per_frame.max() == peak
@@ -162,3 +167,18 @@ def test_frame_step_gaps_that_are_not_whole_steps_keep_tracks_contiguous(tmp_pat
     rec = load_recording(write(tmp_path, "".join(rows)))
     assert rec.x.shape[0] == 71  # 12/6 = 2 rows, a gap, then 407/6 = 67.8 -> rows 68..70
     assert np.isfinite(rec.x[68:71, 1]).all() and np.isfinite(rec.x[0:3, 0]).all()
+
+
+def test_episodes_never_outlive_their_recording(tmp_path):
+    # past the end the scene is empty and success easy: every episode fits in the recording
+    cfg = PedestrianScenarioConfig(dataset="univ")
+    scenario = build_scenario(cfg, horizon=100.0)
+    rng = np.random.default_rng(5)
+    starts = [scenario.sample(rng).t0 for _ in range(200)]
+    assert max(starts) + 100.0 <= scenario.recording.duration
+    assert max(starts) > 0.5 * (scenario.recording.duration - 100.0)  # the window is used
+    short = tmp_path / "short.txt"
+    short.write_text("".join(f"{f * 10} {p} {p + f * 0.1:.2f} {p * 2.0:.2f}\n"
+                             for f in range(100) for p in range(3)))  # fmt: skip
+    with pytest.raises(ConfigError, match=r"^sim.max_time=100.0: episodes would outlive"):
+        build_scenario(PedestrianScenarioConfig(data_file=str(short)), horizon=100.0)

@@ -47,7 +47,7 @@ import math
 
 import numpy as np
 
-from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.geometry import TWO_PI, wrap_angle
 from navexp.kernels.jit import jit
 from navexp.kernels.sensing import corrupt_scan, scan_exact
 
@@ -138,6 +138,16 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked):
         else:
             diff[max(lo, 0)] += 1
             diff[min(hi, beams - 1) + 1] -= 1
+            # behind the robot the view's two edges are 2 pi - fov apart: an interval
+            # reaching past one edge by more than that continues at the other one
+            wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
+            if wrapped_hi >= 0:
+                diff[0] += 1
+                diff[min(wrapped_hi, beams - 1) + 1] -= 1
+            wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
+            if wrapped_lo <= beams - 1:
+                diff[max(wrapped_lo, 0)] += 1
+                diff[beams] -= 1
     count = 0
     for k in range(beams):
         count += diff[k]

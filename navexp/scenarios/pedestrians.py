@@ -205,6 +205,15 @@ class PedestrianScenario(Scenario):
         self.track_x, self.track_y = rec.x, rec.y
         self.max_discs = rec.x.shape[1]
         self.horizon = horizon
+        # an episode may not outlive the recording: past its end the scene is empty and
+        # success would be easy, so start times leave the whole episode to come
+        self.t_max = rec.duration - max(horizon, cfg.min_recording_left)
+        if self.t_max < 0:
+            raise ConfigError(
+                f"sim.max_time={horizon!r}: episodes would outlive the recording "
+                f"({rec.duration:g} s, {path}; scenario.min_recording_left="
+                f"{cfg.min_recording_left!r})"
+            )
         self.along, self.across = flow_axes(rec)
         pts = np.column_stack([rec.x.ravel(), rec.y.ravel()])
         pts = pts[~np.isnan(pts[:, 0])]
@@ -221,7 +230,7 @@ class PedestrianScenario(Scenario):
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw the start time, then start and target across the flow until both rules hold."""
         cfg, rec = self.cfg, self.recording
-        t_max = max(0.0, rec.duration - cfg.min_recording_left)
+        t_max = self.t_max
         (u_lo, u_hi), (w_lo, w_hi) = self.u_range, self.w_range
         band = SIDE_BAND * (w_hi - w_lo)
         for _ in range(MAX_TRIES):
