@@ -263,8 +263,43 @@ def advance_anchors(anchors, dt, bounds):
     return out
 
 
-def run_episode(cfg, sample, bounds):
+def arc_points(x, y, theta, u, speed, taus):
+    """Robot positions ``taus`` s into one Dubins step (closed form, vectorised)."""
+    taus = np.asarray(taus, dtype=float)
+    if abs(u) < 1e-9:
+        return x + speed * taus * np.cos(theta), y + speed * taus * np.sin(theta)
+    return (x + speed / u * (np.sin(theta + u * taus) - np.sin(theta)),
+            y - speed / u * (np.cos(theta + u * taus) - np.cos(theta)))  # fmt: skip
+
+
+def period_gaps(sample, anchors, t, pose, u, speed, radius, bounds, taus):
+    """The smallest gap (m) between robot and obstacles at each of ``taus`` in the period
+    that begins at ``t``: anchors moved linearly with reflection, members jittering."""
+    rx, ry = arc_points(*pose, u, speed, taus)
+    gaps = np.full(len(taus), np.inf)
+    if len(sample.discs):
+        moved = np.repeat(anchors[None], len(taus), axis=0)
+        for pos, vel, lo, hi in ((P.A_X, P.A_VX, *bounds[:2]), (P.A_Y, P.A_VY, *bounds[2:])):
+            p = anchors[:, pos][None] + anchors[:, vel][None] * taus[:, None]
+            moved[:, :, pos] = np.where(p < lo, 2 * lo - p, np.where(p > hi, 2 * hi - p, p))
+        discs, a = sample.discs, moved[:, sample.disc_group]  # (T, D, N_ANCHOR)
+        arg = discs[:, P.D_FREQ] * (t + taus)[:, None] + discs[:, P.D_PHASE]
+        mx = a[:, :, P.A_X] + discs[:, P.D_OFF_X] + discs[:, P.D_AMP] * np.cos(arg)
+        my = a[:, :, P.A_Y] + discs[:, P.D_OFF_Y] + discs[:, P.D_AMP] * np.sin(arg)
+        dist = np.hypot(rx[:, None] - mx, ry[:, None] - my) - discs[:, P.D_RADIUS]
+        gaps = dist.min(axis=1) - radius
+    for w in np.asarray(sample.walls, dtype=float).reshape(-1, 4):
+        points = np.column_stack([rx, ry])
+        gaps = np.minimum(gaps, point_segment_distance(points, w[:2], w[2:]) - radius)
+    return gaps
+
+
+def run_episode(cfg, sample, bounds, samples=2001):
     """One episode of a linear-motion scenario, member discs as VO shapes, no noise.
+
+    Events between sampling times by dense sampling of each period (``samples``
+    times): the first sampled contact and the first sampled target entry, the
+    earlier one wins.
 
     Returns
     -------
@@ -273,19 +308,24 @@ def run_episode(cfg, sample, bounds):
         trajectory ``xy`` (steps + 1, 2).
     """
     c, r, sen = cfg.controller, cfg.robot, cfg.sensor
+    dt = cfg.sim.dt
+    taus = np.linspace(0.0, dt, samples)
     offsets = beam_offsets(sen.beams, sen.fov)
     x, y, theta, tx, ty = sample.pose
     anchors = sample.anchors.copy()
     outcome, steps, min_clear, xy = P.OUTCOME_TIMEOUT, 0, math.inf, [(x, y)]
     reached = False
     for step in range(max_steps(cfg) + 1):
-        discs = member_discs(step * cfg.sim.dt, anchors, sample.discs, sample.disc_group)
+        discs = member_discs(step * dt, anchors, sample.discs, sample.disc_group)
         d = clearance(x, y, discs[:, [0, 1, 4]], sample.walls)
+        if reached:
+            outcome = P.OUTCOME_SUCCESS
+            break
         min_clear = min(min_clear, d)
         if d <= r.radius:
             outcome = P.OUTCOME_COLLISION
             break
-        if reached or math.hypot(tx - x, ty - y) <= cfg.scenario.target_radius:
+        if math.hypot(tx - x, ty - y) <= cfg.scenario.target_radius:
             outcome = P.OUTCOME_SUCCESS
             break
         if step == max_steps(cfg):
@@ -296,12 +336,20 @@ def run_episode(cfg, sample, bounds):
                                    c.look_ahead, c.d_safe, r.max_turn_rate, effective_gain(cfg),
                                    c.fallback)  # fmt: skip
         else:
-            u = vo_control(x, y, theta, (tx, ty), discs, r.speed, r.max_turn_rate, cfg.sim.dt,
+            u = vo_control(x, y, theta, (tx, ty), discs, r.speed, r.max_turn_rate, dt,
                            c.horizon, c.candidates, c.d_safe)  # fmt: skip
-        gap = path_min_distance(x, y, theta, u, r.speed, cfg.sim.dt, (tx, ty), samples=2001)
-        reached = gap <= cfg.scenario.target_radius
-        x, y, theta = dubins_exact(x, y, theta, u, r.speed, cfg.sim.dt)
-        anchors = advance_anchors(anchors, cfg.sim.dt, bounds)
+        rx, ry = arc_points(x, y, theta, u, r.speed, taus)
+        inside = np.flatnonzero(np.hypot(rx - tx, ry - ty) <= cfg.scenario.target_radius)
+        gaps = period_gaps(sample, anchors, step * dt, (x, y, theta), u, r.speed, r.radius,
+                           bounds, taus)  # fmt: skip
+        touching = np.flatnonzero(gaps <= 0.0)
+        reached = inside.size > 0
         steps += 1
+        if touching.size and (not reached or touching[0] < inside[0]):
+            outcome = P.OUTCOME_COLLISION
+            min_clear = min(min_clear, r.radius + gaps[touching[0]])
+            break
+        x, y, theta = dubins_exact(x, y, theta, u, r.speed, dt)
+        anchors = advance_anchors(anchors, dt, bounds)
         xy.append((x, y))
     return {"outcome": outcome, "steps": steps, "min_clearance": min_clear, "xy": np.array(xy)}

@@ -4,8 +4,11 @@ import math
 
 import numpy as np
 
+from navexp.batch import Chunk, _stack, batch_kernel, run_chunk
 from navexp.kernels import integrated, velocity_obstacle
+from navexp.kernels import records as R
 from navexp.kernels.records import ROBOT, SENSOR, SETUP, SIM, WORLD, Obstacles, record
+from navexp.scenarios import build_scenario
 
 
 def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_radius=0.5):
@@ -48,3 +51,16 @@ def obstacles(x, y, vx, vy, radius, group, group_vx, group_vy, wall_discs=None):
     return Obstacles(*arrays, np.asarray(group, dtype=np.int64), len(arrays[0]),
                      np.asarray(group_vx, dtype=float), np.asarray(group_vy, dtype=float),
                      np.zeros((0, 4)), 0, wd, len(wd))  # fmt: skip
+
+
+def run_kernel(cfg, samples):
+    """The numba episode kernel on given samples: outcome codes and metrics."""
+    scenario = build_scenario(cfg.scenario)
+    bk = batch_kernel(cfg, scenario)
+    seeds = np.arange(1, len(samples) + 1, dtype=np.int64)
+    chunk = Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
+    outcome = np.empty(len(samples), dtype=np.int64)
+    metrics = np.empty((len(samples), R.N_METRICS))
+    none = np.empty((0, 1, R.N_TRACE)), np.empty((0, 1, 1, 2))
+    run_chunk(bk, chunk, outcome, metrics, *none)
+    return outcome, metrics

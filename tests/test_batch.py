@@ -9,9 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import make_config
+from kernel_records import run_kernel
 
 from navexp import reference, run_batch, run_batch_with_traces
-from navexp.batch import Chunk, _stack, batch_kernel, episode_seeds, run_chunk
+from navexp.batch import episode_seeds
 from navexp.config import ConfigError
 from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
@@ -51,19 +52,6 @@ def test_no_obstacles_reaches_target_in_time(controller):
     assert (df.time_to_goal <= bound).all()
     assert (df.path_efficiency > 0.99).all()
     assert (df.min_clearance == np.inf).all()
-
-
-def run_kernel(cfg, samples):
-    """The numba episode kernel on given samples: outcome codes and metrics."""
-    scenario = build_scenario(cfg.scenario)
-    bk = batch_kernel(cfg, scenario)
-    seeds = np.arange(1, len(samples) + 1, dtype=np.int64)
-    chunk = Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
-    outcome = np.empty(len(samples), dtype=np.int64)
-    metrics = np.empty((len(samples), R.N_METRICS))
-    none = np.empty((0, 1, R.N_TRACE)), np.empty((0, 1, 1, 2))
-    run_chunk(bk, chunk, outcome, metrics, *none)
-    return outcome, metrics
 
 
 @pytest.mark.parametrize("controller", ["integrated", "vo"])
@@ -200,7 +188,8 @@ def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls):
         assert row.steps == ref["steps"]
         assert row.outcome == ["success", "collision", "timeout"][ref["outcome"]]
         np.testing.assert_allclose(trace[["x", "y"]].to_numpy(), ref["xy"], atol=1e-5)
-        assert row.min_clearance == pytest.approx(ref["min_clearance"])
+        # a contact's clearance: exact in the kernel, the first sampled one in the reference
+        assert row.min_clearance == pytest.approx(ref["min_clearance"], abs=1e-4)
 
 
 def test_traces_have_robot_and_obstacles():

@@ -11,14 +11,19 @@ with velocity ``v_a + A_i w_i (-sin(w_i t + phi_i), cos(w_i t + phi_i))``. A pla
 crowd disc is a group of one member with no offset and no jitter; a group of
 several is one non-convex obstacle whose shape changes smoothly over time.
 
-Crowd-model interface (every crowd model module has these three kernels):
+Crowd-model interface (every crowd model module has these kernels):
 ``start(crowd, world, e) -> (obstacles, state)`` (episode ``e``'s obstacle arrays
 and whatever the model keeps per episode), ``place(state, obstacles, t)`` (the
-obstacles at time ``t``) and ``advance(state, dt)`` (one period on). The state
-holds what the model needs, so that each step passes few arrays.
+obstacles at time ``t``), ``advance(state, dt)`` (one period on), and for exact
+contacts within a period ``disc_at(state, obstacles, i, t) -> (x, y, r)`` (disc
+``i`` at a time ``t`` of the period begun at the last ``place``) and
+``speed_bound(state, obstacles, i, t, dt)`` (a bound on its speed during the
+period). The state holds what the model needs, so that each step passes few arrays.
 """
 
 import math
+
+import numpy as np
 
 from navexp.kernels.jit import jit
 from navexp.kernels.records import (
@@ -63,14 +68,16 @@ def start(crowd, world, e):
     avx = crowd.anchors[e, :, A_VX].copy()
     avy = crowd.anchors[e, :, A_VY].copy()
     region = (world.x_min, world.x_max, world.y_min, world.y_max)
-    state = (ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region)
+    clock = np.zeros(1)  # the time the anchors are at (set by place)
+    state = (ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region, clock)
     return obstacles_for(crowd, e, avx, avy), state
 
 
 @jit
 def place(state, obs, t):
     """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``."""
-    ax, ay, avx, avy, discs, _, _ = state
+    ax, ay, avx, avy, discs, _, _, clock = state
+    clock[0] = t
     for i in range(obs.count):
         a = obs.group[i]
         amp = discs[i, D_AMP]
@@ -94,7 +101,33 @@ def place(state, obs, t):
 @jit
 def advance(state, dt):
     """Anchors one period on, along straight lines, reflecting off the region edges."""
-    ax, ay, avx, avy, _, n, (x_min, x_max, y_min, y_max) = state
+    ax, ay, avx, avy, _, n, (x_min, x_max, y_min, y_max), _ = state
     for i in range(n):
         ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
         ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
+
+
+@jit
+def disc_at(state, obs, i, t):
+    """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`
+    (its anchor moved on as :func:`advance` would): ``(x, y, radius)``."""
+    ax, ay, avx, avy, discs, _, (x_min, x_max, y_min, y_max), clock = state
+    a = obs.group[i]
+    tau = t - clock[0]
+    x = reflect(ax[a] + avx[a] * tau, avx[a], x_min, x_max)[0] + discs[i, D_OFF_X]
+    y = reflect(ay[a] + avy[a] * tau, avy[a], y_min, y_max)[0] + discs[i, D_OFF_Y]
+    amp = discs[i, D_AMP]
+    if amp != 0.0:
+        arg = discs[i, D_FREQ] * t + discs[i, D_PHASE]
+        x += amp * math.cos(arg)
+        y += amp * math.sin(arg)
+    return x, y, discs[i, D_RADIUS]
+
+
+@jit
+def speed_bound(state, obs, i, t, dt):
+    """The largest speed of disc ``i`` during ``[t, t + dt]``: its anchor's speed plus
+    its jitter's (m/s)."""
+    ax, ay, avx, avy, discs, _, _, _ = state
+    a = obs.group[i]
+    return math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]) + abs(discs[i, D_AMP] * discs[i, D_FREQ])

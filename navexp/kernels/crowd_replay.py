@@ -21,12 +21,12 @@ FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
 
 
 @jit
-def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx, ovy, orad):
-    """Recorded pedestrians at time ``t`` (s from the recording's first frame).
+def track_at(t, frame_dt, track_x, track_y, p):
+    """Pedestrian ``p`` at time ``t`` (s from the first frame): ``(x, y, vx, vy, present)``.
 
-    ``track_x[f, p]`` is NaN where pedestrian ``p`` is not recorded in frame ``f``.
-    A pedestrian is present (``orad > 0``) only between two recorded frames; its
-    velocity is the finite difference of those frames.
+    ``track_x[f, p]`` is NaN where ``p`` is not recorded in frame ``f``. A pedestrian
+    is present only between two recorded frames; its velocity is the finite
+    difference of those frames.
     """
     n_frames = track_x.shape[0]
     pos = t / frame_dt
@@ -34,35 +34,33 @@ def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx
     alpha = pos - f
     if alpha < FRAME_EPS:
         alpha = 0.0
-    for i in range(n):
-        p = columns[i]
-        orad[i] = 0.0
-        ox[i] = math.nan
-        oy[i] = math.nan
-        ovx[i] = 0.0
-        ovy[i] = 0.0
-        if f < 0 or f >= n_frames:
-            continue
-        x0 = track_x[f, p]
-        y0 = track_y[f, p]
-        if math.isnan(x0):
-            continue
-        if alpha == 0.0:
-            x1, y1 = x0, y0
-            if f + 1 < n_frames and not math.isnan(track_x[f + 1, p]):
-                x1, y1 = track_x[f + 1, p], track_y[f + 1, p]
-            elif f > 0 and not math.isnan(track_x[f - 1, p]):
-                x1 = 2.0 * x0 - track_x[f - 1, p]
-                y1 = 2.0 * y0 - track_y[f - 1, p]
-        else:
-            if f + 1 >= n_frames or math.isnan(track_x[f + 1, p]):
-                continue
+    if f < 0 or f >= n_frames or math.isnan(track_x[f, p]):
+        return math.nan, math.nan, 0.0, 0.0, False
+    x0 = track_x[f, p]
+    y0 = track_y[f, p]
+    if alpha == 0.0:
+        x1, y1 = x0, y0
+        if f + 1 < n_frames and not math.isnan(track_x[f + 1, p]):
             x1, y1 = track_x[f + 1, p], track_y[f + 1, p]
-        ox[i] = x0 + alpha * (x1 - x0)
-        oy[i] = y0 + alpha * (y1 - y0)
-        ovx[i] = (x1 - x0) / frame_dt
-        ovy[i] = (y1 - y0) / frame_dt
-        orad[i] = radius
+        elif f > 0 and not math.isnan(track_x[f - 1, p]):
+            x1 = 2.0 * x0 - track_x[f - 1, p]
+            y1 = 2.0 * y0 - track_y[f - 1, p]
+    else:
+        if f + 1 >= n_frames or math.isnan(track_x[f + 1, p]):
+            return math.nan, math.nan, 0.0, 0.0, False
+        x1, y1 = track_x[f + 1, p], track_y[f + 1, p]
+    vx = (x1 - x0) / frame_dt
+    vy = (y1 - y0) / frame_dt
+    return x0 + alpha * (x1 - x0), y0 + alpha * (y1 - y0), vx, vy, True
+
+
+@jit
+def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx, ovy, orad):
+    """The recorded pedestrians ``columns[:n]`` at time ``t`` into the output arrays
+    (:func:`track_at`; ``orad`` is 0 where a pedestrian is absent)."""
+    for i in range(n):
+        ox[i], oy[i], ovx[i], ovy[i], present = track_at(t, frame_dt, track_x, track_y, columns[i])
+        orad[i] = radius if present else 0.0
 
 
 @jit
@@ -84,3 +82,29 @@ def place(state, obs, t):
 @jit
 def advance(state, dt):
     """Nothing to advance: positions are read from the recording at each time."""
+
+
+@jit
+def disc_at(state, obs, i, t):
+    """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`:
+    ``(x, y, radius)``, radius 0 where absent."""
+    track_x, track_y, t0, frame_dt, radius = state
+    x, y, _, _, present = track_at(t0 + t, frame_dt, track_x, track_y, obs.group[i])
+    return x, y, radius if present else 0.0
+
+
+@jit
+def speed_bound(state, obs, i, t, dt):
+    """The largest speed of disc ``i`` during ``[t, t + dt]`` (m/s): the fastest
+    recorded segment the interval touches."""
+    track_x, track_y, t0, frame_dt, _ = state
+    p = obs.group[i]
+    first = max(int(math.floor((t0 + t) / frame_dt)) - 1, 0)
+    last = min(int(math.floor((t0 + t + dt) / frame_dt)) + 1, track_x.shape[0] - 1)
+    fastest = 0.0
+    for f in range(first, last):
+        if not (math.isnan(track_x[f, p]) or math.isnan(track_x[f + 1, p])):
+            dx = track_x[f + 1, p] - track_x[f, p]
+            dy = track_y[f + 1, p] - track_y[f, p]
+            fastest = max(fastest, math.sqrt(dx * dx + dy * dy) / frame_dt)
+    return fastest

@@ -75,3 +75,47 @@ def dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py):
     if rel <= abs(swept):
         return min(end, abs(abs(rad) - math.hypot(px - cx, py - cy)))
     return end
+
+
+@jit
+def first_entry(x, y, theta, u, speed, dt, px, py, reach):
+    """The first time (s, in ``[0, dt]``) at which one :func:`dubins_step` comes within
+    ``reach`` of point ``p``; ``inf`` if it never does.
+
+    Along one period (an arc of less than half a turn) the distance to a point falls
+    and then rises, so the first entry is found by bisection before the nearest
+    point (60 halvings: exact to rounding).
+    """
+    if math.hypot(px - x, py - y) <= reach:
+        return 0.0
+    x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
+    if dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py) > reach:
+        return math.inf
+    lo, hi = 0.0, dt  # distance > reach at lo; find the nearest time, then the crossing
+    a, b = 0.0, dt
+    for _ in range(60):  # ternary search of the (unimodal) distance for its minimum
+        m1 = a + (b - a) / 3.0
+        m2 = b - (b - a) / 3.0
+        d1 = _distance_after(x, y, theta, u, speed, m1, px, py)
+        d2 = _distance_after(x, y, theta, u, speed, m2, px, py)
+        if d1 <= reach:
+            b = m1
+        elif d1 < d2:
+            b = m2
+        else:
+            a = m1
+    hi = b if _distance_after(x, y, theta, u, speed, b, px, py) <= reach else dt
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _distance_after(x, y, theta, u, speed, mid, px, py) <= reach:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+@jit
+def _distance_after(x, y, theta, u, speed, tau, px, py):
+    """Distance from ``p`` to the robot ``tau`` s into a step."""
+    xt, yt, _ = dubins_step(x, y, theta, u, speed, tau)
+    return math.hypot(px - xt, py - yt)

@@ -23,7 +23,8 @@ import types
 import numpy as np
 from numba import prange
 
-from navexp.kernels.dubins import dubins_min_distance, dubins_step
+from navexp.kernels import contact
+from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
     M_MEAN_ABS_TURN_RATE,
@@ -106,7 +107,6 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         t = step * dt
         crowd_place(state, obs, t)  # noqa: F821
         d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
-        min_clear = min(min_clear, d)
         if e < n_traced:
             trace_robot[e, step, T_X] = x
             trace_robot[e, step, T_Y] = y
@@ -116,11 +116,15 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
                 present = obs.radius[i] > 0.0
                 trace_obstacles[e, step, i, 0] = obs.x[i] if present else math.nan
                 trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
+        if reached:  # the last period's arc entered the target before touching anything
+            result = OUTCOME_SUCCESS
+            break
+        min_clear = min(min_clear, d)
         if d <= radius:
             collided = True
             if stop:
                 break
-        if reached or math.hypot(tx - x, ty - y) <= target_r:
+        if math.hypot(tx - x, ty - y) <= target_r:
             result = OUTCOME_SUCCESS
             break
         if step == max_steps:
@@ -135,6 +139,15 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
+        touch, touch_clear = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt)  # noqa: F821
+        if touch <= dt and (
+            not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
+        ):
+            collided = True  # touched an obstacle between samples, before any target entry
+            reached = False
+            min_clear = min(min_clear, touch_clear)
+            if stop:
+                break
         x, y, theta = x1, y1, theta1
         crowd_advance(state, dt)  # noqa: F821
     if collided:
@@ -181,8 +194,15 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     """
     short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
     name = f"run_episodes_{short[0]}_{short[1]}"
+    touching = dict(vars(contact), crowd_disc_at=crowd_model.disc_at,
+                    crowd_speed_bound=crowd_model.speed_bound)  # fmt: skip
+    for template in (contact._gap, contact._contact_with, contact._first_contact):
+        touching[template.__name__] = jit(
+            _bind(template, touching, f"{template.__name__}_{short[1]}")
+        )
     bound = dict(
         _run_episodes.__globals__,
+        first_contact=touching["_first_contact"],
         controller_workspace=controller.workspace,
         controller_observe=controller.observe,
         controller_decide=controller.decide,

@@ -229,7 +229,7 @@ class PedestrianScenario(Scenario):
 
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw the start time, then start and target across the flow until both rules hold."""
-        cfg, rec = self.cfg, self.recording
+        cfg = self.cfg
         t_max = self.t_max
         (u_lo, u_hi), (w_lo, w_hi) = self.u_range, self.w_range
         band = SIDE_BAND * (w_hi - w_lo)

@@ -1,0 +1,98 @@
+"""Exact contacts between sampling times: the first time within a period at which the
+robot, moving on its exact arc, touches an obstacle moving on its crowd model.
+
+For each obstacle the gap ``g(tau) = |x(tau) - c(tau)| - r - radius`` (for a wall
+the point-segment distance less ``radius``) changes no faster than ``L = V + s``,
+with ``s`` a bound on the obstacle's speed during the period. Conservative
+advancement steps ``tau += g / L``, which cannot step over a contact; once the
+gap is within ``CONTACT_TOL`` (1 mm), a short window ahead is searched for the
+gap's minimum: a contact is reported only where the gap reaches 0 (found by
+bisection, exact to rounding), so a near miss by less than 1 mm is not a
+collision and a collision is never missed. Obstacles that cannot reach the robot
+within the period (``g(0) > L dt``) are skipped at the cost of one distance.
+
+Reference: conservative advancement, B. Mirtich, "Impulse-based dynamic
+simulation of rigid body systems", PhD thesis, UC Berkeley, 1996, ch. 2.
+
+The kernel :func:`_first_contact` is a template: ``crowd_disc_at`` and
+``crowd_speed_bound`` are bound to the crowd model's kernels by
+:func:`navexp.kernels.episode.episode_kernel`.
+"""
+
+import math
+
+from navexp.kernels.dubins import dubins_step
+from navexp.kernels.geometry import point_segment_distance
+
+CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
+MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
+
+
+def _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau):
+    """The gap (m) between the robot and obstacle ``i`` (discs first, then walls)
+    ``tau`` s into the period that began at ``t``; ``inf`` for an absent disc."""
+    xr, yr, _ = dubins_step(x, y, theta, u, speed, tau)
+    if i < obs.count:
+        cx, cy, r = crowd_disc_at(state, obs, i, t + tau)  # noqa: F821
+        return math.hypot(xr - cx, yr - cy) - r - radius if r > 0.0 else math.inf
+    w = obs.walls[i - obs.count]
+    return point_segment_distance(xr, yr, w[0], w[1], w[2], w[3]) - radius
+
+
+def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz):
+    """The first contact time with obstacle ``i`` in ``[0, dt]`` and the gap there."""
+    tau, g = 0.0, gap0
+    for _ in range(MAX_ADVANCES):
+        if g <= 0.0:
+            return tau, g
+        if g <= CONTACT_TOL:  # near: look for the gap's minimum in a short window ahead
+            a, b = tau, min(dt, tau + 4.0 * CONTACT_TOL / lipschitz)
+            for _ in range(50):
+                m1 = a + (b - a) / 3.0
+                m2 = b - (b - a) / 3.0
+                g1 = _gap(state, obs, i, x, y, theta, u, speed, radius, t, m1)
+                if g1 <= 0.0:
+                    b = m1
+                    break
+                if g1 < _gap(state, obs, i, x, y, theta, u, speed, radius, t, m2):
+                    b = m2
+                else:
+                    a = m1
+            g_min = _gap(state, obs, i, x, y, theta, u, speed, radius, t, b)
+            if g_min <= 0.0:  # touches: the first crossing lies between tau and b
+                lo, hi = tau, b
+                for _ in range(60):
+                    mid = 0.5 * (lo + hi)
+                    if _gap(state, obs, i, x, y, theta, u, speed, radius, t, mid) <= 0.0:
+                        hi = mid
+                    else:
+                        lo = mid
+                return hi, _gap(state, obs, i, x, y, theta, u, speed, radius, t, hi)
+            tau = min(dt, tau + 4.0 * CONTACT_TOL / lipschitz)
+        else:
+            tau += g / lipschitz
+        if tau >= dt:
+            return math.inf, math.inf
+        g = _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau)
+    return math.inf, math.inf
+
+
+def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt):
+    """The first time (s into the period that began at ``t``) at which the robot
+    touches an obstacle, and the clearance ``d`` then (``<= radius``); ``(inf, inf)``
+    when it touches none."""
+    first, clear = math.inf, math.inf
+    for i in range(obs.count + obs.n_walls):
+        if i < obs.count:
+            if obs.radius[i] <= 0.0:
+                continue
+            lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)  # noqa: F821
+        else:
+            lipschitz = speed
+        gap0 = _gap(state, obs, i, x, y, theta, u, speed, radius, t, 0.0)
+        if gap0 > lipschitz * dt:
+            continue
+        tau, g = _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz)
+        if tau < first:
+            first, clear = tau, radius + g
+    return first, clear
