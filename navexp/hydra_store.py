@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import logging
 import os
 import sys
 import typing
@@ -211,6 +212,7 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
             if args.multirun:
                 head = compose(name, overrides=fixed, return_hydra_config=True)
                 jobs = sweep_jobs(head, args.overrides)
+                on_cluster = "slurm" in str(head.hydra.launcher.get("_target_", "")).lower()
             else:
                 jobs = [args.overrides]
             configs = [
@@ -220,8 +222,24 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
         GlobalHydra.instance().clear()
     for run in configs:
         check_feasible(run)
+    if args.multirun and on_cluster:
+        folders = sorted({run.study_dir for run in configs})
+        print(f"navexp: study_dir {', '.join(folders)}: every SLURM node must see it (a shared "
+              "filesystem); relative paths mean the folder this command started in", flush=True)  # fmt: skip
     announce(configs)
     return configs
+
+
+class _SacctNoise(logging.Filter):
+    """Drops submitit's warning that ``sacct`` failed: on a cluster without job accounting
+    (like ``tests/slurm/start-cluster.sh``'s) it comes every few seconds and is harmless,
+    submitit then reads job states from the jobs' own files."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "Bypassing sacct error" not in record.getMessage()
+
+
+logging.getLogger("submitit").addFilter(_SacctNoise())
 
 
 def error_line(err: BaseException) -> str:

@@ -1,0 +1,86 @@
+"""The cluster path on a real one-node SLURM (``tests/slurm/start-cluster.sh``; ``.ci/run``
+starts it): sweeps through ``hydra/launcher=submitit_slurm`` give the joblib launcher's
+rows, resume after a cancelled job, and a job killed at its time limit leaves no part."""
+
+import shutil
+import subprocess
+import sys
+import time
+
+import pandas as pd
+import pytest
+from test_pipelines import ROOT, run_cli
+
+
+def _cluster_problem() -> str | None:
+    if shutil.which("sbatch") is None:
+        return "no SLURM here (sbatch not found): run tests/slurm/start-cluster.sh"
+    probe = subprocess.run(["sinfo", "-h", "-o", "%t"], capture_output=True, text=True)
+    if probe.returncode != 0 or not probe.stdout.strip():
+        return (
+            f"SLURM not reachable (sinfo: {probe.stderr.strip()}): run tests/slurm/start-cluster.sh"
+        )
+    return None
+
+
+pytestmark = [pytest.mark.slurm, pytest.mark.skipif(_cluster_problem() is not None,
+                                                    reason=str(_cluster_problem()))]  # fmt: skip
+
+SLURM = ["hydra/launcher=submitit_slurm", "hydra.launcher.partition=compute",
+         "hydra.launcher.cpus_per_task=1", "hydra.launcher.mem_gb=1"]  # fmt: skip
+
+
+def sweep(tmp_path, study, *extra, launcher=SLURM, minutes=10):
+    args = ["-m", "controller=integrated,vo", "sim.progress=false", *launcher,
+            f"study_dir={tmp_path / study}", f"hydra.sweep.dir={tmp_path / (study + '-runs')}",
+            *extra]  # fmt: skip
+    if launcher is SLURM:
+        args.append(f"hydra.launcher.timeout_min={minutes}")
+    return args
+
+
+def rows(folder):
+    df = pd.read_parquet(folder)
+    return df.sort_values(["controller", "episode"], ignore_index=True)
+
+
+def test_slurm_sweep_gives_the_joblib_rows(tmp_path):
+    run_cli("simulate.py", *sweep(tmp_path, "slurm", "debug=smoke"))
+    run_cli("simulate.py", *sweep(tmp_path, "local", "debug=smoke", launcher=["sim.threads=1"]))
+    assert len(list((tmp_path / "slurm").glob("part-*.parquet"))) == 2
+    pd.testing.assert_frame_equal(rows(tmp_path / "slurm"), rows(tmp_path / "local"))
+
+
+def jobs():
+    """``(job id, state)`` of this user's queued and running jobs."""
+    out = subprocess.run(["squeue", "-h", "-o", "%i %T"], capture_output=True, text=True)
+    return [tuple(line.split()) for line in out.stdout.splitlines()]
+
+
+def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
+    args = sweep(tmp_path, "study", "sim.episodes=20000")
+    proc = subprocess.Popen([sys.executable, str(ROOT / "pipelines" / "simulate.py"), *args],
+                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    deadline = time.time() + 120
+    while sum(state == "RUNNING" for _, state in jobs()) < 2 and time.time() < deadline:
+        time.sleep(0.5)
+    victim = sorted(job for job, state in jobs() if state == "RUNNING")[0]
+    subprocess.run(["scancel", victim], check=True)
+    assert proc.wait(timeout=300) != 0  # the sweep reports the cancelled job
+    parts = list((tmp_path / "study").glob("part-*.parquet"))
+    assert len(parts) <= 1 and not list((tmp_path / "study").glob(".*.tmp"))
+    rerun = run_cli("simulate.py", *args)
+    assert (
+        f"2 sweep point(s): {len(parts)} complete, skipped; {2 - len(parts)} to run" in rerun.stdout
+    )
+    df = rows(tmp_path / "study")
+    assert len(df) == 40000 and not df.duplicated(["controller", "episode"]).any()
+
+
+def test_a_job_killed_at_its_time_limit_leaves_no_part(tmp_path):
+    # far more than a minute of work, a one-minute limit: SLURM kills the jobs
+    args = sweep(tmp_path, "study", "sim.episodes=400000", "sim.max_time=100", minutes=1)
+    proc = run_cli("simulate.py", *args, check=False)
+    assert proc.returncode != 0
+    assert not list((tmp_path / "study").glob("part-*.parquet"))
+    assert not list((tmp_path / "study").glob(".*.tmp"))
