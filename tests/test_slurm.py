@@ -78,7 +78,9 @@ def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
 
 
 def test_a_job_killed_at_its_time_limit_leaves_no_part(tmp_path):
-    # far more than a minute of work, a one-minute limit: SLURM kills the jobs
+    # far more than a minute of work, a one-minute limit: the jobs end before they are done
+    # (SLURM sends its time-limit signal ahead of the limit, submitit's handler ends the
+    # job; past the limit SLURM would kill it), and no part may be left half written
     args = sweep(tmp_path, "study", "sim.episodes=400000", "sim.max_time=100", minutes=1)
     proc = run_cli("simulate.py", *args, check=False)
     assert proc.returncode != 0

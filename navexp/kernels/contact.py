@@ -16,7 +16,8 @@ simulation of rigid body systems", PhD thesis, UC Berkeley, 1996, ch. 2.
 
 The kernel :func:`_first_contact` is a template: ``crowd_disc_at`` and
 ``crowd_speed_bound`` are bound to the crowd model's kernels by
-:func:`navexp.kernels.episode.episode_kernel`.
+:func:`navexp.kernels.episode.episode_kernel`. Measured cost (50 obstacles, 360
+beams, 1 thread): see the closing note of the exact-events change.
 """
 
 import math
@@ -77,19 +78,26 @@ def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lip
     return math.inf, math.inf
 
 
-def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt):
+def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
     """The first time (s into the period that began at ``t``) at which the robot
     touches an obstacle, and the clearance ``d`` then (``<= radius``); ``(inf, inf)``
-    when it touches none."""
+    when it touches none. ``speed_cap`` bounds every obstacle's speed in the episode:
+    obstacles farther than ``(V + speed_cap) dt`` are skipped at the cost of one
+    distance (from the positions placed at ``t``)."""
     first, clear = math.inf, math.inf
+    reach = (speed + speed_cap) * dt
     for i in range(obs.count + obs.n_walls):
         if i < obs.count:
             if obs.radius[i] <= 0.0:
                 continue
+            gap0 = math.hypot(obs.x[i] - x, obs.y[i] - y) - obs.radius[i] - radius
+            if gap0 > reach:
+                continue
             lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)  # noqa: F821
         else:
+            w = obs.walls[i - obs.count]
+            gap0 = point_segment_distance(x, y, w[0], w[1], w[2], w[3]) - radius
             lipschitz = speed
-        gap0 = _gap(state, obs, i, x, y, theta, u, speed, radius, t, 0.0)
         if gap0 > lipschitz * dt:
             continue
         tau, g = _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz)

@@ -18,7 +18,7 @@ obstacles at time ``t``), ``advance(state, dt)`` (one period on), and for exact
 contacts within a period ``disc_at(state, obstacles, i, t) -> (x, y, r)`` (disc
 ``i`` at a time ``t`` of the period begun at the last ``place``) and
 ``speed_bound(state, obstacles, i, t, dt)`` (a bound on its speed during the
-period). The state holds what the model needs, so that each step passes few arrays.
+period) and ``max_speed(state, obstacles)`` (a bound for the whole episode). The state holds what the model needs, so that each step passes few arrays.
 """
 
 import math
@@ -131,3 +131,17 @@ def speed_bound(state, obs, i, t, dt):
     ax, ay, avx, avy, discs, _, _, _ = state
     a = obs.group[i]
     return math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]) + abs(discs[i, D_AMP] * discs[i, D_FREQ])
+
+
+@jit
+def max_speed(state, obs):
+    """A bound on every disc's speed for the whole episode (m/s): anchor speeds do not
+    change (reflections flip components), jitter adds ``amplitude * frequency``."""
+    ax, ay, avx, avy, discs, n, _, _ = state
+    fastest = 0.0
+    for a in range(n):
+        fastest = max(fastest, math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]))
+    jitter = 0.0
+    for i in range(obs.count):
+        jitter = max(jitter, abs(discs[i, D_AMP] * discs[i, D_FREQ]))
+    return fastest + jitter

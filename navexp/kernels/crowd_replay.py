@@ -108,3 +108,19 @@ def speed_bound(state, obs, i, t, dt):
             dy = track_y[f + 1, p] - track_y[f, p]
             fastest = max(fastest, math.sqrt(dx * dx + dy * dy) / frame_dt)
     return fastest
+
+
+@jit
+def max_speed(state, obs):
+    """A bound on every pedestrian's speed for the whole episode (m/s): the fastest
+    recorded segment of the episode's pedestrians."""
+    track_x, track_y, _, frame_dt, _ = state
+    fastest = 0.0
+    for i in range(obs.count):
+        p = obs.group[i]
+        for f in range(track_x.shape[0] - 1):
+            if not (math.isnan(track_x[f, p]) or math.isnan(track_x[f + 1, p])):
+                dx = track_x[f + 1, p] - track_x[f, p]
+                dy = track_y[f + 1, p] - track_y[f, p]
+                fastest = max(fastest, dx * dx + dy * dy)
+    return math.sqrt(fastest) / frame_dt

@@ -91,6 +91,7 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     seed = seeds[e]
     obs, state = crowd_start(crowd, setup.world, e)  # noqa: F821
     ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)  # noqa: F821
+    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
     x = poses[e, S_X]
     y = poses[e, S_Y]
     theta = poses[e, S_THETA]
@@ -139,7 +140,9 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-        touch, touch_clear = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt)  # noqa: F821
+        touch, touch_clear = first_contact(
+            state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap
+        )  # noqa: F821
         if touch <= dt and (
             not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
         ):
@@ -209,6 +212,7 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         crowd_start=crowd_model.start,
         crowd_place=crowd_model.place,
         crowd_advance=crowd_model.advance,
+        crowd_max_speed=crowd_model.max_speed,
     )
     episode = jit(_bind(_run_episode, bound, f"{name}_one"))
     return jit_parallel(_bind(_run_episodes, dict(bound, run_episode=episode), name))
