@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import functools
 import logging
 import os
 import sys
@@ -252,6 +253,21 @@ def error_line(err: BaseException) -> str:
     if cause is not None and str(cause) and str(cause).splitlines()[0] not in message:
         message = f"{message}: {str(cause).splitlines()[0]}"
     return message
+
+
+def one_line_errors(task: typing.Callable[..., Any]) -> typing.Callable[..., Any]:
+    """Wrap a single-run task function: a configuration error ends it with one line and
+    exit 2 (raised as ``SystemExit``, which Hydra does not report as a failed job)."""
+
+    @functools.wraps(task)
+    def wrapped(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return task(*args, **kwargs)
+        except CONFIG_ERRORS as err:
+            print(f"navexp: error: {error_line(err)}", file=sys.stderr)
+            raise SystemExit(EXIT_BAD_CONFIG) from None
+
+    return wrapped
 
 
 def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | None = None) -> int:

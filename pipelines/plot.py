@@ -12,10 +12,11 @@ import hydra
 from omegaconf import DictConfig
 
 from navexp.figures import make_figures
-from navexp.hydra_store import run_cli
+from navexp.hydra_store import one_line_errors, run_cli
 
 
 @hydra.main(config_path="../conf", config_name="plot", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     for path in make_figures(cfg.study_dir, x=cfg.x, formats=tuple(cfg.formats)):
         print(f"navexp: wrote {path}")

@@ -182,3 +182,19 @@ def test_episodes_never_outlive_their_recording(tmp_path):
                              for f in range(100) for p in range(3)))  # fmt: skip
     with pytest.raises(ConfigError, match=r"^sim.max_time=100.0: episodes would outlive"):
         build_scenario(PedestrianScenarioConfig(data_file=str(short)), horizon=100.0)
+
+
+def test_a_huge_frame_gap_is_refused_before_allocating(tmp_path):
+    data = tmp_path / "gap.txt"
+    data.write_text("0 1 0.0 0.0\n10 1 0.1 0.0\n100000000000 2 1.0 1.0\n")
+    with pytest.raises(ConfigError, match=r"gap.txt:3: frame 100000000000 comes .* GB"):
+        load_recording(str(data))
+
+
+def test_no_start_in_a_given_file_blames_the_file(tmp_path):
+    data = tmp_path / "small.txt"  # a 2 m scene: no start and target 8-15 m apart
+    data.write_text("".join(f"{f * 10} {p} {p * 0.5 + f * 0.01:.2f} {p * 0.3:.2f}\n"
+                            for f in range(400) for p in range(4)))  # fmt: skip
+    scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), horizon=10.0)
+    with pytest.raises(ConfigError, match=r"^scenario.data_file='.*small.txt': found no start"):
+        scenario.sample(np.random.default_rng(0))

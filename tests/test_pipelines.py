@@ -100,3 +100,12 @@ def test_submitit_local_sweep_writes_parts(tmp_path):
     df = pd.read_parquet(study)
     assert len(list(study.glob("part-*.parquet"))) == 2
     assert len(df) == 8 and set(df.controller) == {"integrated", "vo"}
+
+
+def test_plot_errors_are_one_line(smoke_study, tmp_path):
+    tmp, study, _ = smoke_study
+    for args, message in (([f"study_dir={tmp_path / 'nosuch'}"], "no such study folder"),
+                          ([f"study_dir={study}", "x=not_a_column"], "x='not_a_column': not a parameter")):  # fmt: skip
+        proc = run_cli("plot.py", *args, f"hydra.run.dir={tmp / 'plotrun'}", check=False)
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1 and message in lines[0], proc.stderr

@@ -140,9 +140,9 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-        touch, touch_clear = first_contact(
+        touch, touch_clear = first_contact(  # noqa: F821
             state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap
-        )  # noqa: F821
+        )
         if touch <= dt and (
             not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
         ):

@@ -147,7 +147,8 @@ def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
     gaps = np.diff(unique_frames)
     # the frame step is the usual gap between annotated frames (6 or 10); longer gaps
     # are stretches with nobody in view, and need not be whole multiples of the step
-    step = int(np.bincount(gaps).argmax()) if len(gaps) else 1
+    values, counts = np.unique(gaps, return_counts=True)  # not bincount: gaps can be huge
+    step = int(values[counts.argmax()]) if len(gaps) else 1
     ids = np.unique([r[1] for r in rows])
     first = unique_frames[0]
     n_frames = _frame_index(unique_frames[-1], first, step) + 1
