@@ -1,10 +1,15 @@
 """Statistics behind the figures: Wilson intervals and swept-parameter detection."""
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import make_config
 
-from navexp.figures import rate_summary, swept_parameters, wilson_interval
+from navexp.config import PedestrianScenarioConfig
+from navexp.figures import make_figures, rate_summary, swept_parameters, wilson_interval
+from navexp.store import run_point
 
 
 def test_wilson_interval_hand_values():
@@ -33,3 +38,16 @@ def test_swept_parameters_and_summary():
     s = rate_summary(df, ["scenario.density"])
     assert s["success_rate"].tolist() == [0.5, 1.0]
     assert s["episodes"].tolist() == [2, 2]
+
+
+def test_a_pedestrians_only_study_plots_against_a_parameter_it_has(tmp_path):
+    # scenario.density is null in such a study: the figures must not default to it
+    for controller in ("integrated", "vo"):
+        cfg = make_config(controller, episodes=4, max_time=20.0)
+        cfg = dataclasses.replace(cfg, scenario=PedestrianScenarioConfig(dataset="zara1"),
+                                  study_dir=str(tmp_path / "study"))  # fmt: skip
+        run_point(cfg, {})
+    paths = make_figures(tmp_path / "study", formats=("png",))
+    assert {p.name for p in paths} >= {"rates.png", "efficiency.png", "clearance.png"}
+    with pytest.raises(ValueError, match="x='scenario.density': not a parameter"):
+        make_figures(tmp_path / "study", x="scenario.density", formats=("png",))
