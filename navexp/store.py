@@ -96,10 +96,13 @@ def part_path(cfg: Config) -> Path:
 
 def to_table(frame: pd.DataFrame, metadata: dict[str, str] | None = None) -> pa.Table:
     """The frame as an Arrow table with :func:`result_schema` and ``metadata``."""
-    schema = result_schema()
-    table = pa.Table.from_pandas(frame, schema=schema, preserve_index=False)
-    meta = {k.encode(): v.encode() for k, v in (metadata or {}).items()}
-    return table.replace_schema_metadata(meta)
+    table = pa.Table.from_pandas(frame, schema=result_schema(), preserve_index=False)
+    return with_metadata(table, metadata or {})
+
+
+def with_metadata(table: pa.Table, metadata: dict[str, str]) -> pa.Table:
+    """``table`` with ``metadata`` (text keys and values) as its schema metadata."""
+    return table.replace_schema_metadata({k.encode(): v.encode() for k, v in metadata.items()})
 
 
 def git_commit() -> str | None:
@@ -306,12 +309,12 @@ def _tag(frame: pd.DataFrame, episodes: pd.DataFrame, key: str) -> pd.DataFrame:
 
 def _write_traces(cfg: Config, result, fingerprint: str) -> None:
     key = part_key(cfg)
-    meta = {b"navexp.fingerprint": fingerprint.encode()}
+    meta = {"navexp.fingerprint": fingerprint}
     for frame, where in zip(
         (result.robot_trace, result.obstacle_trace), trace_paths(cfg), strict=True
     ):
         table = pa.Table.from_pandas(_tag(frame, result.episodes, key), preserve_index=False)
-        write_parquet_atomic(table.replace_schema_metadata(meta), where)
+        write_parquet_atomic(with_metadata(table, meta), where)
 
 
 def run_point(cfg: Config, resolved: dict, progress=None) -> tuple[str, Path]:
@@ -356,7 +359,7 @@ def run_point(cfg: Config, resolved: dict, progress=None) -> tuple[str, Path]:
             **provenance(resolved, fingerprint),
             "navexp.rows_digest": rows_digest(table.to_pandas()),
         }
-        write_parquet_atomic(to_table(rows, meta), path)
+        write_parquet_atomic(with_metadata(table, meta), path)
         log.info("wrote %s (%d episodes, %d new)", path, len(rows), len(rows) - first)
     if need_traces:  # rows were there: run the traced episodes again (their rows are the same)
         wanted = min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size)

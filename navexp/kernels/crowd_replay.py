@@ -94,13 +94,9 @@ def disc_at(state, obs, i, t):
 
 
 @jit
-def speed_bound(state, obs, i, t, dt):
-    """The largest speed of disc ``i`` during ``[t, t + dt]`` (m/s): the fastest
-    recorded segment the interval touches."""
-    track_x, track_y, t0, frame_dt, _ = state
-    p = obs.group[i]
-    first = max(int(math.floor((t0 + t) / frame_dt)) - 1, 0)
-    last = min(int(math.floor((t0 + t + dt) / frame_dt)) + 1, track_x.shape[0] - 1)
+def _fastest_segment(track_x, track_y, p, first, last, frame_dt):
+    """The largest speed (m/s) of pedestrian ``p`` over the recorded segments from frame
+    ``f`` to ``f + 1``, ``first <= f < last``."""
     fastest = 0.0
     for f in range(first, last):
         if not (math.isnan(track_x[f, p]) or math.isnan(track_x[f + 1, p])):
@@ -111,16 +107,22 @@ def speed_bound(state, obs, i, t, dt):
 
 
 @jit
+def speed_bound(state, obs, i, t, dt):
+    """The largest speed of disc ``i`` during ``[t, t + dt]`` (m/s): the fastest
+    recorded segment the interval touches."""
+    track_x, track_y, t0, frame_dt, _ = state
+    first = max(int(math.floor((t0 + t) / frame_dt)) - 1, 0)
+    last = min(int(math.floor((t0 + t + dt) / frame_dt)) + 1, track_x.shape[0] - 1)
+    return _fastest_segment(track_x, track_y, obs.group[i], first, last, frame_dt)
+
+
+@jit
 def max_speed(state, obs):
     """A bound on every pedestrian's speed for the whole episode (m/s): the fastest
     recorded segment of the episode's pedestrians."""
     track_x, track_y, _, frame_dt, _ = state
     fastest = 0.0
     for i in range(obs.count):
-        p = obs.group[i]
-        for f in range(track_x.shape[0] - 1):
-            if not (math.isnan(track_x[f, p]) or math.isnan(track_x[f + 1, p])):
-                dx = track_x[f + 1, p] - track_x[f, p]
-                dy = track_y[f + 1, p] - track_y[f, p]
-                fastest = max(fastest, dx * dx + dy * dy)
-    return math.sqrt(fastest) / frame_dt
+        last = track_x.shape[0] - 1
+        fastest = max(fastest, _fastest_segment(track_x, track_y, obs.group[i], 0, last, frame_dt))
+    return fastest
