@@ -8,6 +8,8 @@ max_time: 30.0        # s per episode in throughput runs
 numpy_episodes: 2     # plain-NumPy reference episodes (slow)
 study_episodes: 10000 # the study-point measurement (100 s max time)
 study_obstacles: 16   # the default crowd (density 0.05)
+crowd_agents: [5, 20, 50, 200]  # reactive crowds alone vs pyrvo / PySocialForce (1 thread)
+crowd_only: false     # true: only the crowd records
 
 hydra:
   run:

@@ -35,6 +35,7 @@ from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.sensing import beam_offsets
 from navexp.outcome import Outcome
+from navexp.scenario_config import CROWD_MODEL_FIELDS
 from navexp.scenarios import EpisodeSample, Scenario, build_scenario
 from navexp.scenarios.walls import wall_discs
 
@@ -92,7 +93,15 @@ def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
             y_max=y_max,
             frame_dt=scenario.frame_dt,
         ),  # fmt: skip
+        crowd=crowd_record(cfg.scenario, scenario),
     )
+
+
+def crowd_record(keys, scenario: Scenario) -> np.ndarray:
+    """The crowd-model record of a scenario config (every ``CrowdModelKeys`` field) and its
+    sampler's goal rule."""
+    values = {name: getattr(keys, name) for name in R.CROWD.names if name != "goal_mode"}
+    return R.record(R.CROWD, goal_mode=scenario.goal_mode, **values)
 
 
 class BatchKernel(NamedTuple):
@@ -142,8 +151,12 @@ def check_memory(cfg: Config, scenario: Scenario) -> None:
 
 
 def scenario_key(cfg: Config) -> int:
-    """A stable 63-bit number from the scenario parameters (part of every episode seed)."""
-    text = json.dumps(asdict(cfg.scenario), sort_keys=True)
+    """A stable 63-bit number from the scenario parameters (part of every episode seed).
+
+    The crowd-model keys are left out: every crowd model of a scenario starts from the
+    same states (common random numbers across crowd models too)."""
+    keys = {k: v for k, v in asdict(cfg.scenario).items() if k not in CROWD_MODEL_FIELDS}
+    text = json.dumps(keys, sort_keys=True)
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
 
 
@@ -185,6 +198,7 @@ def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.C
         track_x=scenario.track_x,
         track_y=scenario.track_y,
         t0=np.array([s.t0 for s in samples], dtype=np.float64),
+        agents=np.zeros((n, size_d, R.N_AGENT)),
     )
     for e, (s, wd) in enumerate(zip(samples, wdiscs, strict=True)):
         crowd.counts[e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
@@ -193,6 +207,7 @@ def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.C
         crowd.disc_group[e, : len(s.discs)] = s.disc_group
         crowd.walls[e, : len(s.walls)] = s.walls
         crowd.wall_discs[e, : len(wd)] = wd
+        crowd.agents[e, : len(s.agents)] = s.agents
     return crowd
 
 
@@ -234,7 +249,7 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
     validate(cfg)
     if cfg.sim.threads > 0:
         numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
-    scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
+    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
     check_memory(cfg, scenario)
     bk = batch_kernel(cfg, scenario)
     steps = max_steps(cfg)
@@ -328,6 +343,8 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFra
     for name, col in METRICS:
         data[name] = metrics[:, col]
     data["steps"] = metrics[:, R.M_STEPS].astype(np.int64)
+    data["crowd_min_separation"] = metrics[:, R.M_CROWD_MIN_SEPARATION]
+    data["crowd_collisions"] = metrics[:, R.M_CROWD_COLLISIONS].astype(np.int64)
     return pd.DataFrame(data, index=pd.RangeIndex(n))
 
 

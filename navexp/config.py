@@ -3,8 +3,9 @@
 One frozen dataclass per config group, the single source of every default
 (units: metres, seconds, radians). Each group checks its own values
 (``check``) and raises :class:`ConfigError` with one line naming the key, the
-value and the rule. The registry (:data:`CONTROLLERS`, :data:`SCENARIOS`,
-:data:`CROWD_MODELS`) ties each name to its config dataclass and its
+value and the rule. The registry (:data:`CONTROLLERS` here; :data:`SCENARIOS` and
+:data:`CROWD_MODELS` with the scenario configs in :mod:`navexp.scenario_config`,
+re-exported here) ties each name to its config dataclass and its
 implementation; Hydra's schemas (:mod:`navexp.hydra_store`), the Parquet
 columns (:mod:`navexp.store`) and the kernels (:mod:`navexp.batch`) are all
 derived from it.
@@ -15,70 +16,26 @@ from __future__ import annotations
 import functools
 import math
 import operator
-import typing
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from navexp.config_rules import ConfigGroup, bounds, field_types, require
 from navexp.errors import ConfigError
-from navexp.kernels import crowd_linear, crowd_replay, integrated, velocity_obstacle
+from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels.records import record
-from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
-from navexp.scenarios.pedestrians import DATASET_FILES, PedestrianScenario
-from navexp.scenarios.walls import WALL_LAYOUTS
-
-
-@functools.cache
-def field_types(cls: type) -> dict[str, type]:
-    """Field name -> declared type of a config dataclass (``X | None`` as ``X``)."""
-    hints = typing.get_type_hints(cls)
-    out = {}
-    for f in fields(cls):
-        args = [a for a in typing.get_args(hints[f.name]) if a is not type(None)]
-        out[f.name] = args[0] if args else hints[f.name]
-    return out
-
-
-class _Group:
-    """Base of the config groups: values canonical by their declared type, so that
-    ``SimConfig(max_time=30)`` and Hydra's ``30.0`` are the same config (same seeds,
-    same part). Each group's ``check(run)`` raises :class:`ConfigError` on its first
-    broken rule."""
-
-    def __post_init__(self) -> None:
-        for name, kind in field_types(type(self)).items():
-            value = getattr(self, name)
-            if isinstance(value, bool) or value is None:
-                continue
-            if kind is float and isinstance(value, int):
-                object.__setattr__(self, name, float(value))
-            elif kind is int and isinstance(value, float) and value.is_integer():
-                object.__setattr__(self, name, int(value))
-
-
-def _require(ok: bool, key: str, value: Any, rule: str) -> None:
-    if not ok:
-        raise ConfigError(f"{key}={value!r}: must be {rule}")
-
-
-def _bounds(group: str, obj: Any, **rules: str) -> None:
-    """Rules of the form ``name="> 0"`` or ``name=">= 1"`` on ``obj``'s fields, in order."""
-    for name, rule in rules.items():
-        op, bound = rule.split()
-        value = getattr(obj, name)
-        ok = value > float(bound) if op == ">" else value >= float(bound)
-        _require(ok, f"{group}.{name}", value, rule)
-
-
-def _require_order(group: str, low: str, high: str, obj: Any) -> None:
-    """``group.high >= group.low``."""
-    lo, hi = getattr(obj, low), getattr(obj, high)
-    _require(hi >= lo, f"{group}.{high}", hi, f">= {group}.{low} ({lo})")
+from navexp.scenario_config import (
+    CROWD_MODELS,
+    SCENARIOS,
+    CrossingScenarioConfig,
+    PedestrianScenarioConfig,
+    ScenarioConfig,
+)
 
 
 @dataclass(frozen=True)
-class RobotConfig(_Group):
+class RobotConfig(ConfigGroup):
     """Dubins car: ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``."""
 
     speed: float = 1.0  # V, m/s, constant forward speed
@@ -86,11 +43,11 @@ class RobotConfig(_Group):
     radius: float = 0.25  # m, body radius: d(t) <= radius is a collision
 
     def check(self, run: Config) -> None:
-        _bounds("robot", self, speed="> 0", max_turn_rate="> 0", radius=">= 0")
+        bounds("robot", self, speed="> 0", max_turn_rate="> 0", radius=">= 0")
 
 
 @dataclass(frozen=True)
-class IntegratedControllerConfig(_Group):
+class IntegratedControllerConfig(ConfigGroup):
     """The integrated-representation controller (:mod:`navexp.kernels.integrated`)."""
 
     name: str = "integrated"
@@ -102,11 +59,11 @@ class IntegratedControllerConfig(_Group):
 
     def check(self, run: Config) -> None:
         rng = run.sensor.range
-        _bounds("controller", self, look_ahead="> 0")
-        _require(self.look_ahead <= rng, "controller.look_ahead", self.look_ahead,
+        bounds("controller", self, look_ahead="> 0")
+        require(self.look_ahead <= rng, "controller.look_ahead", self.look_ahead,
                  f"<= sensor.range ({rng})")  # fmt: skip
-        _require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
-        _require(self.fallback in integrated.FALLBACKS, "controller.fallback", self.fallback,
+        require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
+        require(self.fallback in integrated.FALLBACKS, "controller.fallback", self.fallback,
                  f"one of {tuple(integrated.FALLBACKS)}")  # fmt: skip
 
     def kernel_params(self, run: Config) -> np.ndarray:
@@ -117,7 +74,7 @@ class IntegratedControllerConfig(_Group):
 
 
 @dataclass(frozen=True)
-class VOControllerConfig(_Group):
+class VOControllerConfig(ConfigGroup):
     """The velocity-obstacle baseline (:mod:`navexp.kernels.velocity_obstacle`)."""
 
     name: str = "vo"
@@ -129,10 +86,10 @@ class VOControllerConfig(_Group):
     wall_disc_radius: float = 0.25  # d_wall, m, walls are sampled into discs
 
     def check(self, run: Config) -> None:
-        _bounds("controller", self, horizon="> 0", candidates=">= 2")
-        _require(self.shape in velocity_obstacle.SHAPES, "controller.shape", self.shape,
+        bounds("controller", self, horizon="> 0", candidates=">= 2")
+        require(self.shape in velocity_obstacle.SHAPES, "controller.shape", self.shape,
                  f"one of {tuple(velocity_obstacle.SHAPES)}")  # fmt: skip
-        _bounds("controller", self, velocity_noise_std=">= 0", wall_disc_radius="> 0")
+        bounds("controller", self, velocity_noise_std=">= 0", wall_disc_radius="> 0")
 
     def kernel_params(self, run: Config) -> np.ndarray:
         """The kernel's record (enums as their codes)."""
@@ -142,77 +99,8 @@ class VOControllerConfig(_Group):
                       wall_disc_radius=self.wall_disc_radius)  # fmt: skip
 
 
-class _Sampled(_Group):
-    """A scenario config group: its sampler is looked up by ``name`` in :data:`SCENARIOS`."""
-
-    @property
-    def sampler(self) -> type:
-        """The sampler class (see :func:`navexp.scenarios.build_scenario`)."""
-        return SCENARIOS[self.name].sampler
-
-
 @dataclass(frozen=True)
-class ScenarioConfig(_Sampled):
-    """A synthetic crowd in the region [0, length] x [-width/2, width/2].
-
-    ``name`` selects the sampler: ``crowd`` (independent discs) or ``groups``
-    (obstacles of several discs moving together with a jittering shape).
-    """
-
-    name: str = "crowd"
-    density: float = 0.05  # obstacles per m^2 of the region
-    obstacle_speed_max: float = 0.5  # m/s, speeds uniform in [0, this]
-    radius_min: float = 0.25  # m, obstacle radii uniform in [radius_min, radius_max]
-    radius_max: float = 0.5  # m
-    length: float = 20.0  # L, m, target at (L, 0)
-    width: float = 16.0  # W, m
-    target_radius: float = 0.5  # R_T, m
-    start_clearance: float = 1.5  # m, free disc around start and target (d_safe + 1)
-    walls: str = "none"  # static walls: none | corridor (y = +-width/2)
-    group_size_min: int = 2  # groups: members per group, uniform in [min, max]
-    group_size_max: int = 6
-    group_spread: float = 0.6  # m, groups: members' offsets from the group centre
-    jitter_amplitude: float = 0.15  # m, groups: amplitude of each member's jitter
-    jitter_frequency: float = 1.0  # rad/s, groups: mean angular frequency of the jitter
-
-    def check(self, run: Config) -> None:
-        _bounds("scenario", self, target_radius="> 0", start_clearance=">= 0", density=">= 0")
-        _bounds("scenario", self, obstacle_speed_max=">= 0", radius_min="> 0")
-        _require_order("scenario", "radius_min", "radius_max", self)
-        _bounds("scenario", self, length="> 0", width="> 0")
-        _require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls,
-                 f"one of {WALL_LAYOUTS}")  # fmt: skip
-        _bounds("scenario", self, group_size_min=">= 1")
-        _require_order("scenario", "group_size_min", "group_size_max", self)
-        _bounds("scenario", self, group_spread=">= 0", jitter_amplitude=">= 0")
-
-
-@dataclass(frozen=True)
-class PedestrianScenarioConfig(_Sampled):
-    """Recorded pedestrians (ETH/UCY) replayed as moving discs."""
-
-    name: str = "pedestrians"
-    dataset: str = "eth"  # eth | hotel | zara1 | zara2 | univ
-    data_file: str | None = None  # path to another file in the same format
-    pedestrian_radius: float = 0.25  # m
-    target_radius: float = 0.5  # R_T, m
-    min_distance: float = 8.0  # m, start-to-target distance lower bound
-    max_distance: float = 15.0  # m, upper bound
-    start_clearance: float = 0.5  # m, starts closer than this to a pedestrian are resampled
-    min_recording_left: float = 30.0  # s, start times leave at least this much recording
-
-    def check(self, run: Config) -> None:
-        _bounds("scenario", self, target_radius="> 0")
-        _require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
-                 self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
-        _bounds(
-            "scenario", self, pedestrian_radius="> 0", min_distance="> 0", start_clearance=">= 0"
-        )
-        _require_order("scenario", "min_distance", "max_distance", self)
-
-
-@dataclass(frozen=True)
-class SensorConfig(_Group):
+class SensorConfig(ConfigGroup):
     """2-D range scanner: ``beams`` rays evenly spread over ``fov``, exact ranges up to ``range``."""
 
     beams: int = 360  # K, beams evenly spread over the field of view
@@ -222,13 +110,13 @@ class SensorConfig(_Group):
     dropout: float = 0.0  # probability that a beam returns nothing (range R_s)
 
     def check(self, run: Config) -> None:
-        _bounds("sensor", self, beams=">= 1", range="> 0", noise_std=">= 0")
-        _require(0 < self.fov <= 2 * math.pi + 1e-12, "sensor.fov", self.fov, "in (0, 2 pi]")
-        _require(0 <= self.dropout < 1, "sensor.dropout", self.dropout, "in [0, 1)")
+        bounds("sensor", self, beams=">= 1", range="> 0", noise_std=">= 0")
+        require(0 < self.fov <= 2 * math.pi + 1e-12, "sensor.fov", self.fov, "in (0, 2 pi]")
+        require(0 <= self.dropout < 1, "sensor.dropout", self.dropout, "in [0, 1)")
 
 
 @dataclass(frozen=True)
-class SimConfig(_Group):
+class SimConfig(ConfigGroup):
     """Episodes, time and execution."""
 
     dt: float = 0.1  # delta, s, sampling period
@@ -243,10 +131,10 @@ class SimConfig(_Group):
     progress: bool = True  # show a progress bar
 
     def check(self, run: Config) -> None:
-        _bounds("sim", self, dt="> 0", episodes=">= 1", trace_episodes=">= 0", chunk_size=">= 1")
-        _require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
-        _require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
-        _bounds("sim", self, threads=">= 0")
+        bounds("sim", self, dt="> 0", episodes=">= 1", trace_episodes=">= 0", chunk_size=">= 1")
+        require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
+        require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
+        bounds("sim", self, threads=">= 0")
 
 
 class Controller(NamedTuple):
@@ -256,25 +144,10 @@ class Controller(NamedTuple):
     kernel: Any
 
 
-class Scenario(NamedTuple):
-    """A registered scenario: its keys and its sampler class (:mod:`navexp.scenarios`)."""
-
-    config: type
-    sampler: type
-
-
 CONTROLLERS = {
     "integrated": Controller(IntegratedControllerConfig, integrated),
     "vo": Controller(VOControllerConfig, velocity_obstacle),
 }
-SCENARIOS = {
-    "crowd": Scenario(ScenarioConfig, CrowdScenario),
-    "groups": Scenario(ScenarioConfig, GroupsScenario),
-    "pedestrians": Scenario(PedestrianScenarioConfig, PedestrianScenario),
-}
-CROWD_MODELS = {"linear": crowd_linear, "replay": crowd_replay}
-"""Crowd-model kernel modules (``start``, ``place``, ``advance``) by name."""
-
 GROUP_CLASSES = {
     "robot": (RobotConfig,),
     "controller": tuple(c.config for c in CONTROLLERS.values()),
@@ -350,24 +223,24 @@ def validate(cfg: Config) -> Config:
         for name, kind in field_types(type(obj)).items():
             value, key = getattr(obj, name), f"{group}.{name}"
             if kind is float and value is not None:
-                _require(isinstance(value, int | float) and math.isfinite(value), key, value,
+                require(isinstance(value, int | float) and math.isfinite(value), key, value,
                          "a finite number")  # fmt: skip
             elif kind is int:
-                _require(isinstance(value, int) and not isinstance(value, bool), key, value,
+                require(isinstance(value, int) and not isinstance(value, bool), key, value,
                          "an integer")  # fmt: skip
     cfg.robot.check(cfg)
     c = cfg.controller
-    _require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {tuple(CONTROLLERS)}")
-    _require(c.d_safe > cfg.robot.radius, "controller.d_safe", c.d_safe,
+    require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {tuple(CONTROLLERS)}")
+    require(c.d_safe > cfg.robot.radius, "controller.d_safe", c.d_safe,
              f"> robot.radius ({cfg.robot.radius})")  # fmt: skip
     c.check(cfg)
-    _require(cfg.scenario.name in SCENARIOS, "scenario.name", cfg.scenario.name,
+    require(cfg.scenario.name in SCENARIOS, "scenario.name", cfg.scenario.name,
              f"one of {tuple(SCENARIOS)}")  # fmt: skip
     cfg.scenario.check(cfg)
     cfg.sensor.check(cfg)
     cfg.sim.check(cfg)
     reach = cfg.sensor.range / cfg.sim.dt
-    _require(cfg.robot.speed <= reach, "robot.speed", cfg.robot.speed,
+    require(cfg.robot.speed <= reach, "robot.speed", cfg.robot.speed,
              f"<= sensor.range / sim.dt ({reach:g}): the robot may not outrun its scan")  # fmt: skip
     return cfg
 
@@ -394,3 +267,12 @@ def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
         else:
             flat[name] = value
     return flat
+
+
+__all__ = [
+    "CONTROLLERS", "CROWD_MODELS", "EXECUTION_FIELDS", "GROUP_CLASSES", "SCENARIOS", "Config",
+    "ConfigError", "CrossingScenarioConfig", "IntegratedControllerConfig",
+    "PedestrianScenarioConfig", "RobotConfig", "ScenarioConfig", "SensorConfig", "SimConfig",
+    "VOControllerConfig", "config_from_dict", "effective_gain", "field_types", "flatten",
+    "max_steps", "validate",
+]  # fmt: skip

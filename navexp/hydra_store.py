@@ -137,7 +137,7 @@ def check_feasible(cfg: C.Config) -> None:
     """What would fail in a job, found before any starts: the study folder, the memory a
     run needs, a crowd too dense to place (the first episode is sampled)."""
     check_writable(cfg.study_dir)
-    scenario = build_scenario(cfg.scenario, horizon=cfg.sim.max_time)
+    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
     check_memory(cfg, scenario)
     scenario.sample(np.random.default_rng(episode_seeds(cfg, np.arange(1))[0]))
 

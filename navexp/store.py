@@ -44,7 +44,8 @@ from navexp.scenarios import build_scenario
 log = logging.getLogger("navexp")
 
 TRACE_DIR = "_traces"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
-ROW_SOURCES = ("batch.py", "config.py", "errors.py", "outcome.py", "kernels", "scenarios")
+ROW_SOURCES = ("batch.py", "config.py", "config_rules.py", "scenario_config.py", "errors.py",
+               "outcome.py", "kernels", "scenarios")  # fmt: skip
 """What in navexp/ determines rows (its source is part of every part's fingerprint)."""
 
 IDENTITY_COLUMNS = (
@@ -66,6 +67,8 @@ METRIC_COLUMNS = (
     ("unsafe_time", pa.float64()),
     ("mean_abs_turn_rate", pa.float64()),
     ("steps", pa.int64()),
+    ("crowd_min_separation", pa.float64()),
+    ("crowd_collisions", pa.int64()),
 )
 _ARROW_TYPES = {float: pa.float64(), int: pa.int64(), bool: pa.bool_(), str: pa.string()}
 

@@ -3,6 +3,7 @@
     python pipelines/benchmark.py                       # full table (a few minutes)
     python pipelines/benchmark.py obstacles=[50] beams=[360] study_episodes=1000
     python pipelines/benchmark.py out=/tmp/bench.json
+    python pipelines/benchmark.py crowd_only=true     # reactive crowds vs pyrvo, PySocialForce
 
 Prints a table and writes JSON records to ``out``. Numbers only: nothing is asserted.
 """
@@ -16,6 +17,7 @@ import numba
 from omegaconf import DictConfig
 
 from navexp import benchmark as B
+from navexp import crowd_benchmark as CB
 
 
 def print_table(rows, keys):
@@ -29,8 +31,32 @@ def print_table(rows, keys):
         print("  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True)))
 
 
+def crowd_table(cfg: DictConfig) -> list[dict]:
+    """The ``crowd`` records (1 thread), printed as two tables."""
+    print("reactive crowds alone, 1 thread, circle crossing (agent-steps/s):")
+    records = CB.crowd_records(list(cfg.crowd_agents), progress=lambda r: None)
+    models = [r for r in records if "model" in r]
+    for r in models:
+        ref = r["reference_agent_steps_per_s"]
+        r["speedup"] = r["navexp_agent_steps_per_s"] / ref if ref else float("nan")
+    print_table(models, ["model", "agents", "reference", "navexp_agent_steps_per_s",
+                         "reference_agent_steps_per_s"])  # fmt: skip
+    print("\nrobot-steps/s among 5 ORCA humans (circle crossing), 1 thread:")
+    print_table([r for r in records if "controller" in r], ["controller", "robot_steps_per_s"])
+    return records
+
+
+def write(out: Path, records: dict) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(records, indent=2))
+    print(f"\nwrote {out}")
+
+
 @hydra.main(config_path="../conf", config_name="benchmark", version_base="1.3")
 def main(cfg: DictConfig) -> None:
+    if cfg.crowd_only:
+        write(Path(cfg.out), {"crowd": crowd_table(cfg)})
+        return
     with tempfile.TemporaryDirectory() as cache:
         cold, warm = B.compile_times(cache)
     compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
@@ -64,11 +90,10 @@ def main(cfg: DictConfig) -> None:
     studies = [B.study_point(c, cfg.study_obstacles, cfg.study_episodes) for c in cfg.controllers]
     for s in studies:
         print(f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB")
-    out = Path(cfg.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"throughput": rows, "numpy_reference": ratios, "study_point": studies,
-                               "compile": {"cold": cold, "warm": warm}}, indent=2))  # fmt: skip
-    print(f"\nwrote {out}")
+    print()
+    crowd = crowd_table(cfg)
+    write(Path(cfg.out), {"throughput": rows, "numpy_reference": ratios, "study_point": studies,
+                          "compile": {"cold": cold, "warm": warm}, "crowd": crowd})  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 
-from navexp.batch import Chunk, _stack, batch_kernel, run_chunk
+from navexp.batch import Chunk, _stack, batch_kernel, crowd_record, run_chunk
+from navexp.config import ScenarioConfig
 from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels import records as R
 from navexp.kernels.records import ROBOT, SENSOR, SETUP, SIM, WORLD, Obstacles, record
@@ -27,6 +28,7 @@ def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_r
             y_max=8.0,
             frame_dt=0.4,
         ),  # fmt: skip
+        crowd=crowd_record(ScenarioConfig(), build_scenario(ScenarioConfig())),
     )[0]
 
 

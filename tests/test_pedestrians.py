@@ -10,6 +10,7 @@ from conftest import make_config
 from navexp import run_batch
 from navexp.batch import episode_seeds
 from navexp.config import ConfigError, PedestrianScenarioConfig
+from navexp.kernels import records as R
 from navexp.kernels.crowd_replay import replay_tracks
 from navexp.scenarios import build_scenario
 from navexp.scenarios.pedestrians import (
@@ -198,3 +199,23 @@ def test_no_start_in_a_given_file_blames_the_file(tmp_path):
     scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), horizon=10.0)
     with pytest.raises(ConfigError, match=r"^scenario.data_file='.*small.txt': found no start"):
         scenario.sample(np.random.default_rng(0))
+
+
+def test_reactive_pedestrians_enter_when_recorded_and_walk_to_where_they_left(tmp_path):
+    rows = []
+    for f in range(0, 2000, 10):  # frames 0.4 s apart
+        rows.append(f"{f} 1 {0.01 * f:.3f} 0.0\n")  # along +x at 0.25 m/s, all along
+        if 500 <= f <= 1500:
+            rows.append(f"{f} 2 5.0 {0.02 * (f - 500):.3f}\n")  # frames 500-1500, 0.5 m/s
+    cfg = PedestrianScenarioConfig(data_file=write(tmp_path, "".join(rows)), crowd_model="orca")
+    scenario = build_scenario(cfg, horizon=30.0)
+    agents = scenario.agents_from(np.array([0, 1]), t0=4.0)
+    # pedestrian 1 is recorded at t0 = 4 s (frame 100): starts there at once, as it walked
+    assert agents[0, [R.G_X, R.G_Y, R.G_VX, R.G_VY]] == pytest.approx([1.0, 0.0, 0.25, 0.0])
+    assert agents[0, R.G_ENTER] == 0.0
+    assert agents[0, [R.G_GOAL_X, R.G_GOAL_Y, R.G_SPEED]] == pytest.approx([19.9, 0.0, 0.25])
+    # pedestrian 2 first appears at 20 s: 16 s into the episode, where it was recorded
+    assert agents[1, R.G_ENTER] == pytest.approx(16.0)
+    assert agents[1, [R.G_X, R.G_Y, R.G_VX, R.G_VY]] == pytest.approx([5.0, 0.0, 0.0, 0.5])
+    assert agents[1, [R.G_GOAL_X, R.G_GOAL_Y, R.G_SPEED]] == pytest.approx([5.0, 20.0, 0.5])
+    assert np.all(agents[:, R.G_RADIUS] == cfg.pedestrian_radius)

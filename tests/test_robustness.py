@@ -41,6 +41,23 @@ BAD_INPUTS = [
     ("scenario.jitter_frequency=nan", "scenario.jitter_frequency=nan: must be a finite number"),
     ("sensor.noise_std=inf", "sensor.noise_std=inf: must be a finite number"),
     ("scenario.start_clearance=-1", "scenario.start_clearance=-1.0: must be >= 0"),
+    # crowd models: unknown, not applicable to the scenario, bad parameters
+    ("scenario.crowd_model=boids", "scenario.crowd_model='boids': must be one of ('linear',"),
+    (
+        "scenario.crowd_model=replay",
+        "must be one of ('linear', 'orca', 'social_force') for scenario crowd",
+    ),
+    ("scenario=groups scenario.crowd_model=orca", "must be one of ('linear',) for scenario groups"),
+    ("scenario=circle_crossing scenario.crowd_model=linear", "for scenario circle_crossing"),
+    ("scenario.orca_time_horizon=0", "scenario.orca_time_horizon=0.0: must be > 0"),
+    ("scenario.orca_max_neighbors=0", "scenario.orca_max_neighbors=0: must be >= 1"),
+    ("scenario.sf_relaxation_time=-1", "scenario.sf_relaxation_time=-1.0: must be > 0"),
+    ("scenario=circle_crossing scenario.humans=-1", "scenario.humans=-1: must be >= 0"),
+    ("scenario=circle_crossing scenario.humans=200", "scenario.humans=200: no room for"),
+    (
+        "scenario.crowd_model=orca scenario.walls=corridor",
+        "scenario.walls='corridor': must be none with crowd_model=orca",
+    ),
     # sizes checked against memory before anything is allocated
     ("sim.episodes=1000000000", "sim.episodes=1000000000: needs about"),
     ("sim.max_time=1e9", "sim.trace_episodes=1: traces of 1 episode(s) of 10000000001 steps"),
@@ -59,7 +76,7 @@ BAD_INPUTS = [
 @pytest.mark.parametrize("override,message", BAD_INPUTS)
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, message):
     study = tmp_path / "study"
-    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke", override,
+    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke", *override.split(),
                    f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}", check=False)  # fmt: skip
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()

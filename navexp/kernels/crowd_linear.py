@@ -12,9 +12,11 @@ crowd disc is a group of one member with no offset and no jitter; a group of
 several is one non-convex obstacle whose shape changes smoothly over time.
 
 Crowd-model interface (every crowd model module has these kernels):
-``start(crowd, world, e) -> (obstacles, state)`` (episode ``e``'s obstacle arrays
-and whatever the model keeps per episode), ``place(state, obstacles, t)`` (the
-obstacles at time ``t``), ``advance(state, dt)`` (one period on), and for exact
+``start(crowd, setup, e, seed) -> (obstacles, state)`` (episode ``e``'s obstacle
+arrays and whatever the model keeps per episode), ``place(state, obstacles, t)``
+(the obstacles at time ``t``), ``react(state, obstacles, setup, x, y, theta)``
+(a reactive crowd's choice for the coming period, seeing the robot's pose),
+``advance(state, dt)`` (one period on), and for exact
 contacts within a period ``disc_at(state, obstacles, i, t) -> (x, y, r)`` (disc
 ``i`` at a time ``t`` of the period begun at the last ``place``) and
 ``speed_bound(state, obstacles, i, t, dt)`` (a bound on its speed during the
@@ -60,13 +62,14 @@ def reflect(p, v, lo, hi):
 
 
 @jit
-def start(crowd, world, e):
+def start(crowd, setup, e, seed):
     """Obstacles and state of episode ``e``: copies of the anchors, the disc array, the
     anchor count and the region."""
     ax = crowd.anchors[e, :, A_X].copy()
     ay = crowd.anchors[e, :, A_Y].copy()
     avx = crowd.anchors[e, :, A_VX].copy()
     avy = crowd.anchors[e, :, A_VY].copy()
+    world = setup.world
     region = (world.x_min, world.x_max, world.y_min, world.y_max)
     clock = np.zeros(1)  # the time the anchors are at (set by place)
     state = (ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region, clock)
@@ -96,6 +99,11 @@ def place(state, obs, t):
         obs.y[i] = ay[a] + discs[i, D_OFF_Y] + amp * s
         obs.vx[i] = avx[a] - amp * freq * s
         obs.vy[i] = avy[a] + amp * freq * c
+
+
+@jit
+def react(state, obs, setup, x, y, theta):
+    """Nothing to choose: this crowd does not react to the robot or to each other."""
 
 
 @jit

@@ -64,10 +64,16 @@ def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx
 
 
 @jit
-def start(crowd, world, e):
+def start(crowd, setup, e, seed):
     """Obstacles of episode ``e`` and the state: the recording, its start time and step."""
     no_groups = np.zeros(1)
-    state = (crowd.track_x, crowd.track_y, crowd.t0[e], world.frame_dt, crowd.discs[e, 0, D_RADIUS])
+    state = (
+        crowd.track_x,
+        crowd.track_y,
+        crowd.t0[e],
+        setup.world.frame_dt,
+        crowd.discs[e, 0, D_RADIUS],
+    )
     return obstacles_for(crowd, e, no_groups, no_groups), state
 
 
@@ -77,6 +83,11 @@ def place(state, obs, t):
     track_x, track_y, t0, frame_dt, radius = state
     replay_tracks(t0 + t, frame_dt, track_x, track_y, obs.group, obs.count, radius, obs.x, obs.y,
                   obs.vx, obs.vy, obs.radius)  # fmt: skip
+
+
+@jit
+def react(state, obs, setup, x, y, theta):
+    """Nothing to choose: this crowd does not react to the robot or to each other."""
 
 
 @jit

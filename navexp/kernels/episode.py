@@ -2,10 +2,12 @@
 
 Each sampling period ``dt``: the crowd model
 places the obstacles at ``t = step * dt``; the true clearance
-``d(t) = min_i (|x - c_i| - r_i)`` (and walls) is recorded; ``d(t) <= radius``
+``d(t) = min_i (|x - c_i| - r_i)`` (and walls) and the crowd's own separation
+(:mod:`navexp.kernels.separation`) are recorded; ``d(t) <= radius``
 is a collision; the robot succeeds when it is within ``target_radius`` of the
 target, or its last period's arc entered that circle; else the controller picks
-``u``, the robot moves one exact Dubins arc and the crowd advances. An episode
+``u``, a reactive crowd picks its velocities from the same instant (``react``),
+the robot moves one exact Dubins arc and the crowd advances. An episode
 ends at success, at a collision (when ``stop_on_collision``) or after
 ``max_steps`` periods (timeout). Metrics: time to goal, path length ``steps V dt``,
 path efficiency (straight-line distance to the target circle / path length),
@@ -27,6 +29,8 @@ from navexp.kernels import contact
 from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
+    M_CROWD_COLLISIONS,
+    M_CROWD_MIN_SEPARATION,
     M_MEAN_ABS_TURN_RATE,
     M_MIN_CLEARANCE,
     M_PATH_EFFICIENCY,
@@ -50,11 +54,12 @@ from navexp.kernels.records import (
     CrowdInputs,
 )
 from navexp.kernels.sensing import clearance
+from navexp.kernels.separation import crowd_separation
 
 
 def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
-                  counts, track_x, track_y, t0, poses, seeds, outcome, metrics, trace_robot,
-                  trace_obstacles):  # fmt: skip
+                  counts, track_x, track_y, t0, agents, poses, seeds, outcome, metrics,
+                  trace_robot, trace_obstacles):  # fmt: skip
     """Template of the batch kernel: every episode in parallel (``run_episode`` is bound).
 
     Only arrays cross into the ``prange`` region (numba passes no tuples there):
@@ -64,13 +69,13 @@ def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls
     beam_sin = np.sin(offsets)
     for e in prange(seeds.shape[0]):
         run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs,  # noqa: F821
-                    disc_group, walls, wall_discs, counts, track_x, track_y, t0, poses, seeds,
-                    outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
+                    disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents, poses,
+                    seeds, outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
 
 
 def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs, disc_group,
-                 walls, wall_discs, counts, track_x, track_y, t0, poses, seeds, outcome, metrics,
-                 trace_robot, trace_obstacles):  # fmt: skip
+                 walls, wall_discs, counts, track_x, track_y, t0, agents, poses, seeds, outcome,
+                 metrics, trace_robot, trace_obstacles):  # fmt: skip
     """Template of one episode; ``controller_*`` and ``crowd_*`` are bound per kernel.
 
     A serial function of its own, so that numba's parallel transforms leave the
@@ -87,9 +92,9 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     target_r = setup.world.target_radius
     d_safe = params.d_safe
     crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
-                        track_y, t0)  # fmt: skip
+                        track_y, t0, agents)  # fmt: skip
     seed = seeds[e]
-    obs, state = crowd_start(crowd, setup.world, e)  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seed)  # noqa: F821
     ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)  # noqa: F821
     speed_cap = crowd_max_speed(state, obs)  # noqa: F821
     x = poses[e, S_X]
@@ -104,10 +109,17 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     sum_abs_u = 0.0
     steps = 0
     reached = False  # the last period's path entered the target
+    last_touch = np.full((obs.count, obs.count), -2, dtype=np.int32)
+    members = np.empty(2 * obs.count, dtype=np.int64)  # scratch of crowd_separation
+    crowd_min_sep = math.inf
+    crowd_contacts = 0
     for step in range(max_steps + 1):
         t = step * dt
         crowd_place(state, obs, t)  # noqa: F821
         d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
+        sep, begun = crowd_separation(obs, last_touch, step, members)
+        crowd_min_sep = min(crowd_min_sep, sep)
+        crowd_contacts += begun
         if e < n_traced:
             trace_robot[e, step, T_X] = x
             trace_robot[e, step, T_Y] = y
@@ -134,6 +146,7 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
             unsafe += 1
         controller_observe(params, setup, x, y, theta, obs, seed, step, ws)  # noqa: F821
         u = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)  # noqa: F821
+        crowd_react(state, obs, setup, x, y, theta)  # noqa: F821
         if e < n_traced:
             trace_robot[e, step, T_U] = u
         sum_abs_u += abs(u)
@@ -162,6 +175,8 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     metrics[e, M_MIN_CLEARANCE] = min_clear
     metrics[e, M_UNSAFE_TIME] = unsafe * dt
     metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
+    metrics[e, M_CROWD_MIN_SEPARATION] = crowd_min_sep if crowd_min_sep < math.inf else math.nan
+    metrics[e, M_CROWD_COLLISIONS] = crowd_contacts
     if result == OUTCOME_SUCCESS:
         metrics[e, M_TIME_TO_GOAL] = steps * dt
         straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
@@ -212,6 +227,7 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         crowd_start=crowd_model.start,
         crowd_place=crowd_model.place,
         crowd_advance=crowd_model.advance,
+        crowd_react=crowd_model.react,
         crowd_max_speed=crowd_model.max_speed,
     )
     episode = jit(_bind(_run_episode, bound, f"{name}_one"))

@@ -57,7 +57,35 @@ WORLD = np.dtype(
     ],
     align=True,
 )
-SETUP = np.dtype([("robot", ROBOT), ("sensor", SENSOR), ("sim", SIM), ("world", WORLD)], align=True)
+CROWD = np.dtype(
+    [
+        ("robot_visible", np.bool_),  # reactive crowds see the robot as an agent
+        (
+            "goal_mode",
+            np.int64,
+        ),  # GOAL_STOP | GOAL_REDRAW | GOAL_LEAVE: what an agent does at its goal
+        ("orca_neighbor_dist", np.float64),  # m, ORCA: neighbours considered within this
+        ("orca_max_neighbors", np.int64),  # ORCA: at most this many, nearest first
+        ("orca_time_horizon", np.float64),  # s, ORCA: horizon of the half-planes
+        ("orca_safety_space", np.float64),  # m, ORCA: added to every radius it sees
+        ("sf_relaxation_time", np.float64),  # s, social force: tau of the goal term
+        ("sf_social_factor", np.float64),  # social force: agent-agent term factor
+        ("sf_lambda_importance", np.float64),  # social force: weight of relative velocity
+        ("sf_gamma", np.float64),  # social force: B = gamma |D|
+        ("sf_n", np.float64),  # social force: angular decay of the sideways term
+        ("sf_n_prime", np.float64),  # social force: angular decay of the velocity term
+        ("sf_obstacle_factor", np.float64),  # social force: wall term factor
+        ("sf_obstacle_sigma", np.float64),  # m, social force: wall term length scale
+        ("sf_obstacle_threshold", np.float64),  # m, social force: wall points beyond are ignored
+        ("sf_max_speed_multiplier", np.float64),  # social force: speed cap / preferred speed
+        ("sf_wrap_angle", np.bool_),  # social force: theta wrapped into (-pi, pi] (Moussaid)
+    ],
+    align=True,
+)
+SETUP = np.dtype(
+    [("robot", ROBOT), ("sensor", SENSOR), ("sim", SIM), ("world", WORLD), ("crowd", CROWD)],
+    align=True,
+)
 """The fixed records of a batch, passed to every kernel as one argument."""
 
 
@@ -98,6 +126,9 @@ class CrowdInputs(NamedTuple):
         Recorded positions (replay), NaN where absent.
     t0 : ndarray, shape (E,)
         Start time in the recording, s (replay).
+    agents : ndarray, shape (E, N, N_AGENT)
+        Initial states of reactive agents (``orca``, ``social_force``); discs ``i`` of
+        the episode are agents ``i``.
     """
 
     anchors: np.ndarray
@@ -109,6 +140,7 @@ class CrowdInputs(NamedTuple):
     track_x: np.ndarray
     track_y: np.ndarray
     t0: np.ndarray
+    agents: np.ndarray
 
 
 class Obstacles(NamedTuple):
@@ -146,7 +178,9 @@ M_MIN_CLEARANCE = 3  # m, min over time of d(t)
 M_UNSAFE_TIME = 4  # s with d(t) < d_safe
 M_MEAN_ABS_TURN_RATE = 5  # rad/s
 M_STEPS = 6  # control periods executed
-N_METRICS = 7
+M_CROWD_MIN_SEPARATION = 7  # m, min over samples of |c_i - c_j| - r_i - r_j, NaN with < 2
+M_CROWD_COLLISIONS = 8  # member-member contacts begun (pairs that came to touch)
+N_METRICS = 9
 
 # trace columns of the per-step robot trace (E, steps + 1, N_TRACE)
 T_X = 0
@@ -171,6 +205,23 @@ D_FREQ = 3  # rad/s, jitter angular frequency
 D_PHASE = 4  # rad, jitter phase
 D_RADIUS = 5  # m
 N_DISC = 6
+
+# columns of the agent array of reactive crowds (E, N, N_AGENT)
+G_X = 0  # m, start
+G_Y = 1
+G_VX = 2  # m/s, initial velocity
+G_VY = 3
+G_GOAL_X = 4  # m, goal
+G_GOAL_Y = 5
+G_RADIUS = 6  # m
+G_SPEED = 7  # m/s, preferred speed
+G_ENTER = 8  # s after the episode's start at which the agent appears
+N_AGENT = 9
+
+# what a reactive agent does at its goal
+GOAL_STOP = 0  # stays (crossing scenarios)
+GOAL_REDRAW = 1  # walks on to a new goal drawn in the region (crowd)
+GOAL_LEAVE = 2  # leaves the scene (pedestrians: where the recording lost it)
 
 # columns of the counts array
 C_ANCHORS = 0

@@ -9,7 +9,7 @@ once, in :data:`navexp.config.SCENARIOS`.
 from navexp.scenarios.base import EpisodeSample, Scenario
 
 
-def build_scenario(cfg, horizon: float = 100.0) -> Scenario:
+def build_scenario(cfg, horizon: float = 100.0, robot_radius: float = 0.3) -> Scenario:
     """The :class:`Scenario` of a scenario config (its registered sampler).
 
     Parameters
@@ -19,8 +19,11 @@ def build_scenario(cfg, horizon: float = 100.0) -> Scenario:
     horizon : float
         The episode's ``sim.max_time``, s: bounds which recorded pedestrians an
         episode needs; it never changes what an episode sees.
+    robot_radius : float
+        ``robot.radius``, m: crossing scenarios keep agents' starts this far (plus
+        their own radius and spacing) from the robot's start and target.
     """
-    return cfg.sampler(cfg, horizon)
+    return cfg.sampler(cfg, horizon, robot_radius)
 
 
 __all__ = ["EpisodeSample", "Scenario", "build_scenario"]

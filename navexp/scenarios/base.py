@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from navexp.kernels.records import N_ANCHOR, N_DISC, N_POSE
+from navexp.kernels.records import GOAL_STOP, N_AGENT, N_ANCHOR, N_DISC, N_POSE
 
 
 @dataclass
@@ -28,6 +28,10 @@ class EpisodeSample:
         Static segments ``x0, y0, x1, y1``, m.
     t0 : float
         Start time in the recording, s (replay only).
+    agents : ndarray, shape (N, N_AGENT)
+        Reactive crowds: each agent's start, velocity, goal, radius, preferred speed
+        and entry time (columns ``G_*`` of :mod:`navexp.kernels.records`); agent ``i``
+        is disc ``i``.
     """
 
     pose: np.ndarray
@@ -36,6 +40,7 @@ class EpisodeSample:
     disc_group: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     walls: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     t0: float = 0.0
+    agents: np.ndarray = field(default_factory=lambda: np.zeros((0, N_AGENT)))
 
     def __post_init__(self) -> None:
         assert self.pose.shape == (N_POSE,)
@@ -48,7 +53,10 @@ class Scenario:
     ----------
     motion : str
         The crowd model that moves its obstacles (a key of
-        :data:`navexp.config.CROWD_MODELS`: ``"linear"`` or ``"replay"``).
+        :data:`navexp.config.CROWD_MODELS`: the config's ``crowd_model``).
+    goal_mode : int
+        What a reactive agent does at its goal (``GOAL_*`` of
+        :mod:`navexp.kernels.records`).
     bounds : tuple of float
         ``(x_min, x_max, y_min, y_max)``: anchors reflect off these edges, m.
     track_x, track_y : ndarray, shape (F, P)
@@ -62,6 +70,7 @@ class Scenario:
     """
 
     motion = "linear"
+    goal_mode = GOAL_STOP
     frame_dt = 0.4
     data_files: tuple[str, ...] = ()
     max_discs = 0

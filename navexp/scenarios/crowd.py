@@ -20,6 +20,16 @@ from navexp.kernels.records import (
     D_OFF_Y,
     D_PHASE,
     D_RADIUS,
+    G_GOAL_X,
+    G_GOAL_Y,
+    G_RADIUS,
+    G_SPEED,
+    G_VX,
+    G_VY,
+    G_X,
+    G_Y,
+    GOAL_REDRAW,
+    N_AGENT,
     N_DISC,
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
@@ -29,7 +39,7 @@ from navexp.scenarios.walls import wall_segments
 PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the plane
 
 if TYPE_CHECKING:  # type hints only: navexp.config imports this module
-    from navexp.config import ScenarioConfig
+    from navexp.scenario_config import ScenarioConfig
 
 
 def initial_offsets(discs: np.ndarray) -> np.ndarray:
@@ -44,9 +54,13 @@ def initial_offsets(discs: np.ndarray) -> np.ndarray:
 class CrowdScenario(Scenario):
     """Independent moving discs."""
 
-    def __init__(self, cfg: ScenarioConfig, horizon: float = 100.0) -> None:
+    goal_mode = GOAL_REDRAW
+
+    def __init__(self, cfg: ScenarioConfig, horizon: float = 100.0,
+                 robot_radius: float = 0.3) -> None:  # fmt: skip
         super().__init__()
         self.cfg = cfg
+        self.motion = cfg.crowd_model
         self.bounds = (0.0, cfg.length, -0.5 * cfg.width, 0.5 * cfg.width)
         self.count = int(round(cfg.density * cfg.length * cfg.width))
         fits = int(PACKING * cfg.length * cfg.width / (np.pi * cfg.radius_min**2))
@@ -99,9 +113,29 @@ class CrowdScenario(Scenario):
         ).reshape(n, 4)
         discs = np.vstack(bodies) if bodies else np.zeros((0, N_DISC))
         group = np.repeat(np.arange(n), [len(b) for b in bodies]).astype(np.int64)
-        return EpisodeSample(
+        sample = EpisodeSample(
             pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
         )
+        if self.motion != "linear":  # drawn after the linear crowd's draws, which stay as they were
+            sample.agents = self.walkers(rng, centres.reshape(n, 2), speed, discs[:, D_RADIUS])
+        return sample
+
+    def walkers(self, rng: np.random.Generator, centres: np.ndarray, speed: np.ndarray,
+                radius: np.ndarray) -> np.ndarray:  # fmt: skip
+        """Reactive agents: each disc walks at its sampled speed to a goal drawn uniformly
+        in the region (the kernel draws the next ones on arrival)."""
+        x_min, x_max, y_min, y_max = self.bounds
+        n = len(centres)
+        goals = np.column_stack([rng.uniform(x_min, x_max, n), rng.uniform(y_min, y_max, n)])
+        to_goal = goals - centres
+        dist = np.maximum(np.hypot(*to_goal.T), 1e-12)
+        agents = np.zeros((n, N_AGENT))
+        agents[:, [G_X, G_Y]] = centres
+        agents[:, [G_VX, G_VY]] = to_goal * (speed / dist)[:, None]
+        agents[:, [G_GOAL_X, G_GOAL_Y]] = goals
+        agents[:, G_RADIUS] = radius
+        agents[:, G_SPEED] = speed
+        return agents
 
     def _fits_without_clearance(self, bodies: list[np.ndarray]) -> bool:
         """Whether the bodies can be placed with no start clearance (to blame the right key)."""

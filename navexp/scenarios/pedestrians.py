@@ -18,12 +18,26 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from navexp.errors import ConfigError, memory_limit
-from navexp.kernels.crowd_replay import replay_tracks
-from navexp.kernels.records import D_RADIUS, N_DISC
+from navexp.kernels.crowd_replay import replay_tracks, track_at
+from navexp.kernels.records import (
+    D_RADIUS,
+    G_ENTER,
+    G_GOAL_X,
+    G_GOAL_Y,
+    G_RADIUS,
+    G_SPEED,
+    G_VX,
+    G_VY,
+    G_X,
+    G_Y,
+    GOAL_LEAVE,
+    N_AGENT,
+    N_DISC,
+)
 from navexp.scenarios.base import EpisodeSample, Scenario
 
 if TYPE_CHECKING:  # type hints only: navexp.config imports this module
-    from navexp.config import PedestrianScenarioConfig
+    from navexp.scenario_config import PedestrianScenarioConfig
 
 FRAME_DT = 0.4  # s between consecutive annotated frames, in every file
 DATASET_FILES = {
@@ -192,12 +206,14 @@ def flow_axes(rec: Recording) -> tuple[np.ndarray, np.ndarray]:
 class PedestrianScenario(Scenario):
     """A recorded scene replayed around the robot."""
 
-    motion = "replay"
     frame_dt = FRAME_DT
+    goal_mode = GOAL_LEAVE
 
-    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float = 100.0) -> None:
+    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float = 100.0,
+                 robot_radius: float = 0.3) -> None:  # fmt: skip
         super().__init__()
         self.cfg = cfg
+        self.motion = cfg.crowd_model
         path = cfg.data_file if cfg.data_file else str(dataset_path(cfg.dataset))
         if cfg.data_file and not Path(path).is_file():
             raise ConfigError(f"scenario.data_file={path!r}: no such file")
@@ -224,6 +240,11 @@ class PedestrianScenario(Scenario):
         present = ~np.isnan(rec.x)
         self.first_frame = np.where(present.any(axis=0), present.argmax(axis=0), len(rec.frames))
         self.last_frame = len(rec.frames) - 1 - present[::-1].argmax(axis=0)
+        step = np.hypot(np.diff(rec.x, axis=0), np.diff(rec.y, axis=0))  # NaN across gaps
+        walked = np.isfinite(step).sum(axis=0)
+        self.mean_speed = np.where(
+            walked > 0, np.nansum(step, axis=0) / np.maximum(walked, 1) / FRAME_DT, 0.0
+        )
 
     def _point(self, u: float, w: float) -> np.ndarray:
         return u * self.along + w * self.across
@@ -261,7 +282,35 @@ class PedestrianScenario(Scenario):
         discs[:, D_RADIUS] = cfg.pedestrian_radius
         heading = float(np.arctan2(*(target - start)[::-1]))
         pose = np.array([start[0], start[1], heading, target[0], target[1]])
-        return EpisodeSample(pose=pose, discs=discs, disc_group=columns, t0=t0)
+        if self.motion == "replay":
+            return EpisodeSample(pose=pose, discs=discs, disc_group=columns, t0=t0)
+        agents = self.agents_from(columns, t0)
+        return EpisodeSample(pose=pose, discs=discs, disc_group=np.arange(len(columns)),
+                             agents=agents, t0=t0)  # fmt: skip
+
+    def agents_from(self, columns: np.ndarray, t0: float) -> np.ndarray:
+        """Reactive agents of the pedestrians ``columns`` for an episode starting at ``t0``:
+        each enters where and when it is next recorded (at once if recorded at ``t0``),
+        with its recorded velocity there, and walks at its recorded mean speed to where
+        the recording last has it."""
+        rec = self.recording
+        agents = np.zeros((len(columns), N_AGENT))
+        for k, p in enumerate(columns):
+            frames = np.flatnonzero(~np.isnan(rec.x[:, p]))
+            x, y, vx, vy, present = track_at(t0, FRAME_DT, rec.x, rec.y, p)
+            enter = 0.0
+            if not present:  # enters at its next recorded frame (never, if it has none)
+                later = frames[frames * FRAME_DT >= t0 - 1e-9]
+                f = later[0] if len(later) else frames[-1]
+                enter = f * FRAME_DT - t0 if len(later) else np.inf
+                x, y, vx, vy, _ = track_at(f * FRAME_DT, FRAME_DT, rec.x, rec.y, p)
+            last = frames[-1]
+            agents[k, [G_X, G_Y, G_VX, G_VY]] = x, y, vx, vy
+            agents[k, [G_GOAL_X, G_GOAL_Y]] = rec.x[last, p], rec.y[last, p]
+            agents[k, G_RADIUS] = self.cfg.pedestrian_radius
+            agents[k, G_SPEED] = self.mean_speed[p]
+            agents[k, G_ENTER] = enter
+        return agents
 
     def columns_during(self, t_from: float, t_to: float) -> np.ndarray:
         """Pedestrians (columns) recorded at some time in ``[t_from, t_to]``."""

@@ -1,0 +1,205 @@
+"""Typed configuration of the scenarios and their crowd models, and their registry.
+
+Every scenario config holds the crowd-model keys (:class:`CrowdModelKeys`):
+``crowd_model`` picks how its crowd moves (a key of :data:`CROWD_MODELS`, one
+that applies to the scenario, :data:`SCENARIOS`), ``robot_visible`` whether a
+reactive crowd sees the robot, and the parameters of ORCA (``orca_*``) and of
+the social force model (``sf_*``). Defaults: CrowdNav's ORCA settings
+(``neighbor_dist`` 10 m, ``max_neighbors`` 10, ``time_horizon`` 5 s, no safety
+space) and PySocialForce 1.1's default force set. :mod:`navexp.config` imports
+the registry from here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, NamedTuple
+
+from navexp.config_rules import ConfigGroup, bounds, require, require_order
+from navexp.kernels import crowd_linear, crowd_orca, crowd_replay, crowd_social_force
+from navexp.scenarios.crossing import CrossingScenario
+from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
+from navexp.scenarios.pedestrians import DATASET_FILES, PedestrianScenario
+from navexp.scenarios.walls import WALL_LAYOUTS
+
+if TYPE_CHECKING:  # type hints only: navexp.config imports this module
+    from navexp.config import Config
+
+CROWD_MODELS = {
+    "linear": crowd_linear,
+    "replay": crowd_replay,
+    "orca": crowd_orca,
+    "social_force": crowd_social_force,
+}
+"""Crowd-model kernel modules (``start``, ``place``, ``react``, ``advance``) by name."""
+REACTIVE_MODELS = ("orca", "social_force")
+
+
+@dataclass(frozen=True)
+class CrowdModelKeys(ConfigGroup):
+    """The crowd-model keys every scenario config has (units m, s)."""
+
+    crowd_model: str = "linear"  # how the crowd moves: see SCENARIOS for what applies
+    robot_visible: bool = False  # reactive crowds avoid the robot (CrowdNav's "visible")
+    orca_neighbor_dist: float = 10.0  # m, ORCA: neighbours considered within this
+    orca_max_neighbors: int = 10  # ORCA: at most this many, nearest first
+    orca_time_horizon: float = 5.0  # s, ORCA: horizon of the avoidance half-planes
+    orca_safety_space: float = 0.0  # m, ORCA: added to every radius it sees
+    sf_relaxation_time: float = 0.5  # s, social force: tau of the goal term
+    sf_social_factor: float = 5.1  # social force: factor of the agent-agent term
+    sf_lambda_importance: float = 2.0  # social force: weight of the relative velocity
+    sf_gamma: float = 0.35  # social force: B = gamma |D|
+    sf_n: float = 2.0  # social force: angular decay of the sideways term
+    sf_n_prime: float = 3.0  # social force: angular decay of the velocity term
+    sf_obstacle_factor: float = 10.0  # social force: factor of the wall term
+    sf_obstacle_sigma: float = 0.2  # m, social force: length scale of the wall term
+    sf_obstacle_threshold: float = 3.0  # m, social force: wall points farther are ignored
+    sf_max_speed_multiplier: float = 1.3  # social force: speed cap / preferred speed
+    sf_wrap_angle: bool = True  # social force: wrap theta (false: PySocialForce's unwrapped)
+
+    @property
+    def sampler(self) -> type:
+        """The sampler class (see :func:`navexp.scenarios.build_scenario`)."""
+        return SCENARIOS[self.name].sampler
+
+    def check_crowd_model(self) -> None:
+        """The crowd model exists and applies to this scenario; its parameters are valid."""
+        model = self.crowd_model
+        require(model in CROWD_MODELS, "scenario.crowd_model", model,
+                f"one of {tuple(CROWD_MODELS)}")  # fmt: skip
+        applies = SCENARIOS[self.name].crowd_models
+        require(model in applies, "scenario.crowd_model", model,
+                f"one of {applies} for scenario {self.name}")  # fmt: skip
+        bounds("scenario", self, orca_neighbor_dist="> 0", orca_max_neighbors=">= 1")
+        bounds("scenario", self, orca_time_horizon="> 0", orca_safety_space=">= 0")
+        bounds("scenario", self, sf_relaxation_time="> 0", sf_social_factor=">= 0")
+        bounds("scenario", self, sf_lambda_importance=">= 0", sf_gamma="> 0", sf_n="> 0")
+        bounds("scenario", self, sf_n_prime="> 0", sf_obstacle_factor=">= 0")
+        bounds("scenario", self, sf_obstacle_sigma="> 0", sf_obstacle_threshold=">= 0")
+        bounds("scenario", self, sf_max_speed_multiplier="> 0")
+
+
+CROWD_MODEL_FIELDS = tuple(f.name for f in fields(CrowdModelKeys))
+"""Keys that say how the crowd moves, not where it starts: not part of the episode
+seeds, so that every crowd model of a scenario starts from the same states."""
+
+
+@dataclass(frozen=True)
+class ScenarioConfig(CrowdModelKeys):
+    """A synthetic crowd in the region [0, length] x [-width/2, width/2].
+
+    ``name`` selects the sampler: ``crowd`` (independent discs) or ``groups``
+    (obstacles of several discs moving together with a jittering shape). With a
+    reactive ``crowd_model`` each disc of ``crowd`` walks to a goal drawn in the
+    region (redrawn on arrival) at its sampled speed.
+    """
+
+    name: str = "crowd"
+    density: float = 0.05  # obstacles per m^2 of the region
+    obstacle_speed_max: float = 0.5  # m/s, speeds uniform in [0, this]
+    radius_min: float = 0.25  # m, obstacle radii uniform in [radius_min, radius_max]
+    radius_max: float = 0.5  # m
+    length: float = 20.0  # L, m, target at (L, 0)
+    width: float = 16.0  # W, m
+    target_radius: float = 0.5  # R_T, m
+    start_clearance: float = 1.5  # m, free disc around start and target (d_safe + 1)
+    walls: str = "none"  # static walls: none | corridor (y = +-width/2)
+    group_size_min: int = 2  # groups: members per group, uniform in [min, max]
+    group_size_max: int = 6
+    group_spread: float = 0.6  # m, groups: members' offsets from the group centre
+    jitter_amplitude: float = 0.15  # m, groups: amplitude of each member's jitter
+    jitter_frequency: float = 1.0  # rad/s, groups: mean angular frequency of the jitter
+
+    def check(self, run: Config) -> None:
+        bounds("scenario", self, target_radius="> 0", start_clearance=">= 0", density=">= 0")
+        bounds("scenario", self, obstacle_speed_max=">= 0", radius_min="> 0")
+        require_order("scenario", "radius_min", "radius_max", self)
+        bounds("scenario", self, length="> 0", width="> 0")
+        require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls,
+                f"one of {WALL_LAYOUTS}")  # fmt: skip
+        bounds("scenario", self, group_size_min=">= 1")
+        require_order("scenario", "group_size_min", "group_size_max", self)
+        bounds("scenario", self, group_spread=">= 0", jitter_amplitude=">= 0")
+        self.check_crowd_model()
+        require(self.walls == "none" or self.crowd_model != "orca", "scenario.walls", self.walls,
+                "none with crowd_model=orca (RVO2's static obstacles are not modelled)")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class PedestrianScenarioConfig(CrowdModelKeys):
+    """Recorded pedestrians (ETH/UCY): replayed as moving discs, or, with a reactive
+    ``crowd_model``, each entering where and when recorded and walking to where the
+    recording lost it, at its recorded mean speed."""
+
+    name: str = "pedestrians"
+    crowd_model: str = "replay"
+    dataset: str = "eth"  # eth | hotel | zara1 | zara2 | univ
+    data_file: str | None = None  # path to another file in the same format
+    pedestrian_radius: float = 0.25  # m
+    target_radius: float = 0.5  # R_T, m
+    min_distance: float = 8.0  # m, start-to-target distance lower bound
+    max_distance: float = 15.0  # m, upper bound
+    start_clearance: float = 0.5  # m, starts closer than this to a pedestrian are resampled
+    min_recording_left: float = 30.0  # s, start times leave at least this much recording
+
+    def check(self, run: Config) -> None:
+        bounds("scenario", self, target_radius="> 0")
+        require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
+                self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
+        bounds(
+            "scenario", self, pedestrian_radius="> 0", min_distance="> 0", start_clearance=">= 0"
+        )
+        require_order("scenario", "min_distance", "max_distance", self)
+        self.check_crowd_model()
+
+
+@dataclass(frozen=True)
+class CrossingScenarioConfig(CrowdModelKeys):
+    """CrowdNav's crossing scenarios (Chen, Liu, Kreiss & Alahi, ICRA 2019): ``humans``
+    agents cross between the robot's start ``(0, -circle_radius)`` (heading pi/2) and
+    its target ``(0, circle_radius)``.
+
+    ``circle_crossing``: starts on the circle of radius ``circle_radius`` plus
+    uniform noise of +-``start_noise`` in x and y, goals at the opposite points.
+    ``square_crossing``: starts with ``|x| <= square_width / 2`` on a random side and
+    ``|y| <= square_width / 2``, goals on the other side. A start (or goal) closer
+    than the two radii plus ``discomfort_dist`` to another agent's is redrawn.
+    """
+
+    name: str = "circle_crossing"
+    crowd_model: str = "orca"
+    humans: int = 5  # agents crossing
+    circle_radius: float = 4.0  # m
+    start_noise: float = 0.5  # m, circle_crossing: uniform noise on starts, x and y
+    square_width: float = 10.0  # m, square_crossing
+    human_radius: float = 0.3  # m
+    human_speed: float = 1.0  # m/s, preferred speed
+    discomfort_dist: float = 0.2  # m, extra spacing of starts and goals
+    target_radius: float = 0.5  # R_T, m (experiment=crowdnav: the robot's radius)
+
+    def check(self, run: Config) -> None:
+        bounds("scenario", self, humans=">= 0", circle_radius="> 0", start_noise=">= 0")
+        bounds("scenario", self, square_width="> 0", human_radius="> 0", human_speed="> 0")
+        bounds("scenario", self, discomfort_dist=">= 0", target_radius="> 0")
+        self.check_crowd_model()
+
+
+class Scenario(NamedTuple):
+    """A registered scenario: its keys, its sampler class (:mod:`navexp.scenarios`) and
+    the crowd models that apply to it."""
+
+    config: type
+    sampler: type
+    crowd_models: tuple[str, ...]
+
+
+SCENARIOS = {
+    "crowd": Scenario(ScenarioConfig, CrowdScenario, ("linear", *REACTIVE_MODELS)),
+    "groups": Scenario(ScenarioConfig, GroupsScenario, ("linear",)),
+    "pedestrians": Scenario(
+        PedestrianScenarioConfig, PedestrianScenario, ("replay", *REACTIVE_MODELS)
+    ),  # fmt: skip
+    "circle_crossing": Scenario(CrossingScenarioConfig, CrossingScenario, REACTIVE_MODELS),
+    "square_crossing": Scenario(CrossingScenarioConfig, CrossingScenario, REACTIVE_MODELS),
+}
+"""Scenario name -> config dataclass, sampler and the crowd models that apply."""

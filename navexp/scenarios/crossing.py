@@ -1,0 +1,112 @@
+"""CrowdNav's crossing scenarios: ``circle_crossing`` and ``square_crossing``.
+
+As CrowdNav's ``crowd_sim.py`` generates them (``generate_circle_crossing_human``,
+``generate_square_crossing_human``): the robot starts at ``(0, -R)`` heading
+pi/2 for the target ``(0, R)``; each human in turn is drawn until its start is
+at least the two radii plus ``discomfort_dist`` from every earlier agent's
+(the robot's included) start and goal (circle) or its start from their starts
+and its goal from their goals (square). Humans start at rest and stop at their
+goals.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from navexp.errors import ConfigError
+from navexp.kernels.records import (
+    D_RADIUS,
+    G_GOAL_X,
+    G_GOAL_Y,
+    G_RADIUS,
+    G_SPEED,
+    G_X,
+    G_Y,
+    GOAL_STOP,
+    N_AGENT,
+    N_DISC,
+)
+from navexp.scenarios.base import EpisodeSample, Scenario
+
+if TYPE_CHECKING:  # type hints only: navexp.config imports this module
+    from navexp.scenario_config import CrossingScenarioConfig
+
+MAX_TRIES = 10_000  # draws of one human before the scene is called too crowded
+
+
+class CrossingScenario(Scenario):
+    """Humans crossing the robot's path (CrowdNav's definitions)."""
+
+    goal_mode = GOAL_STOP
+
+    def __init__(self, cfg: CrossingScenarioConfig, horizon: float = 100.0,
+                 robot_radius: float = 0.3) -> None:  # fmt: skip
+        super().__init__()
+        self.cfg = cfg
+        self.motion = cfg.crowd_model
+        self.robot_radius = robot_radius
+        extent = max(cfg.circle_radius + cfg.start_noise, 0.5 * cfg.square_width)
+        self.bounds = (-extent, extent, -extent, extent)
+        self.max_discs = cfg.humans
+        r = cfg.circle_radius
+        self.pose = np.array([0.0, -r, 0.5 * math.pi, 0.0, r])
+
+    def _redraw(self, draw, ok) -> tuple[float, float]:
+        """``draw()`` until ``ok(point)``; a ConfigError after ``MAX_TRIES`` draws."""
+        for _ in range(MAX_TRIES):
+            point = draw()
+            if ok(point):
+                return point
+        raise self._too_crowded()
+
+    def _too_crowded(self) -> ConfigError:
+        cfg = self.cfg
+        return ConfigError(
+            f"scenario.humans={cfg.humans}: no room for that many humans of radius "
+            f"{cfg.human_radius} m {cfg.discomfort_dist} m apart in {cfg.name} "
+            f"(no free start after {MAX_TRIES} draws)"
+        )
+
+    def sample(self, rng: np.random.Generator) -> EpisodeSample:
+        """Draw the humans one by one (CrowdNav's order and rejection rule)."""
+        cfg = self.cfg
+        r = cfg.circle_radius
+        starts = [(0.0, -r, self.robot_radius)]  # the robot's start, goal and radius
+        goals = [(0.0, r, self.robot_radius)]
+        half = 0.5 * cfg.square_width
+
+        def apart(point, others) -> bool:
+            return all(math.hypot(point[0] - x, point[1] - y) >= cfg.human_radius + radius
+                       + cfg.discomfort_dist for x, y, radius in others)  # fmt: skip
+
+        def on_circle():
+            angle = rng.random() * 2.0 * math.pi
+            noise_x, noise_y = (rng.random() - 0.5, rng.random() - 0.5)
+            return (r * math.cos(angle) + 2.0 * cfg.start_noise * noise_x,
+                    r * math.sin(angle) + 2.0 * cfg.start_noise * noise_y)  # fmt: skip
+
+        agents = np.zeros((cfg.humans, N_AGENT))
+        for i in range(cfg.humans):
+            if cfg.name == "circle_crossing":
+                start = self._redraw(on_circle, lambda p: apart(p, starts + goals))
+                goal = (-start[0], -start[1])
+            else:
+                sign = -1.0 if rng.random() > 0.5 else 1.0
+                start = self._redraw(lambda s=sign: (rng.random() * half * s,
+                                                     (rng.random() - 0.5) * cfg.square_width),
+                                     lambda p: apart(p, starts))  # fmt: skip
+                goal = self._redraw(lambda s=sign: (-rng.random() * half * s,
+                                                    (rng.random() - 0.5) * cfg.square_width),
+                                    lambda p: apart(p, goals))  # fmt: skip
+            starts.append((*start, cfg.human_radius))
+            goals.append((*goal, cfg.human_radius))
+            agents[i, [G_X, G_Y, G_GOAL_X, G_GOAL_Y]] = (*start, *goal)
+        agents[:, G_RADIUS] = cfg.human_radius
+        agents[:, G_SPEED] = cfg.human_speed
+        discs = np.zeros((cfg.humans, N_DISC))
+        discs[:, D_RADIUS] = cfg.human_radius
+        return EpisodeSample(pose=self.pose.copy(), discs=discs,
+                             disc_group=np.arange(cfg.humans, dtype=np.int64), agents=agents)  # fmt: skip
