@@ -4,12 +4,14 @@ pyrvo, PySocialForce), their properties, and the crossing scenarios."""
 import logging
 import math
 
+import numba
 import numpy as np
+import pandas as pd
 import pyrvo
 import pysocialforce
 import pytest
 
-from navexp.batch import crowd_record, run_batch
+from navexp.batch import crowd_record, run_batch, run_batch_with_traces
 from navexp.config import config_from_dict, validate
 from navexp.crowd_alone import crowd_positions
 from navexp.kernels import crowd_orca, crowd_social_force
@@ -368,3 +370,40 @@ def test_orca_infeasible_case_takes_the_3d_program_as_rvo2():
     ref = rvo_trajectory(pos, vel, goals, radius, speed, 1, cfg.sim.dt)
     # the 3-D program amplifies RVO2's single-precision rounding (4e-6 m measured)
     np.testing.assert_allclose(ours, ref, atol=1e-5)
+
+
+@pytest.mark.parametrize("scenario", [
+    {"name": "crowd", "crowd_model": "social_force", "density": 0.08, "robot_visible": True},
+    {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True},
+])  # fmt: skip
+def test_reactive_rows_same_for_one_and_two_threads(scenario):
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("one numba thread here: a threads test cannot fail on it")
+    cfg = validate(config_from_dict({"scenario": scenario, "sim": {
+        "episodes": 40, "chunk_size": 16, "max_time": 40.0, "progress": False}}))  # fmt: skip
+    numba.set_num_threads(1)
+    one = run_batch(cfg)
+    numba.set_num_threads(2)
+    two = run_batch(cfg)
+    pd.testing.assert_frame_equal(one, two)
+    assert one.outcome.nunique() > 1  # episodes that differ: a mix-up would show
+
+
+def test_crowd_columns_agree_with_the_traced_positions():
+    # the kernel's crowd_min_separation and crowd_collisions against the obstacle trace
+    cfg = validate(config_from_dict({
+        "scenario": {"name": "circle_crossing", "humans": 8, "robot_visible": True},
+        "sim": {"episodes": 30, "trace_episodes": 30, "max_time": 25.0, "progress": False,
+                "stop_on_collision": False}}))  # fmt: skip
+    result = run_batch_with_traces(cfg)
+    rows = result.episodes.set_index("episode")
+    for e, trace in result.obstacle_trace.groupby("episode"):
+        xy = trace.pivot(index="step", columns="obstacle", values=["x", "y"])
+        pos = np.stack([xy["x"].to_numpy(), xy["y"].to_numpy()], axis=-1)  # (steps, n, 2)
+        d = np.linalg.norm(pos[:, :, None] - pos[:, None], axis=-1) - 2 * 0.3
+        upper = np.triu(np.ones(d.shape[1:], dtype=bool), 1)
+        touching = d[:, upper] <= 0
+        begun = touching[0].sum() + (touching[1:] & ~touching[:-1]).sum()
+        assert rows.loc[e, "crowd_min_separation"] == pytest.approx(d[:, upper].min(), abs=1e-12)
+        assert rows.loc[e, "crowd_collisions"] == begun
+    assert rows.crowd_collisions.sum() > 0  # contacts happened: their count was checked
