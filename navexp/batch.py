@@ -60,7 +60,7 @@ class BatchResult:
     robot_trace : pandas.DataFrame
         ``episode, step, t, x, y, theta, u, clearance`` of traced episodes.
     obstacle_trace : pandas.DataFrame
-        ``episode, step, t, obstacle, x, y, radius`` of traced episodes.
+        ``episode, step, t, obstacle, x, y, vx, vy, radius`` of traced episodes.
     """
 
     episodes: pd.DataFrame
@@ -267,7 +267,7 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
         seeds[start:stop] = chunk.seeds
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
-        trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 2), np.nan)
+        trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
         run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
         if traced:
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
@@ -344,7 +344,10 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFra
         data[name] = metrics[:, col]
     data["steps"] = metrics[:, R.M_STEPS].astype(np.int64)
     data["crowd_min_separation"] = metrics[:, R.M_CROWD_MIN_SEPARATION]
-    data["crowd_collisions"] = metrics[:, R.M_CROWD_COLLISIONS].astype(np.int64)
+    data["crowd_collisions"] = metrics[:, R.M_CROWD_COLLISIONS]  # NaN where not tracked
+    data["contact_bearing"] = metrics[:, R.M_CONTACT_BEARING]
+    data["obstacle_closing_speed"] = metrics[:, R.M_OBSTACLE_CLOSING_SPEED]
+    data["robot_closing_speed"] = metrics[:, R.M_ROBOT_CLOSING_SPEED]
     return pd.DataFrame(data, index=pd.RangeIndex(n))
 
 
@@ -383,6 +386,8 @@ def _trace_frames(trace_r, trace_o, chunk, dt):
                     "obstacle": o_idx.ravel(),
                     "x": xy[:, :, 0].ravel(),
                     "y": xy[:, :, 1].ravel(),
+                    "vx": xy[:, :, 2].ravel(),
+                    "vy": xy[:, :, 3].ravel(),
                     "radius": np.broadcast_to(
                         chunk.crowd.discs[e, :n_discs, R.D_RADIUS], s_idx.shape
                     ).ravel(),

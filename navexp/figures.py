@@ -252,7 +252,12 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
         )  # fmt: skip
     else:
         log.warning("no traced episode run by both controllers: no trajectory figure")
-    out = study_dir / FIGURE_DIR
+    return save_figures(figures, study_dir, formats)
+
+
+def save_figures(figures: dict, study_dir: str | Path, formats=("png", "pdf")) -> list[Path]:
+    """Write ``{name: figure}`` under ``<study_dir>/_figures`` in each format; close them."""
+    out = Path(study_dir) / FIGURE_DIR
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, fig in figures.items():
@@ -262,3 +267,27 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
             paths.append(path)
         plt.close(fig)
     return paths
+
+
+def paired_figure(table: pd.DataFrame, x: str):
+    """Paired success difference (other minus baseline) with its 95% interval against
+    ``x``, one line per controller and combination of the other point columns."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    others = [c for c in table.columns[: table.columns.get_loc("controller")] if c != x]
+    for key, rows in table.groupby(["controller", *others], dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        label = ", ".join([f"{key[0]} - {rows['baseline'].iloc[0]}"] +
+                          [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)])  # fmt: skip
+        rows = rows.sort_values(x)
+        err = [rows["success_diff"] - rows["success_diff_low"],
+               rows["success_diff_high"] - rows["success_diff"]]  # fmt: skip
+        ax.errorbar(rows[x].astype(str) if rows[x].dtype == object else rows[x],
+                    rows["success_diff"], yerr=err, capsize=3, marker="o", label=label)  # fmt: skip
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_xlabel(x)
+    ax.set_ylabel("success rate difference (paired)")
+    ax.grid(alpha=0.3)
+    _legend(ax, len(ax.lines))
+    ax.set_title("Paired success difference, same episodes (95% t interval)")
+    fig.tight_layout()
+    return fig

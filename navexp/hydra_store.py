@@ -82,6 +82,15 @@ class RunSchema:
     study_dir: str = "outputs/studies/${study}"
 
 
+@dataclass
+class ReplaySchema(RunSchema):
+    """``pipelines/replay.py``: the run keys (to name a sweep point) and the episode."""
+
+    episode: Any = None  # the episode to replay (required)
+    fps: float = 10.0  # frames per second of the animation (one frame per period)
+    formats: Any = ("gif",)  # gif (Pillow); mp4 too where ffmpeg is found
+
+
 def register_configs() -> None:
     """Store the schemas: ``config_schema`` and ``schema/<group>/<name>``.
 
@@ -90,6 +99,7 @@ def register_configs() -> None:
     """
     cs = ConfigStore.instance()
     cs.store(name="config_schema", node=RunSchema)
+    cs.store(name="replay_schema", node=ReplaySchema)
     for group in ("robot", "sensor", "sim"):
         cs.store(group=f"schema/{group}", name="default", node=_mutable(C.GROUP_CLASSES[group][0]))
     for group, registry in (("controller", C.CONTROLLERS), ("scenario", C.SCENARIOS)):

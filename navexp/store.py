@@ -68,7 +68,10 @@ METRIC_COLUMNS = (
     ("mean_abs_turn_rate", pa.float64()),
     ("steps", pa.int64()),
     ("crowd_min_separation", pa.float64()),
-    ("crowd_collisions", pa.int64()),
+    ("crowd_collisions", pa.float64()),  # a count; NaN where the crowd model does not track it
+    ("contact_bearing", pa.float64()),
+    ("obstacle_closing_speed", pa.float64()),
+    ("robot_closing_speed", pa.float64()),
 )
 _ARROW_TYPES = {float: pa.float64(), int: pa.int64(), bool: pa.bool_(), str: pa.string()}
 

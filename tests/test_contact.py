@@ -67,3 +67,38 @@ def test_a_target_entered_before_a_contact_in_the_same_period_is_a_success():
     earlier = one_obstacle(0.19, 1.0, 0.0, -20.0, 0.05, target=target)  # touches from 0.037 s
     outcome, _ = run_kernel(config(), [earlier])
     assert outcome[0] == R.OUTCOME_COLLISION
+
+
+@pytest.mark.parametrize(
+    "robot_x,start,velocity,bearing,obstacle_closing,robot_closing",
+    [
+        # head-on: centres 0.45 m apart at t = 0.3667 s, on the x axis
+        (0.0, (1.0, 0.0), (-0.5, 0.0), 0.0, 0.5, 1.0),
+        # from behind (the robot starts at x = 2): contact at t = 0.275 s
+        (2.0, (1.0, 0.0), (3.0, 0.0), np.pi, 3.0, -1.0),
+        # from the left, across the path: |(0.5 - t, 1 - 2t)| = 0.45 at t = 0.29875 s,
+        # where that vector is along (1, 2) / sqrt(5): bearing atan(2), closing speeds
+        # 2 * 2 / sqrt(5) (it) and 1 / sqrt(5) (the robot)
+        (0.0, (0.5, 1.0), (0.0, -2.0), np.arctan(2.0), 4.0 / np.sqrt(5.0), 1.0 / np.sqrt(5.0)),
+    ],
+)
+def test_a_collision_says_who_closed_the_gap(robot_x, start, velocity, bearing, obstacle_closing,
+                                             robot_closing):  # fmt: skip
+    # the robot drives straight along +x at 1 m/s (a 0.3 m scan sees the disc of radius
+    # 0.2 only within the period of the contact, too late to turn)
+    cfg = dataclasses.replace(config(), sensor=dataclasses.replace(config().sensor, range=0.3))
+    cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller, look_ahead=0.3))
+    sample = one_obstacle(*start, *velocity, 0.2)
+    sample.pose[0] = robot_x
+    outcome, metrics = run_kernel(cfg, [sample])
+    assert outcome[0] == R.OUTCOME_COLLISION
+    got = metrics[0, [R.M_CONTACT_BEARING, R.M_OBSTACLE_CLOSING_SPEED, R.M_ROBOT_CLOSING_SPEED]]
+    assert abs(got[0]) == pytest.approx(bearing, abs=1e-6)
+    assert got[1:] == pytest.approx([obstacle_closing, robot_closing], abs=1e-6)
+
+
+def test_no_collision_no_attribution():
+    outcome, metrics = run_kernel(config(), [one_obstacle(5.0, 5.0, 0.0, 0.0, 0.2)])
+    assert outcome[0] != R.OUTCOME_COLLISION
+    assert np.isnan(metrics[0, [R.M_CONTACT_BEARING, R.M_OBSTACLE_CLOSING_SPEED,
+                                R.M_ROBOT_CLOSING_SPEED]]).all()  # fmt: skip

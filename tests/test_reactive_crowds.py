@@ -17,7 +17,7 @@ from navexp.crowd_alone import crowd_positions
 from navexp.kernels import crowd_orca, crowd_social_force
 from navexp.kernels import records as R
 from navexp.kernels.records import Obstacles
-from navexp.kernels.separation import crowd_separation
+from navexp.kernels.separation import crowd_separation, group_leads
 from navexp.scenarios import EpisodeSample, build_scenario
 
 logging.getLogger("root").setLevel(logging.WARNING)  # PySocialForce sets its logger to DEBUG
@@ -287,7 +287,8 @@ def test_crowd_separation_matches_brute_force():
         obs = Obstacles(x, y, np.zeros(n), np.zeros(n), radius, group, n, np.zeros(1),
                         np.zeros(1), np.zeros((0, 4)), 0, np.zeros((0, 2)), 0)  # fmt: skip
         last = np.full((n, n), -2, dtype=np.int32)
-        best, begun = crowd_separation(obs, last, 0, np.empty(2 * n, dtype=np.int64))
+        order, lead = rng.permutation(n), group_leads(obs)  # any start order
+        best, begun = crowd_separation(obs, last, 0, order, lead)
         sep = np.hypot(x[:, None] - x, y[:, None] - y) - radius[:, None] - radius
         valid = (radius[:, None] > 0) & (radius > 0) & (group[:, None] != group)
         expect = sep[valid].min() if valid.any() else np.inf
@@ -295,8 +296,10 @@ def test_crowd_separation_matches_brute_force():
         touching_groups = {(group[i], group[j]) for i, j in zip(*np.nonzero(valid & (sep <= 0)), strict=True)
                            if i < j}  # fmt: skip
         assert begun == len(touching_groups)
-        assert crowd_separation(obs, last, 1, np.empty(2 * n, dtype=np.int64))[1] == 0  # go on
-        assert crowd_separation(obs, last, 3, np.empty(2 * n, dtype=np.int64))[1] == begun  # anew
+        assert crowd_separation(obs, last, 1, order, lead)[1] == 0  # the same contacts go on
+        assert crowd_separation(obs, last, 3, order, lead)[1] == begun  # after a gap: anew
+        present = order[: int((radius > 0).sum())]
+        assert np.all(np.diff(x[present]) >= 0) and np.all(radius[present] > 0)  # sorted by x
 
 
 def test_reactive_crowd_redraws_goals_inside_the_region():

@@ -14,7 +14,10 @@ within the period (``g(0) > L dt``) are skipped at the cost of one distance.
 Reference: conservative advancement, B. Mirtich, "Impulse-based dynamic
 simulation of rigid body systems", PhD thesis, UC Berkeley, 1996, ch. 2.
 
-The kernel :func:`_first_contact` is a template: ``crowd_disc_at`` and
+The contact's attribution (the ``contact_bearing``, ``obstacle_closing_speed`` and
+``robot_closing_speed`` columns) is :func:`closing` at the contact.
+
+The kernels :func:`_first_contact` and :func:`_attribute_contact` are templates: ``crowd_disc_at`` and
 ``crowd_speed_bound`` are bound to the crowd model's kernels by
 :func:`navexp.kernels.episode.episode_kernel`. Measured cost (50 obstacles, 360
 beams, 1 thread): see the closing note of the exact-events change.
@@ -23,9 +26,11 @@ beams, 1 thread): see the closing note of the exact-events change.
 import math
 
 from navexp.kernels.dubins import dubins_step
-from navexp.kernels.geometry import point_segment_distance
+from navexp.kernels.geometry import nearest_on_segment, point_segment_distance, wrap_angle
+from navexp.kernels.jit import jit
 
 CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
+FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its positions
 MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
 
 
@@ -80,11 +85,11 @@ def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lip
 
 def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
     """The first time (s into the period that began at ``t``) at which the robot
-    touches an obstacle, and the clearance ``d`` then (``<= radius``); ``(inf, inf)``
-    when it touches none. ``speed_cap`` bounds every obstacle's speed in the episode:
+    touches an obstacle, the clearance ``d`` then (``<= radius``) and the obstacle's
+    index (discs, then walls); ``(inf, inf, -1)`` when it touches none. ``speed_cap`` bounds every obstacle's speed in the episode:
     obstacles farther than ``(V + speed_cap) dt`` are skipped at the cost of one
     distance (from the positions placed at ``t``)."""
-    first, clear = math.inf, math.inf
+    first, clear, hit = math.inf, math.inf, -1
     reach = (speed + speed_cap) * dt
     for i in range(obs.count + obs.n_walls):
         if i < obs.count:
@@ -102,5 +107,54 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
             continue
         tau, g = _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz)
         if tau < first:
-            first, clear = tau, radius + g
-    return first, clear
+            first, clear, hit = tau, radius + g, i
+    return first, clear, hit
+
+
+@jit
+def closing(rx, ry, heading, speed, cx, cy, cvx, cvy):
+    """Attribution of a contact: the obstacle's bearing from the robot relative to its
+    heading (rad, front 0, behind pi), the obstacle's velocity component towards the
+    robot and the robot's towards the obstacle (m/s, positive when closing)."""
+    dx, dy = cx - rx, cy - ry
+    dist = math.hypot(dx, dy)
+    if dist == 0.0:
+        return math.nan, math.nan, math.nan
+    nx, ny = dx / dist, dy / dist
+    bearing = wrap_angle(math.atan2(ny, nx) - heading)
+    robot = speed * (math.cos(heading) * nx + math.sin(heading) * ny)
+    return bearing, -(cvx * nx + cvy * ny), robot
+
+
+def _attribute_contact(state, obs, hit, x, y, theta, u, speed, t, tau):
+    """:func:`closing` at a contact ``tau`` s into the period begun at ``t`` with obstacle
+    ``hit`` (a disc's velocity by a 1 us finite difference of its position; a wall's
+    nearest point, at rest)."""
+    rx, ry, heading = dubins_step(x, y, theta, u, speed, tau)
+    if hit >= obs.count:
+        w = obs.walls[hit - obs.count]
+        cx, cy = nearest_on_segment(rx, ry, w[0], w[1], w[2], w[3])
+        return closing(rx, ry, heading, speed, cx, cy, 0.0, 0.0)
+    cx, cy, _ = crowd_disc_at(state, obs, hit, t + tau)  # noqa: F821
+    h = FINITE_DIFFERENCE if tau >= FINITE_DIFFERENCE else -FINITE_DIFFERENCE
+    bx, by, _ = crowd_disc_at(state, obs, hit, t + tau - h)  # noqa: F821
+    return closing(rx, ry, heading, speed, cx, cy, (cx - bx) / h, (cy - by) / h)
+
+
+@jit
+def attribute_sample(obs, x, y, theta, speed, radius):
+    """:func:`closing` for an overlap found at a sample: the nearest obstacle as placed
+    (a disc with its velocity, a wall's nearest point at rest)."""
+    best, cx, cy, cvx, cvy = math.inf, math.nan, math.nan, 0.0, 0.0
+    for i in range(obs.count):
+        if obs.radius[i] > 0.0:
+            g = math.hypot(obs.x[i] - x, obs.y[i] - y) - obs.radius[i]
+            if g < best:
+                best, cx, cy, cvx, cvy = g, obs.x[i], obs.y[i], obs.vx[i], obs.vy[i]
+    for k in range(obs.n_walls):
+        w = obs.walls[k]
+        px, py = nearest_on_segment(x, y, w[0], w[1], w[2], w[3])
+        g = math.hypot(px - x, py - y)
+        if g < best:
+            best, cx, cy, cvx, cvy = g, px, py, 0.0, 0.0
+    return closing(x, y, theta, speed, cx, cy, cvx, cvy)

@@ -43,6 +43,9 @@ from navexp.kernels.records import (
     obstacles_for,
 )
 
+SEPARATION_TRACKED = False  # members pass through each other by construction: no
+# crowd_min_separation / crowd_collisions (tracking them cost 15-27% of the speed)
+
 
 @jit
 def reflect(p, v, lo, hi):

@@ -30,6 +30,9 @@ RVO_EPSILON = 1e-5  # RVO2's tolerance for parallel lines
 LINE_COLUMNS = 4  # point x, point y, direction x, direction y
 
 
+SEPARATION_TRACKED = True  # crowd_min_separation, crowd_collisions: how well they avoid
+
+
 @jit
 def start(crowd, setup, e, seed):
     """The agents' obstacles and state (:func:`navexp.kernels.crowd_agents.start`) plus the

@@ -20,6 +20,9 @@ from navexp.kernels.records import D_RADIUS, obstacles_for
 FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
 
 
+SEPARATION_TRACKED = True  # crowd_min_separation, crowd_collisions: how close they came
+
+
 @jit
 def track_at(t, frame_dt, track_x, track_y, p):
     """Pedestrian ``p`` at time ``t`` (s from the first frame): ``(x, y, vx, vy, present)``.

@@ -39,6 +39,9 @@ STOP_DISTANCE = 0.5  # m, PySocialForce stops an agent this near its goal
 WALL_RESOLUTION = 10.0  # wall points per m (PySocialForce's EnvState resolution)
 
 
+SEPARATION_TRACKED = True  # crowd_min_separation, crowd_collisions: how well they avoid
+
+
 @jit
 def wall_points(walls, n_walls):
     """Points along each wall as PySocialForce samples them (``int(length * 10)`` points

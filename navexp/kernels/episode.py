@@ -29,12 +29,15 @@ from navexp.kernels import contact
 from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
+    M_CONTACT_BEARING,
     M_CROWD_COLLISIONS,
     M_CROWD_MIN_SEPARATION,
     M_MEAN_ABS_TURN_RATE,
     M_MIN_CLEARANCE,
+    M_OBSTACLE_CLOSING_SPEED,
     M_PATH_EFFICIENCY,
     M_PATH_LENGTH,
+    M_ROBOT_CLOSING_SPEED,
     M_STEPS,
     M_TIME_TO_GOAL,
     M_UNSAFE_TIME,
@@ -54,7 +57,7 @@ from navexp.kernels.records import (
     CrowdInputs,
 )
 from navexp.kernels.sensing import clearance
-from navexp.kernels.separation import crowd_separation
+from navexp.kernels.separation import crowd_separation, group_leads
 
 
 def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
@@ -109,17 +112,21 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     sum_abs_u = 0.0
     steps = 0
     reached = False  # the last period's path entered the target
-    last_touch = np.full((obs.count, obs.count), -2, dtype=np.int32)
-    members = np.empty(2 * obs.count, dtype=np.int64)  # scratch of crowd_separation
+    tracked = obs.count if crowd_separation_tracked else 0  # noqa: F821
+    last_touch = np.full((tracked, tracked), -2, dtype=np.int32)
+    order = np.arange(tracked)  # discs by x, kept across samples (crowd_separation)
+    lead = group_leads(obs)
     crowd_min_sep = math.inf
     crowd_contacts = 0
+    blame = (math.nan, math.nan, math.nan)  # the first collision's attribution
     for step in range(max_steps + 1):
         t = step * dt
         crowd_place(state, obs, t)  # noqa: F821
         d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
-        sep, begun = crowd_separation(obs, last_touch, step, members)
-        crowd_min_sep = min(crowd_min_sep, sep)
-        crowd_contacts += begun
+        if crowd_separation_tracked:  # noqa: F821 (a constant of the crowd model)
+            sep, begun = crowd_separation(obs, last_touch, step, order, lead)
+            crowd_min_sep = min(crowd_min_sep, sep)
+            crowd_contacts += begun
         if e < n_traced:
             trace_robot[e, step, T_X] = x
             trace_robot[e, step, T_Y] = y
@@ -129,11 +136,15 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
                 present = obs.radius[i] > 0.0
                 trace_obstacles[e, step, i, 0] = obs.x[i] if present else math.nan
                 trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
+                trace_obstacles[e, step, i, 2] = obs.vx[i] if present else math.nan
+                trace_obstacles[e, step, i, 3] = obs.vy[i] if present else math.nan
         if reached:  # the last period's arc entered the target before touching anything
             result = OUTCOME_SUCCESS
             break
         min_clear = min(min_clear, d)
         if d <= radius:
+            if not collided:
+                blame = contact.attribute_sample(obs, x, y, theta, speed, radius)
             collided = True
             if stop:
                 break
@@ -153,12 +164,14 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-        touch, touch_clear = first_contact(  # noqa: F821
+        touch, touch_clear, hit = first_contact(  # noqa: F821
             state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap
         )
         if touch <= dt and (
             not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
         ):
+            if not collided:
+                blame = attribute_contact(state, obs, hit, x, y, theta, u, speed, t, touch)  # noqa: F821
             collided = True  # touched an obstacle between samples, before any target entry
             reached = False
             min_clear = min(min_clear, touch_clear)
@@ -176,7 +189,10 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     metrics[e, M_UNSAFE_TIME] = unsafe * dt
     metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
     metrics[e, M_CROWD_MIN_SEPARATION] = crowd_min_sep if crowd_min_sep < math.inf else math.nan
-    metrics[e, M_CROWD_COLLISIONS] = crowd_contacts
+    metrics[e, M_CROWD_COLLISIONS] = crowd_contacts if crowd_separation_tracked else math.nan  # noqa: F821
+    metrics[e, M_CONTACT_BEARING] = blame[0] if collided else math.nan
+    metrics[e, M_OBSTACLE_CLOSING_SPEED] = blame[1] if collided else math.nan
+    metrics[e, M_ROBOT_CLOSING_SPEED] = blame[2] if collided else math.nan
     if result == OUTCOME_SUCCESS:
         metrics[e, M_TIME_TO_GOAL] = steps * dt
         straight = math.hypot(tx - poses[e, S_X], ty - poses[e, S_Y]) - target_r
@@ -208,19 +224,22 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         controller's ``PARAMS``, the beam offsets (K,), the fields of
         :class:`~navexp.kernels.records.CrowdInputs` in order, poses (E, N_POSE),
         seeds (E,) uint64; outputs outcome (E,) int64, metrics (E, N_METRICS),
-        traces (E_traced, steps + 1, N_TRACE) and (E_traced, steps + 1, D, 2).
+        traces (E_traced, steps + 1, N_TRACE) and (E_traced, steps + 1, D, 4) (disc ``x, y, vx,
+        vy``).
     """
     short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
     name = f"run_episodes_{short[0]}_{short[1]}"
     touching = dict(vars(contact), crowd_disc_at=crowd_model.disc_at,
                     crowd_speed_bound=crowd_model.speed_bound)  # fmt: skip
-    for template in (contact._gap, contact._contact_with, contact._first_contact):
+    for template in (contact._gap, contact._contact_with, contact._first_contact,
+                     contact._attribute_contact):  # fmt: skip
         touching[template.__name__] = jit(
             _bind(template, touching, f"{template.__name__}_{short[1]}")
         )
     bound = dict(
         _run_episodes.__globals__,
         first_contact=touching["_first_contact"],
+        attribute_contact=touching["_attribute_contact"],
         controller_workspace=controller.workspace,
         controller_observe=controller.observe,
         controller_decide=controller.decide,
@@ -228,6 +247,7 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         crowd_place=crowd_model.place,
         crowd_advance=crowd_model.advance,
         crowd_react=crowd_model.react,
+        crowd_separation_tracked=crowd_model.SEPARATION_TRACKED,
         crowd_max_speed=crowd_model.max_speed,
     )
     episode = jit(_bind(_run_episode, bound, f"{name}_one"))

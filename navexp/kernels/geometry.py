@@ -57,8 +57,8 @@ def ray_segment_distance(ox, oy, dx, dy, ax, ay, bx, by):
 
 
 @jit
-def point_segment_distance(px, py, ax, ay, bx, by):
-    """Euclidean distance from point ``p`` to the segment ``[a, b]``."""
+def nearest_on_segment(px, py, ax, ay, bx, by):
+    """The point of the segment ``[a, b]`` nearest to ``p``."""
     ex = bx - ax
     ey = by - ay
     len2 = ex * ex + ey * ey
@@ -66,6 +66,13 @@ def point_segment_distance(px, py, ax, ay, bx, by):
     if len2 > 0.0:
         s = ((px - ax) * ex + (py - ay) * ey) / len2
         s = min(1.0, max(0.0, s))
-    qx = ax + s * ex - px
-    qy = ay + s * ey - py
+    return ax + s * ex, ay + s * ey
+
+
+@jit
+def point_segment_distance(px, py, ax, ay, bx, by):
+    """Euclidean distance from point ``p`` to the segment ``[a, b]``."""
+    nx, ny = nearest_on_segment(px, py, ax, ay, bx, by)
+    qx = nx - px
+    qy = ny - py
     return math.sqrt(qx * qx + qy * qy)

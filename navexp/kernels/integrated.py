@@ -224,6 +224,52 @@ def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, 
 
 
 @jit
+def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
+    """Steps 1-3 of the law: ``(desired, target, turn)``, the heading to steer for and the
+    target's direction (rad, relative to ``theta``), or ``turn = +-U_max`` when the
+    ``turn`` fallback decides (then ``desired`` is NaN). When the target is not free,
+    ``ws``'s ``blocked`` holds the blocked set on return."""
+    ranges, diff, blocked, offsets, beam_cos, beam_sin = ws
+    max_range = setup.sensor.range
+    fov = setup.sensor.fov
+    look_ahead = p.look_ahead
+    d_safe = p.d_safe
+    u_max = setup.robot.max_turn_rate
+    dist = math.hypot(target_x - x, target_y - y)
+    target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
+    in_view = abs(target_rel) <= 0.5 * fov
+    length = min(look_ahead, dist)
+    if in_view and heading_is_free(
+        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
+    ):
+        return target_rel, target_rel, 0.0
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked)
+    k = choose_free_heading(target_rel, offsets, blocked)
+    if k >= 0:
+        return offsets[k], target_rel, 0.0
+    if p.fallback == FALLBACK_TURN:
+        left = 0.0
+        n_left = 0
+        right = 0.0
+        n_right = 0
+        for j in range(offsets.shape[0]):
+            if offsets[j] > 0.0:
+                left += ranges[j]
+                n_left += 1
+            elif offsets[j] < 0.0:
+                right += ranges[j]
+                n_right += 1
+        mean_left = left / max(n_left, 1)
+        mean_right = right / max(n_right, 1)
+        return math.nan, target_rel, u_max if mean_left >= mean_right else -u_max
+    best = 0
+    for j in range(ranges.shape[0]):
+        if ranges[j] > ranges[best]:
+            best = j
+    return offsets[best], target_rel, 0.0
+
+
+@jit
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
@@ -242,46 +288,11 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         nothing is hit), scratch ``diff`` (K + 1,) and ``blocked`` (K,), the beam
         ``offsets`` relative to the heading (rad) and their cosines and sines.
     """
-    ranges, diff, blocked, offsets, beam_cos, beam_sin = ws
-    max_range = setup.sensor.range
-    fov = setup.sensor.fov
-    look_ahead = p.look_ahead
-    d_safe = p.d_safe
+    desired_rel, target_rel, turn = desired_heading(p, setup, x, y, theta, target_x, target_y,
+                                                    ws)  # fmt: skip
+    if turn != 0.0:
+        return turn
     u_max = setup.robot.max_turn_rate
-    dist = math.hypot(target_x - x, target_y - y)
-    target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
-    in_view = abs(target_rel) <= 0.5 * fov
-    length = min(look_ahead, dist)
-    if in_view and heading_is_free(
-        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
-    ):
-        desired_rel = target_rel
-    else:
-        blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked)
-        k = choose_free_heading(target_rel, offsets, blocked)
-        if k >= 0:
-            desired_rel = offsets[k]
-        elif p.fallback == FALLBACK_TURN:
-            left = 0.0
-            n_left = 0
-            right = 0.0
-            n_right = 0
-            for j in range(offsets.shape[0]):
-                if offsets[j] > 0.0:
-                    left += ranges[j]
-                    n_left += 1
-                elif offsets[j] < 0.0:
-                    right += ranges[j]
-                    n_right += 1
-            mean_left = left / max(n_left, 1)
-            mean_right = right / max(n_right, 1)
-            return u_max if mean_left >= mean_right else -u_max
-        else:
-            best = 0
-            for j in range(ranges.shape[0]):
-                if ranges[j] > ranges[best]:
-                    best = j
-            desired_rel = offsets[best]
     u = min(max(p.gain * wrap_angle(desired_rel), -u_max), u_max)
     if (
         p.orbit_escape

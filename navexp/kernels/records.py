@@ -180,7 +180,10 @@ M_MEAN_ABS_TURN_RATE = 5  # rad/s
 M_STEPS = 6  # control periods executed
 M_CROWD_MIN_SEPARATION = 7  # m, min over samples of |c_i - c_j| - r_i - r_j, NaN with < 2
 M_CROWD_COLLISIONS = 8  # member-member contacts begun (pairs that came to touch)
-N_METRICS = 9
+M_CONTACT_BEARING = 9  # rad, obstacle's direction at the collision relative to the heading
+M_OBSTACLE_CLOSING_SPEED = 10  # m/s, obstacle's velocity component towards the robot then
+M_ROBOT_CLOSING_SPEED = 11  # m/s, robot's velocity component towards the obstacle then
+N_METRICS = 12
 
 # trace columns of the per-step robot trace (E, steps + 1, N_TRACE)
 T_X = 0

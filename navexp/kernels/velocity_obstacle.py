@@ -217,6 +217,64 @@ def _candidate_rate(j, m, u_max):
 
 
 @jit
+def reachable(p, setup, x, y, seed, step, ws):
+    """The observed discs that could come within reach inside the horizon (distance
+    culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
+    ``work`` (``x, y, vx, vy, r + d_safe``); their number."""
+    discs, work, _, _, count = ws
+    speed = setup.robot.speed
+    horizon = p.horizon
+    noise = p.velocity_noise_std
+    n = 0
+    for i in range(count[0]):
+        px = discs[i, 0] - x
+        py = discs[i, 1] - y
+        ovx = discs[i, 2]
+        ovy = discs[i, 3]
+        if noise > 0.0:
+            ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
+            ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
+        reach = discs[i, 4] + p.d_safe
+        if (
+            math.sqrt(px * px + py * py) - reach
+            > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
+        ):
+            continue  # cannot come within reach inside the horizon
+        work[n, 0] = px
+        work[n, 1] = py
+        work[n, 2] = ovx
+        work[n, 3] = ovy
+        work[n, 4] = reach
+        n += 1
+    return n
+
+
+@jit
+def first_collision(work, n, vx, vy, horizon):
+    """The first time (s) the robot moving at ``(vx, vy)`` collides with one of the ``n``
+    reachable discs of ``work`` within the horizon; inf if none."""
+    t_min = math.inf
+    for i in range(n):
+        t_min = min(t_min, time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2],
+                                             vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
+    return t_min
+
+
+@jit
+def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
+    """Every candidate's first time to collision within the horizon into ``out`` (s, inf
+    when free): what :func:`decide` weighs, for replays (after :func:`observe`)."""
+    work = ws[1]
+    n = reachable(p, setup, x, y, seed, step, ws)
+    m = p.candidates
+    for j in range(m):
+        u = _candidate_rate(j, m, setup.robot.max_turn_rate)
+        vx = setup.robot.speed * math.cos(theta + u * setup.sim.dt)
+        vy = setup.robot.speed * math.sin(theta + u * setup.sim.dt)
+        out[j] = first_collision(work, n, vx, vy, p.horizon)
+
+
+@jit
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
 
@@ -241,36 +299,12 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         obstacles that can be reached within the horizon, relative to the robot.
     """
     discs, work, cand_d, cand_done, count = ws
-    n_discs = count[0]
     speed = setup.robot.speed
     u_max = setup.robot.max_turn_rate
     dt = setup.sim.dt
     horizon = p.horizon
-    d_safe = p.d_safe
-    noise = p.velocity_noise_std
     m = p.candidates
-    # obstacles that could come within reach inside the horizon (distance culling)
-    n = 0
-    for i in range(n_discs):
-        px = discs[i, 0] - x
-        py = discs[i, 1] - y
-        ovx = discs[i, 2]
-        ovy = discs[i, 3]
-        if noise > 0.0:
-            ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
-            ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
-        reach = discs[i, 4] + d_safe
-        if (
-            math.sqrt(px * px + py * py) - reach
-            > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
-        ):
-            continue  # cannot come within reach inside the horizon
-        work[n, 0] = px
-        work[n, 1] = py
-        work[n, 2] = ovx
-        work[n, 3] = ovy
-        work[n, 4] = reach
-        n += 1
+    n = reachable(p, setup, x, y, seed, step, ws)
     target = math.atan2(target_y - y, target_x - x)
     for j in range(m):
         cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
@@ -299,10 +333,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         u = _candidate_rate(j, m, u_max)
         vx = speed * math.cos(theta + u * dt)
         vy = speed * math.sin(theta + u * dt)
-        t_min = math.inf
-        for i in range(n):
-            t_min = min(t_min, time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2],
-                                                 vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
+        t_min = first_collision(work, n, vx, vy, horizon)
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
             best, best_t = j, t_min
     return _candidate_rate(best, m, u_max)

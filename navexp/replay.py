@@ -1,0 +1,137 @@
+"""One stored episode again: found in its study, re-simulated from its part's stored config,
+checked against its stored row, with its per-step traces for an animation.
+
+The re-simulation runs the same kernel on the same seed as the study did, so the
+row must come out identical (every metric, bit for bit); :func:`replay` raises
+:class:`ReplayMismatch` otherwise (stale code, another machine's numerics).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+
+from navexp.batch import _trace_frames, batch_kernel, episode_frame, run_chunk, sample_chunk
+from navexp.config import Config, config_from_dict, flatten, max_steps, validate
+from navexp.errors import StudyError
+from navexp.kernels import records as R
+from navexp.scenarios import build_scenario
+from navexp.store import METRIC_COLUMNS, code_fingerprint, read_metadata
+
+REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
+CHECKED = ("seed", *(name for name, _ in METRIC_COLUMNS))
+
+
+class ReplayMismatch(RuntimeError):
+    """The re-simulated row differs from the stored one (not bad input: a real problem)."""
+
+
+@dataclass
+class Replay:
+    """A re-simulated episode.
+
+    Attributes
+    ----------
+    cfg : Config
+        The run, from the part's metadata.
+    row : pandas.Series
+        The stored row (identical to the re-simulated one).
+    robot, obstacles : pandas.DataFrame
+        Per-step traces (as ``run_batch_with_traces`` writes them).
+    chunk : navexp.batch.Chunk
+        The kernel inputs of the episode (walls, discs, groups).
+    """
+
+    cfg: Config
+    row: pd.Series
+    robot: pd.DataFrame
+    obstacles: pd.DataFrame
+    chunk: object
+
+
+def _matches(row: pd.Series, key: str, value) -> bool:
+    have = row.get(key)
+    if isinstance(value, float | int) and not isinstance(value, bool) and have is not None:
+        return math.isclose(float(have), float(value), rel_tol=1e-12, abs_tol=0.0)
+    return str(have) == str(value)
+
+
+def locate(
+    study_dir: str | Path, episode: int, where: dict | None = None
+) -> list[tuple[Config, pd.Series]]:
+    """The runs of a study that hold ``episode`` and match ``where`` (column -> value;
+    ``controller`` and ``scenario`` are names), one per controller.
+
+    Raises
+    ------
+    StudyError
+        No such study or episode, or the episode exists at several sweep points and
+        ``where`` does not say which (the message names the keys that tell them apart).
+    """
+    folder = Path(study_dir)
+    parts = sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
+    if not parts:
+        raise StudyError(f"{folder}: no such study (no part files)")
+    found, largest, stale = [], -1, 0
+    for part in parts:
+        if read_metadata(part).get("navexp.fingerprint", "").split("-")[0] != code_fingerprint():
+            stale += 1  # computed by other code: its rows cannot be reproduced
+            continue
+        rows = pq.read_table(part, filters=[("episode", "=", int(episode))]).to_pandas()
+        largest = max(largest, pq.read_metadata(part).num_rows - 1)
+        if rows.empty or not all(_matches(rows.iloc[0], k, v) for k, v in (where or {}).items()):
+            continue
+        meta = json.loads(read_metadata(part)["navexp.config"])
+        found.append((validate(config_from_dict(meta)), rows.iloc[0]))
+    if not found:
+        what = f" with {', '.join(f'{k}={v}' for k, v in where.items())}" if where else ""
+        left_out = f"; {stale} part(s) by other navexp code left out" if stale else ""
+        raise StudyError(f"episode={episode}: not in {folder}{what} (its parts hold episodes "
+                         f"0-{largest}{left_out})")  # fmt: skip
+    points = {}
+    for cfg, row in found:
+        flat = {k: v for k, v in flatten(cfg).items() if not k.startswith("controller")}
+        points.setdefault(json.dumps(flat, sort_keys=True, default=str), []).append((cfg, row))
+    if len(points) > 1:
+        flats = [json.loads(k) for k in points]
+        differ = sorted(k for k in flats[0] if len({json.dumps(f.get(k)) for f in flats}) > 1)
+        raise StudyError(f"episode={episode}: exists at {len(points)} sweep points of {folder}; "
+                         f"name one with {', '.join(differ)}")  # fmt: skip
+    return sorted(next(iter(points.values())), key=lambda run: run[0].controller.name)
+
+
+def replay(cfg: Config, stored: pd.Series) -> Replay:
+    """Re-simulate ``stored``'s episode of ``cfg`` with full traces; its row must equal the
+    stored one (:class:`ReplayMismatch` names the columns that differ)."""
+    episode = int(stored["episode"])
+    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    bk = batch_kernel(cfg, scenario)
+    chunk = sample_chunk(cfg, scenario, np.array([episode], dtype=np.int64))
+    steps = max_steps(cfg)
+    outcome = np.empty(1, dtype=np.int64)
+    metrics = np.empty((1, R.N_METRICS))
+    trace_r = np.full((1, steps + 1, R.N_TRACE), np.nan)
+    trace_o = np.full((1, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
+    run_chunk(bk, chunk, outcome, metrics, trace_r, trace_o)
+    row = episode_frame(cfg, outcome, metrics, chunk.seeds, np.array([episode])).iloc[0]
+    differ = [c for c in CHECKED if not _same(row[c], stored[c])]
+    if differ:
+        raise ReplayMismatch(
+            f"episode {episode} of {cfg.controller.name}: the re-simulation differs from the "
+            f"stored row in {', '.join(f'{c} ({row[c]!r} vs stored {stored[c]!r})' for c in differ)}"
+        )
+    robot, obstacles = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
+    robot["episode"] = obstacles["episode"] = episode
+    return Replay(cfg, stored, robot, obstacles, chunk)
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b

@@ -1,0 +1,42 @@
+"""Paired comparison of the controllers of a study on the same episodes.
+
+    python pipelines/compare.py study=quickstart
+    python pipelines/compare.py study=crowdnav baseline=integrated
+
+Writes <study_dir>/_reports/paired.csv and paired.md, the figure `paired` under
+<study_dir>/_figures/, and prints the table (statistics: navexp.paired).
+"""
+
+import sys
+
+import hydra
+from omegaconf import DictConfig
+from tqdm import tqdm
+
+from navexp.figures import paired_figure, save_figures
+from navexp.hydra_store import one_line_errors, run_cli
+from navexp.paired import markdown, paired_table, point_columns, report_dir
+from navexp.store import read_study
+
+
+@hydra.main(config_path="../conf", config_name="compare", version_base="1.3")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    df = read_study(cfg.study_dir)
+    points = df.groupby(point_columns(df), dropna=False).ngroups
+    with tqdm(total=points, desc="paired points", unit="point", delay=2.0) as bar:
+        table, unpaired = paired_table(df, cfg.baseline, progress=bar.update)
+    out = report_dir(cfg.study_dir)
+    table.to_csv(out / "paired.csv", index=False)
+    text = markdown(table, unpaired)
+    (out / "paired.md").write_text(text)
+    print(text)
+    swept = [c for c in point_columns(df) if c != "scenario"]
+    x = cfg.x or (swept[0] if swept else "scenario")
+    paths = save_figures({"paired": paired_figure(table, x)}, cfg.study_dir, tuple(cfg.formats))
+    for path in [out / "paired.csv", out / "paired.md", *paths]:
+        print(f"navexp: wrote {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))

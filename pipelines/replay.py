@@ -1,0 +1,65 @@
+"""Re-simulate one stored episode, check it against its row, and animate it.
+
+    python pipelines/replay.py study=quickstart episode=267
+    python pipelines/replay.py study=quickstart episode=267 controller=vo scenario.density=0.1
+
+Run keys on the command line (controller, scenario.density, ...) pick the sweep
+point; without controller= both controllers' episodes go side by side. Writes
+<study_dir>/_replays/episode-N-<controllers>-<part>.gif (and .mp4 with
+formats=[gif,mp4] where ffmpeg is found).
+"""
+
+import sys
+from pathlib import Path
+
+import hydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+from tqdm import tqdm
+
+from navexp.animation import animate, formats_available
+from navexp.errors import ConfigError
+from navexp.hydra_store import one_line_errors, run_cli
+from navexp.replay import REPLAY_DIR, locate, replay
+from navexp.store import part_key
+
+OWN_KEYS = {"study", "study_dir", "episode", "fps", "formats"}
+
+
+def point_filter(cfg: DictConfig) -> dict:
+    """The run keys given on the command line, as row columns and their values."""
+    where = {}
+    for override in HydraConfig.get().overrides.task:
+        key = override.split("=", 1)[0].lstrip("+~")
+        if key in OWN_KEYS or key.startswith("hydra"):
+            continue
+        value = OmegaConf.select(cfg, f"{key}.name" if key in ("controller", "scenario") else key)
+        where[key] = value
+    return where
+
+
+@hydra.main(config_path="../conf", config_name="replay", version_base="1.3")
+@one_line_errors
+def main(cfg: DictConfig) -> None:
+    if cfg.episode is None:
+        raise ConfigError("episode=N: which episode to replay (missing)")
+    runs = locate(cfg.study_dir, int(cfg.episode), point_filter(cfg))
+    replays = []
+    for run_cfg, row in runs:
+        rep = replay(run_cfg, row)
+        print(f"navexp: {run_cfg.controller.name} episode {int(row.episode)}: {row.outcome}, "
+              f"{int(row.steps)} steps, min clearance {row.min_clearance:.3f} m (re-simulated: "
+              "identical to the stored row)")  # fmt: skip
+        replays.append(rep)
+    names = "-".join(r.cfg.controller.name for r in replays)
+    stem = f"episode-{int(cfg.episode)}-{names}-{part_key(replays[0].cfg)[:8]}"
+    frames = max(len(r.robot) for r in replays)
+    for fmt in formats_available(cfg.formats):
+        path = Path(cfg.study_dir) / REPLAY_DIR / f"{stem}.{fmt}"
+        with tqdm(total=frames, desc=f"frames ({fmt})", unit="frame", delay=2.0) as bar:
+            animate(replays, path, cfg.fps, bar.update)
+        print(f"navexp: wrote {path}")
+
+
+if __name__ == "__main__":
+    sys.exit(run_cli(main))

@@ -1,0 +1,94 @@
+"""Paired comparisons (navexp.paired, pipelines/compare.py) on hand-checked examples."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from test_pipelines import run_cli
+
+from navexp import paired
+
+
+def study_rows(pattern, controller_names=("integrated", "vo"), **columns):
+    """Rows of two controllers on the same episodes: ``pattern`` lists (count, other
+    succeeded, baseline succeeded)."""
+    other, base = [], []
+    for count, a, b in pattern:
+        other += [a] * count
+        base += [b] * count
+    n = len(other)
+    frames = []
+    for name, success in zip(controller_names, (other, base), strict=True):
+        success = np.array(success)
+        frames.append(pd.DataFrame({
+            "controller": name, "scenario": "crowd", "episode": np.arange(n),
+            "seed": np.arange(n) + 100, "success": success, "collision": ~success,
+            "time_to_goal": np.where(success, 10.0, np.nan),
+            "path_efficiency": np.where(success, 0.9, np.nan), **columns}))  # fmt: skip
+    return pd.concat(frames, ignore_index=True)
+
+
+def test_paired_rate_difference_matches_agresti():
+    # Agresti, An Introduction to Categorical Data Analysis (2007), Table 8.1: approval
+    # of the Prime Minister in two surveys of the same 1,600 people (794 approve both
+    # times, 150 first only, 86 second only, 570 neither): difference 0.59 - 0.55 = 0.04,
+    # 95% interval (0.021, 0.059)
+    df = study_rows([(794, True, True), (150, True, False), (86, False, True),
+                     (570, False, False)])  # fmt: skip
+    table, unpaired = paired.paired_table(df, "vo")
+    row = table.iloc[0]
+    assert row["pairs"] == 1600 and unpaired.empty
+    assert row["success_rate"] == pytest.approx(0.59) and row["success_rate_base"] == 0.55
+    assert row["success_diff"] == pytest.approx(0.04)
+    assert (round(row["success_diff_low"], 3), round(row["success_diff_high"], 3)) == (0.021, 0.059)
+    assert (row["success_only"], row["success_only_base"]) == (150, 86)
+    assert row["success_mcnemar_p"] < 1e-4  # McNemar's z^2 = 17.36
+
+
+def test_exact_mcnemar_on_a_small_table():
+    # 1 discordant pair one way, 9 the other: two-sided p = 2 (1 + 10) / 2^10 = 22 / 1024
+    b, c, p = paired.mcnemar_exact(np.array([True] + [False] * 9), np.array([False] + [True] * 9))
+    assert (b, c) == (1, 9)
+    assert p == pytest.approx(22 / 1024, rel=1e-12)
+    assert paired.mcnemar_exact(np.array([True, False]), np.array([True, False]))[2] == 1.0
+
+
+def test_paired_t_interval_of_a_measure():
+    # differences 1, 2, 3: mean 2, s = 1, t(2, 0.975) = 4.3027: 2 +- 4.3027 / sqrt(3)
+    mean, low, high = paired.mean_interval(np.array([1.0, 2.0, 3.0]))
+    assert mean == 2.0
+    assert (low, high) == pytest.approx((2 - 4.302653 / 3**0.5, 2 + 4.302653 / 3**0.5), abs=1e-6)
+
+
+def test_points_without_a_partner_are_listed():
+    both = study_rows([(5, True, False)], **{"scenario.density": 0.02})
+    lone = study_rows([(4, True, True)], **{"scenario.density": 0.05})
+    lone = lone[lone.controller == "integrated"]
+    table, unpaired = paired.paired_table(pd.concat([both, lone]), "vo")
+    assert list(table["scenario.density"]) == [0.02]
+    assert unpaired.to_dict("records") == [{"scenario": "crowd", "scenario.density": 0.05,
+        "controller": "integrated", "episodes": 4, "reason": "no vo rows at this point"}]  # fmt: skip
+
+
+def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path):
+    run_cli("simulate.py", "debug=smoke", "controller=vo", f"study_dir={tmp_path / 'one'}")
+    for study in (tmp_path / "one", tmp_path / "none"):
+        proc = run_cli("compare.py", f"study_dir={study}", check=False)
+        assert proc.returncode == 2, proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
+    assert "needs two" in run_cli("compare.py", f"study_dir={tmp_path / 'one'}",
+                                  check=False).stderr  # fmt: skip
+
+
+def test_compare_writes_the_report_and_the_figure(tmp_path):
+    study = tmp_path / "s"
+    run_cli("simulate.py", "-m", "debug=smoke", "controller=integrated,vo",
+            "scenario.density=0.02,0.05", f"study_dir={study}",
+            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    proc = run_cli("compare.py", f"study_dir={study}")
+    table = pd.read_csv(study / "_reports" / "paired.csv")
+    assert list(table["scenario.density"]) == [0.02, 0.05]
+    assert (table["pairs"] == 4).all()  # debug=smoke: 4 episodes a point
+    assert "success_mcnemar_p" in (study / "_reports" / "paired.md").read_text()
+    assert (study / "_figures" / "paired.png").is_file()
+    assert "success_diff" in proc.stdout

@@ -1,0 +1,64 @@
+"""Replays: a stored episode re-simulated from its part reproduces its row exactly, and
+its animation has one frame per saved step."""
+
+import glob
+
+import numpy as np
+import pytest
+from PIL import Image
+from test_pipelines import run_cli
+
+from navexp.batch import run_batch
+from navexp.config import config_from_dict, validate
+from navexp.replay import ReplayMismatch, locate, replay
+
+SCENARIOS = [
+    {"name": "crowd", "density": 0.1},
+    {"name": "crowd", "crowd_model": "orca", "robot_visible": True},
+    {"name": "crowd", "crowd_model": "social_force", "walls": "corridor"},
+    {"name": "groups", "walls": "corridor"},
+    {"name": "pedestrians", "dataset": "zara1"},
+    {"name": "pedestrians", "dataset": "eth", "crowd_model": "orca", "robot_visible": True},
+    {"name": "circle_crossing"},
+    {"name": "square_crossing", "crowd_model": "social_force", "humans": 8},
+]
+
+
+@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda s: "-".join(map(str, s.values())))
+def test_replay_reproduces_stored_rows_exactly(controller, scenario):
+    cfg = validate(config_from_dict({"controller": {"name": controller}, "scenario": scenario,
+                                     "sim": {"episodes": 24, "max_time": 40.0,
+                                             "progress": False}}))  # fmt: skip
+    rows = run_batch(cfg)
+    for e in np.random.default_rng(len(str(scenario))).choice(24, 3, replace=False):
+        stored = rows.iloc[int(e)]
+        rep = replay(cfg, stored)  # raises ReplayMismatch on any difference
+        assert rep.row is stored
+        assert len(rep.robot) - stored["steps"] in (0, 1)  # no sample after an in-period contact
+
+
+def test_replay_fails_loudly_on_a_changed_row():
+    cfg = validate(config_from_dict({"sim": {"episodes": 2, "progress": False}}))
+    stored = run_batch(cfg).iloc[1].copy()
+    stored["min_clearance"] += 1e-12
+    with pytest.raises(ReplayMismatch, match="min_clearance"):
+        replay(cfg, stored)
+
+
+def test_replay_cli_animates_one_frame_per_saved_step_and_refuses_missing_episodes(tmp_path):
+    study = tmp_path / "s"
+    run_cli("simulate.py", "-m", "debug=smoke", "controller=integrated,vo", "sim.max_time=3",
+            f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    proc = run_cli("replay.py", f"study_dir={study}", "episode=2", "controller=vo")
+    assert "identical to the stored row" in proc.stdout
+    (gif,) = glob.glob(str(study / "_replays" / "episode-2-vo-*.gif"))
+    ((cfg, stored),) = locate(study, 2, {"controller": "vo"})
+    assert Image.open(gif).n_frames == len(replay(cfg, stored).robot)
+    for bad in ("episode=99", "episode=-1"):
+        proc = run_cli("replay.py", f"study_dir={study}", bad, check=False)
+        lines = proc.stderr.strip().splitlines()
+        assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+        assert lines[0].startswith("navexp: error: episode=")
+    proc = run_cli("replay.py", f"study_dir={tmp_path / 'none'}", "episode=0", check=False)
+    assert proc.returncode == 2 and "no such study" in proc.stderr
