@@ -1,7 +1,8 @@
 # pipelines/compare.py: paired comparison of the controllers of one study.
 study: quickstart
 study_dir: outputs/studies/${study}
-baseline: vo         # the controller the others are compared with
+by: controller       # the column whose values are paired (e.g. controller.heading_rule)
+baseline: vo         # the value the others are compared with
 x: null              # swept parameter on the figure's x axis; null: the first one found
 formats: [png, pdf]
 

@@ -56,6 +56,9 @@ class IntegratedControllerConfig(ConfigGroup):
     gain: float | None = None  # k, 1/s, turn-law gain; None means 1 / sim.dt
     fallback: str = "longest_range"  # when nothing is free: longest_range | turn
     orbit_escape: bool = True  # go straight while the free target is inside the turning circle
+    heading_rule: str = (
+        "nearest"  # step 3 when the target is blocked: nearest | keep_side | reachable
+    )
 
     def check(self, run: Config) -> None:
         rng = run.sensor.range
@@ -65,12 +68,15 @@ class IntegratedControllerConfig(ConfigGroup):
         require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
         require(self.fallback in integrated.FALLBACKS, "controller.fallback", self.fallback,
                  f"one of {tuple(integrated.FALLBACKS)}")  # fmt: skip
+        require(self.heading_rule in integrated.HEADING_RULES, "controller.heading_rule",
+                self.heading_rule, f"one of {tuple(integrated.HEADING_RULES)}")  # fmt: skip
 
     def kernel_params(self, run: Config) -> np.ndarray:
         """The kernel's record (the gain in effect, enums as their codes)."""
         return record(integrated.PARAMS, d_safe=self.d_safe, look_ahead=self.look_ahead,
                       gain=effective_gain(run), fallback=integrated.FALLBACKS[self.fallback],
-                      orbit_escape=self.orbit_escape)  # fmt: skip
+                      orbit_escape=self.orbit_escape,
+                      heading_rule=integrated.HEADING_RULES[self.heading_rule])  # fmt: skip
 
 
 @dataclass(frozen=True)

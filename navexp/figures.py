@@ -269,12 +269,12 @@ def save_figures(figures: dict, study_dir: str | Path, formats=("png", "pdf")) -
     return paths
 
 
-def paired_figure(table: pd.DataFrame, x: str):
+def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
     """Paired success difference (other minus baseline) with its 95% interval against
-    ``x``, one line per controller and combination of the other point columns."""
+    ``x``, one line per value of ``by`` and combination of the other point columns."""
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    others = [c for c in table.columns[: table.columns.get_loc("controller")] if c != x]
-    for key, rows in table.groupby(["controller", *others], dropna=False):
+    others = [c for c in table.columns[: table.columns.get_loc(by)] if c != x]
+    for key, rows in table.groupby([by, *others], dropna=False):
         key = key if isinstance(key, tuple) else (key,)
         label = ", ".join([f"{key[0]} - {rows['baseline'].iloc[0]}"] +
                           [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)])  # fmt: skip

@@ -34,11 +34,13 @@ OUTCOMES = ("success", "collision")
 MEASURES = ("time_to_goal", "path_efficiency")
 
 
-def point_columns(df: pd.DataFrame) -> list[str]:
+def point_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
     """The columns that tell sweep points apart: the scenario and every parameter that
-    is not the controller's and varies in the study."""
-    swept = [c for c in swept_parameters(df) if c != "scenario"]
-    return ["scenario", *[c for c in swept if not c.startswith("controller.")]]
+    varies in the study but ``by`` (and, when pairing controllers, their own keys)."""
+    swept = [c for c in swept_parameters(df) if c not in ("scenario", by)]
+    if by == "controller":
+        swept = [c for c in swept if not c.startswith("controller.")]
+    return ["scenario", *swept]
 
 
 def report_dir(study_dir) -> Path:
@@ -89,18 +91,21 @@ def compare_pairs(other: pd.DataFrame, base: pd.DataFrame) -> dict[str, float]:
     return out
 
 
-def paired_table(df: pd.DataFrame, baseline: str = "vo",
-                 progress=None) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
-    """Paired statistics of every other controller against ``baseline``, per sweep point.
+def paired_table(df: pd.DataFrame, baseline="vo", progress=None,
+                 by: str = "controller") -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """Paired statistics of every other value of ``by`` against ``baseline``, per sweep point.
 
     Parameters
     ----------
     df : pandas.DataFrame
         A study's rows (:func:`navexp.store.read_study`).
-    baseline : str
-        The controller the others are compared with.
+    baseline : str or value
+        The controller (or value of ``by``) the others are compared with.
     progress : callable, optional
         Called with 1 after each point.
+    by : str
+        The column whose values are paired: ``controller``, or a parameter such as
+        ``controller.heading_rule`` (variants of one controller on the same episodes).
 
     Returns
     -------
@@ -113,37 +118,48 @@ def paired_table(df: pd.DataFrame, baseline: str = "vo",
     StudyError
         The study does not hold ``baseline`` and another controller.
     """
-    controllers = sorted(df["controller"].unique())
-    if baseline not in controllers:
-        raise StudyError(f"baseline={baseline!r}: the study holds controller(s) "
-                         f"{', '.join(controllers)} only")  # fmt: skip
-    others = [c for c in controllers if c != baseline]
+    if by not in df:
+        raise StudyError(f"by={by!r}: not a column of the study")
+    values = sorted(df[by].dropna().unique(), key=str)
+    baseline = _as_value(baseline, values)
+    if baseline not in values:
+        raise StudyError(f"baseline={baseline!r}: the study's {by} takes only "
+                         f"{', '.join(map(str, values))}")  # fmt: skip
+    others = [v for v in values if v != baseline]
     if not others:
-        raise StudyError(f"the study holds one controller ({baseline}): a paired comparison "
+        raise StudyError(f"the study holds one {by} ({baseline}): a paired comparison "
                          "needs two")  # fmt: skip
-    keys = point_columns(df)
+    keys = point_columns(df, by)
     rows, unpaired = [], []
     for point, group in df.groupby(keys, dropna=False, sort=True):
         point = dict(zip(keys, point if isinstance(point, tuple) else (point,), strict=True))
-        base = group[group["controller"] == baseline]
+        base = group[group[by] == baseline]
         for name in others:
-            mine = group[group["controller"] == name]
+            mine = group[group[by] == name]
             if mine.empty or base.empty:
                 missing = name if mine.empty else baseline
                 held = name if base.empty else baseline
-                unpaired.append({**point, "controller": held, "episodes": len(mine) or len(base),
+                unpaired.append({**point, by: held, "episodes": len(mine) or len(base),
                                  "reason": f"no {missing} rows at this point"})  # fmt: skip
                 continue
             stats_ = compare_pairs(mine, base)
             lost = len(mine) + len(base) - 2 * stats_["pairs"]
             if lost:
-                unpaired.append({**point, "controller": f"{name}/{baseline}", "episodes": lost,
+                unpaired.append({**point, by: f"{name}/{baseline}", "episodes": lost,
                                  "reason": "episodes without a partner (other seeds or "
                                  "episodes)"})  # fmt: skip
-            rows.append({**point, "controller": name, "baseline": baseline, **stats_})
+            rows.append({**point, by: name, "baseline": baseline, **stats_})
         if progress is not None:
             progress(1)
     return pd.DataFrame(rows), pd.DataFrame(unpaired)
+
+
+def _as_value(text, values):
+    """``text`` (from the command line) as one of ``values`` (bools and numbers too)."""
+    for v in values:
+        if str(v).lower() == str(text).lower():
+            return v
+    return text
 
 
 def markdown(table: pd.DataFrame, unpaired: pd.DataFrame, digits: int = 4) -> str:

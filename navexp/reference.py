@@ -114,9 +114,43 @@ def blocked_headings(ranges, offsets, max_range, look_ahead, d_safe, headings=No
     return blocked.any(axis=1)
 
 
+def rule_choice(free, offsets, target_rel, rule, side):
+    """Step 3's grid heading among the ``free`` indices under a heading rule (``side``: a
+    one-element list, the side ``keep_side`` holds between calls); None if none."""
+
+    def nearest(cands):
+        if not len(cands):
+            return None
+        signed = wrap(offsets[cands] - target_rel)
+        order = np.lexsort((-signed, np.abs(offsets[cands]), np.round(np.abs(signed), 9)))
+        return int(cands[order[0]])
+
+    cands = free
+    if rule == "keep_side" and side[0]:
+        on_side = free[wrap(offsets[free] - target_rel) * side[0] > 0]
+        cands = on_side if len(on_side) else free
+    elif rule == "reachable":
+        n = len(offsets)
+        k0 = max(np.flatnonzero(np.abs(offsets) <= np.abs(offsets).min() + 1e-9))
+        if k0 in free:  # free grid headings the shorter turn reaches: never past +-pi
+            arc = {k0}
+            for step in (1, -1):
+                k = k0 + step
+                while 0 <= k < n and k in free:
+                    arc.add(k)
+                    k += step
+            cands = np.array(sorted(arc))
+    k = nearest(cands)
+    if rule == "keep_side" and not side[0] and k is not None:
+        side[0] = int(np.sign(wrap(offsets[k] - target_rel)))
+    return k
+
+
 def integrated_control(x, y, theta, target, ranges, offsets, fov, max_range, look_ahead, d_safe,
-                       u_max, gain, fallback="longest_range"):  # fmt: skip
-    """The integrated controller's turn rate from the direct blocked set (section 4)."""
+                       u_max, gain, fallback="longest_range", rule="nearest", side=None):  # fmt: skip
+    """The integrated controller's turn rate from the direct blocked set (section 4);
+    ``side`` (a one-element list) carries ``keep_side``'s commitment between calls."""
+    side = [0] if side is None else side
     ranges = np.asarray(ranges)
     offsets = np.asarray(offsets)
     dist = math.hypot(target[0] - x, target[1] - y)
@@ -129,13 +163,12 @@ def integrated_control(x, y, theta, target, ranges, offsets, fov, max_range, loo
     free_target = abs(target_rel) <= 0.5 * fov and not target_blocked
     if free_target:
         desired = target_rel
+        side[0] = 0
     else:
         blocked = blocked_headings(ranges, offsets, max_range, look_ahead, d_safe)
         free = np.flatnonzero(~blocked)
         if free.size:
-            signed = wrap(offsets[free] - target_rel)
-            order = np.lexsort((-signed, np.abs(offsets[free]), np.round(np.abs(signed), 9)))
-            desired = offsets[free[order[0]]]
+            desired = offsets[rule_choice(free, offsets, target_rel, rule, side)]
         elif fallback == "turn":
             left = ranges[offsets > 0].mean() if (offsets > 0).any() else 0.0
             right = ranges[offsets < 0].mean() if (offsets < 0).any() else 0.0
@@ -315,6 +348,7 @@ def run_episode(cfg, sample, bounds, samples=2001):
     anchors = sample.anchors.copy()
     outcome, steps, min_clear, xy = P.OUTCOME_TIMEOUT, 0, math.inf, [(x, y)]
     reached = False
+    side = [0]  # keep_side's commitment
     for step in range(max_steps(cfg) + 1):
         discs = member_discs(step * dt, anchors, sample.discs, sample.disc_group)
         d = clearance(x, y, discs[:, [0, 1, 4]], sample.walls)
@@ -334,7 +368,7 @@ def run_episode(cfg, sample, bounds, samples=2001):
             ranges = scan(x, y, theta, offsets, sen.range, discs[:, [0, 1, 4]], sample.walls)
             u = integrated_control(x, y, theta, (tx, ty), ranges, offsets, sen.fov, sen.range,
                                    c.look_ahead, c.d_safe, r.max_turn_rate, effective_gain(cfg),
-                                   c.fallback)  # fmt: skip
+                                   c.fallback, c.heading_rule, side)  # fmt: skip
         else:
             u = vo_control(x, y, theta, (tx, ty), discs, r.speed, r.max_turn_rate, dt,
                            c.horizon, c.candidates, c.d_safe)  # fmt: skip

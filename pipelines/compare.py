@@ -2,8 +2,10 @@
 
     python pipelines/compare.py study=quickstart
     python pipelines/compare.py study=crowdnav baseline=integrated
+    python pipelines/compare.py study=law by=controller.heading_rule baseline=nearest
 
-Writes <study_dir>/_reports/paired.csv and paired.md, the figure `paired` under
+Writes <study_dir>/_reports/paired.csv and paired.md (paired-<by>.* for another
+`by`), the figure `paired` under
 <study_dir>/_figures/, and prints the table (statistics: navexp.paired).
 """
 
@@ -23,18 +25,20 @@ from navexp.store import read_study
 @one_line_errors
 def main(cfg: DictConfig) -> None:
     df = read_study(cfg.study_dir)
-    points = df.groupby(point_columns(df), dropna=False).ngroups
+    points = df.groupby(point_columns(df, cfg.by), dropna=False).ngroups
     with tqdm(total=points, desc="paired points", unit="point", delay=2.0) as bar:
-        table, unpaired = paired_table(df, cfg.baseline, progress=bar.update)
+        table, unpaired = paired_table(df, cfg.baseline, progress=bar.update, by=cfg.by)
     out = report_dir(cfg.study_dir)
-    table.to_csv(out / "paired.csv", index=False)
+    name = "paired" if cfg.by == "controller" else f"paired-{cfg.by}"
+    table.to_csv(out / f"{name}.csv", index=False)
     text = markdown(table, unpaired)
-    (out / "paired.md").write_text(text)
+    (out / f"{name}.md").write_text(text)
     print(text)
-    swept = [c for c in point_columns(df) if c != "scenario"]
+    swept = [c for c in point_columns(df, cfg.by) if c != "scenario"]
     x = cfg.x or (swept[0] if swept else "scenario")
-    paths = save_figures({"paired": paired_figure(table, x)}, cfg.study_dir, tuple(cfg.formats))
-    for path in [out / "paired.csv", out / "paired.md", *paths]:
+    figure = paired_figure(table, x, cfg.by)
+    paths = save_figures({name: figure}, cfg.study_dir, tuple(cfg.formats))
+    for path in [out / f"{name}.csv", out / f"{name}.md", *paths]:
         print(f"navexp: wrote {path}")
 
 

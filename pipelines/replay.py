@@ -54,7 +54,10 @@ def main(cfg: DictConfig) -> None:
     names = "-".join(r.cfg.controller.name for r in replays)
     stem = f"episode-{int(cfg.episode)}-{names}-{part_key(replays[0].cfg)[:8]}"
     frames = max(len(r.robot) for r in replays)
-    for fmt in formats_available(cfg.formats):
+    usable = formats_available(cfg.formats)
+    for fmt in sorted(set(cfg.formats) - set(usable)):
+        print(f"navexp: {fmt} skipped: ffmpeg not found")
+    for fmt in usable:
         path = Path(cfg.study_dir) / REPLAY_DIR / f"{stem}.{fmt}"
         with tqdm(total=frames, desc=f"frames ({fmt})", unit="frame", delay=2.0) as bar:
             animate(replays, path, cfg.fps, bar.update)

@@ -33,10 +33,11 @@ def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_r
 
 
 def integrated_params(d_safe=0.5, look_ahead=3.0, gain=10.0, fallback="longest_range",
-                      orbit_escape=False):  # fmt: skip
+                      orbit_escape=False, heading_rule="nearest"):  # fmt: skip
     """An integrated-controller PARAMS record (element)."""
     return record(integrated.PARAMS, d_safe=d_safe, look_ahead=look_ahead, gain=gain,
-                  fallback=integrated.FALLBACKS[fallback], orbit_escape=orbit_escape)[0]  # fmt: skip
+                  fallback=integrated.FALLBACKS[fallback], orbit_escape=orbit_escape,
+                  heading_rule=integrated.HEADING_RULES[heading_rule])[0]  # fmt: skip
 
 
 def vo_params(candidates=21, horizon=5.0, d_safe=0.5, shape="enclosing"):

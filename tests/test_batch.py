@@ -163,20 +163,27 @@ def test_chunking_does_not_change_rows():
 
 
 @pytest.mark.parametrize(
-    "controller,scenario,walls",
+    "controller,scenario,walls,rule",
     [
-        ("integrated", "crowd", "none"),
-        ("vo", "crowd", "none"),
-        ("integrated", "groups", "corridor"),
+        ("integrated", "crowd", "none", "nearest"),
+        ("vo", "crowd", "none", None),
+        ("integrated", "groups", "corridor", "nearest"),
+        ("integrated", "crowd", "none", "keep_side"),
+        ("integrated", "groups", "corridor", "keep_side"),
+        ("integrated", "crowd", "none", "reachable"),
+        ("integrated", "groups", "corridor", "reachable"),
     ],
 )
-def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls):
+def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls, rule):
     cfg = make_config(
         controller, scenario, density=0.08, episodes=6, trace_episodes=6, max_time=30.0
     )
     cfg = dataclasses.replace(
         cfg, scenario=dataclasses.replace(cfg.scenario, walls=walls, width=8.0)
     )
+    if rule is not None:
+        cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller,
+                                                                      heading_rule=rule))  # fmt: skip
     result = run_batch_with_traces(cfg)
     scenario = build_scenario(cfg.scenario)
     seeds = episode_seeds(cfg, np.arange(6))
