@@ -56,9 +56,7 @@ class IntegratedControllerConfig(ConfigGroup):
     gain: float | None = None  # k, 1/s, turn-law gain; None means 1 / sim.dt
     fallback: str = "longest_range"  # when nothing is free: longest_range | turn
     orbit_escape: bool = True  # go straight while the free target is inside the turning circle
-    heading_rule: str = (
-        "nearest"  # step 3 when the target is blocked: nearest | keep_side | reachable
-    )
+    heading_rule: str = "reachable"  # step 3, target blocked: reachable | nearest | keep_side
 
     def check(self, run: Config) -> None:
         rng = run.sensor.range

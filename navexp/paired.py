@@ -173,13 +173,15 @@ def markdown(table: pd.DataFrame, unpaired: pd.DataFrame, digits: int = 4) -> st
                 for d, lo, hi in table[[f"{name}_diff", f"{name}_diff_low",
                                         f"{name}_diff_high"]].itertuples(index=False)
             ]  # fmt: skip
-    lines = [_markdown_rows(show, digits)]
+    lines = [markdown_rows(show, digits)]
     if len(unpaired):
-        lines += ["", "Without a partner:", "", _markdown_rows(unpaired, digits)]
+        lines += ["", "Without a partner:", "", markdown_rows(unpaired, digits)]
     return "\n".join(lines) + "\n"
 
 
-def _markdown_rows(frame: pd.DataFrame, digits: int) -> str:
+def markdown_rows(frame: pd.DataFrame, digits: int = 4) -> str:
+    """A frame as a Markdown table (floats to ``digits`` significant digits)."""
+
     def cell(v):
         if isinstance(v, float | np.floating):
             return f"{v:.3g}" if abs(v) < 1e-3 and v != 0 else f"{v:.{digits}g}"

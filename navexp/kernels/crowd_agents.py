@@ -167,6 +167,3 @@ def robot_agent(setup, x, y, theta):
     v = setup.robot.speed
     return (setup.crowd.robot_visible, x, y, v * math.cos(theta), v * math.sin(theta),
             setup.robot.radius)  # fmt: skip
-
-
-__all__ = ["GOAL_LEAVE", "GOAL_REDRAW", "GOAL_STOP"]

@@ -1,0 +1,13 @@
+# pipelines/envelope.py: the safety envelope of an integrated-controller study.
+study: law
+study_dir: outputs/studies/${study}
+by: controller.heading_rule  # one panel column per value
+scenario: crowd      # the scenario whose rows are drawn
+formats: [png, pdf]
+
+hydra:
+  run:
+    dir: outputs/runs/envelope-${study}/${now:%Y-%m-%d_%H-%M-%S}
+  output_subdir: null
+  job:
+    chdir: false
