@@ -35,7 +35,7 @@ def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **
     """The kernel's turn rate on a given scan (records and workspace built here)."""
     beams = len(offsets)
     ws = (ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_), offsets,
-          np.cos(offsets), np.sin(offsets))  # fmt: skip
+          np.cos(offsets), np.sin(offsets), np.zeros(1, np.int64))  # fmt: skip
     return decide(integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty,
                   1, 0, ws)  # fmt: skip
 

@@ -389,7 +389,7 @@ def test_reactive_rows_same_for_one_and_two_threads(scenario):
     numba.set_num_threads(2)
     two = run_batch(cfg)
     pd.testing.assert_frame_equal(one, two)
-    assert one.outcome.nunique() > 1  # episodes that differ: a mix-up would show
+    assert one.steps.nunique() > 1  # episodes that differ: a mix-up would show
 
 
 def test_crowd_columns_agree_with_the_traced_positions():

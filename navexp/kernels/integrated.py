@@ -48,16 +48,18 @@ import math
 import numpy as np
 
 from navexp.kernels.geometry import TWO_PI, wrap_angle
+from navexp.kernels.heading_rules import (
+    HEADING_RULES,
+    TIE_EPS,
+    choose_free_heading,
+    rule_heading,
+)
 from navexp.kernels.jit import jit
 from navexp.kernels.sensing import corrupt_scan, scan_exact
 
 FALLBACK_LONGEST_RANGE = 0
 FALLBACK_TURN = 1
 FALLBACKS = {"longest_range": FALLBACK_LONGEST_RANGE, "turn": FALLBACK_TURN}
-RULE_NEAREST = 0
-RULE_KEEP_SIDE = 1
-RULE_REACHABLE = 2
-HEADING_RULES = {"nearest": RULE_NEAREST, "keep_side": RULE_KEEP_SIDE, "reachable": RULE_REACHABLE}
 
 
 PARAMS = np.dtype(
@@ -74,7 +76,6 @@ PARAMS = np.dtype(
 """The integrated controller's parameter record (:func:`navexp.kernels.records.record`)."""
 
 
-TIE_EPS = 1e-9  # rad: headings this close in distance to the target count as tied
 GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
 
 
@@ -182,117 +183,6 @@ def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe):
             elif rho * rho + length * length - 2.0 * s * length < d2:
                 return False
     return True
-
-
-@jit
-def _better(d, turn, signed, best_d, best_turn, best_side):
-    """Whether a heading ``d`` from the target (``signed``: left positive), ``turn`` from
-    the current heading, beats the best so far: nearer the target, then nearer the
-    current heading, then the left one."""
-    if d < best_d - TIE_EPS:
-        return True
-    if d <= best_d + TIE_EPS:
-        if turn < best_turn - TIE_EPS:
-            return True
-        if turn <= best_turn + TIE_EPS:
-            return signed > best_side
-    return False
-
-
-@jit
-def choose_free_heading(target_rel, offsets, blocked):
-    """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
-
-    Ties go to the heading nearer the current one, then to the left (larger angle).
-    """
-    best = -1
-    best_d = math.inf
-    best_turn = math.inf
-    best_side = -math.inf
-    for k in range(offsets.shape[0]):
-        if blocked[k]:
-            continue
-        signed = wrap_angle(offsets[k] - target_rel)
-        d = abs(signed)
-        turn = abs(offsets[k])
-        if _better(d, turn, signed, best_d, best_turn, best_side):
-            best, best_d, best_turn, best_side = k, d, turn, signed
-    return best
-
-
-@jit
-def nearest_free(target_rel, offsets, blocked, start, length, side):
-    """As :func:`choose_free_heading` among the ``length`` grid headings from index
-    ``start`` on (circularly) that lie on ``side`` of the target (+1 left, -1 right,
-    0 either); -1 if none."""
-    best = -1
-    best_d = math.inf
-    best_turn = math.inf
-    best_side = -math.inf
-    n = offsets.shape[0]
-    for m in range(length):
-        k = (start + m) % n
-        if blocked[k]:
-            continue
-        signed = wrap_angle(offsets[k] - target_rel)
-        if side != 0 and signed * side <= 0.0:
-            continue
-        d = abs(signed)
-        turn = abs(offsets[k])
-        if _better(d, turn, signed, best_d, best_turn, best_side):
-            best, best_d, best_turn, best_side = k, d, turn, signed
-    return best
-
-
-@jit
-def current_free_arc(offsets, blocked):
-    """The free headings the turn law reaches from the current heading without turning
-    across a blocked one: the run of free grid headings around the one nearest the
-    current heading (ties: the left one), as ``(start, length)`` in grid indices. The
-    law turns the shorter way (``wrap``), so the run never passes behind the robot
-    (offset +-pi). ``(-1, 0)`` when the current heading is blocked."""
-    n = offsets.shape[0]
-    k0 = 0
-    for k in range(1, n):
-        if abs(offsets[k]) <= abs(offsets[k0]) + TIE_EPS:
-            k0 = k
-    if blocked[k0]:
-        return -1, 0
-    start = k0
-    while start > 0 and not blocked[start - 1]:  # rightwards (decreasing offsets)
-        start -= 1
-    stop = k0
-    while stop < n - 1 and not blocked[stop + 1]:  # leftwards
-        stop += 1
-    return start, stop - start + 1
-
-
-@jit
-def rule_heading(p, setup, target_rel, offsets, blocked, side):
-    """Step 3 under ``p.heading_rule``: the chosen free grid heading's index, -1 if none.
-
-    ``nearest``: the free heading nearest the target. ``keep_side``: on first use
-    after the target was free, the nearest (the nearer boundary of the blocked
-    interval that holds the target) and its side is kept in ``side[0]``; while kept,
-    the nearest free heading on that side (the nearest of all if that side has none).
-    ``reachable``: the nearest among the free headings the turn reaches without crossing
-    a blocked one (:func:`current_free_arc`); the nearest of all when the current
-    heading is blocked.
-    """
-    rule = p.heading_rule
-    if rule == RULE_KEEP_SIDE and side[0] != 0:
-        k = nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], side[0])
-        if k >= 0:
-            return k
-    elif rule == RULE_REACHABLE:
-        start, length = current_free_arc(offsets, blocked)
-        if length > 0:
-            return nearest_free(target_rel, offsets, blocked, start, length, 0)
-    k = choose_free_heading(target_rel, offsets, blocked)
-    if rule == RULE_KEEP_SIDE and side[0] == 0 and k >= 0:
-        signed = wrap_angle(offsets[k] - target_rel)
-        side[0] = 1 if signed > 0.0 else (-1 if signed < 0.0 else 0)
-    return k
 
 
 @jit
@@ -408,3 +298,6 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     scan_exact(x, y, theta, beam_cos, beam_sin, sensor.fov, sensor.range, obs.x, obs.y,
                obs.radius, obs.count, obs.walls, obs.n_walls, ranges)  # fmt: skip
     corrupt_scan(ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
+
+
+__all__ = ["HEADING_RULES", "TIE_EPS", "choose_free_heading", "rule_heading"]
