@@ -24,7 +24,13 @@ def rows(rule, speed, collisions, n=10000, obstacle_closed=0):
 
 
 def test_envelope_bounds_and_split():
-    df = pd.concat([rows("nearest", 0.0, 0), rows("nearest", 0.5, 2), rows("nearest", 1.0, 30, obstacle_closed=10)])
+    df = pd.concat(
+        [
+            rows("nearest", 0.0, 0),
+            rows("nearest", 0.5, 2),
+            rows("nearest", 1.0, 30, obstacle_closed=10),
+        ]
+    )
     t = envelope_table(df).set_index("speed_ratio")
     # Wilson 95% upper bound of 0 in 10,000: z^2 / (n + z^2) = 3.8415 / 10003.8415
     assert t.loc[0.0, "collision_upper"] == pytest.approx(3.8415 / 10003.8415, rel=1e-4)

@@ -17,8 +17,9 @@ heading per beam, by a difference array). The controller:
 
 1. heads for the target when its direction is inside the field of view and free
    for a segment of length ``min(C, distance to target)``;
-2. else for the free grid heading nearest the target (ties: nearer the current
-   heading, then to the left);
+2. else for a free grid heading chosen by ``heading_rule``
+   (:mod:`navexp.kernels.heading_rules`; default ``reachable``: the nearest to the
+   target among those the turn reaches without crossing a blocked heading);
 3. else falls back (``longest_range``: the longest beam; ``turn``: full rate
    towards the side with the larger mean range);
 4. turns with the saturated law ``u = clip(k * wrap(psi* - theta), -U_max, U_max)``.
