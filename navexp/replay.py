@@ -22,7 +22,7 @@ from navexp.config import Config, config_from_dict, flatten, max_steps, validate
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
-from navexp.store import METRIC_COLUMNS, code_fingerprint, read_metadata
+from navexp.store import METRIC_COLUMNS, computed_by_this_code, read_metadata
 
 REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
 CHECKED = ("seed", *(name for name, _ in METRIC_COLUMNS))
@@ -80,7 +80,7 @@ def locate(
         raise StudyError(f"{folder}: no such study (no part files)")
     found, largest, stale = [], -1, 0
     for part in parts:
-        if read_metadata(part).get("navexp.fingerprint", "").split("-")[0] != code_fingerprint():
+        if not computed_by_this_code(part):
             stale += 1  # computed by other code: its rows cannot be reproduced
             continue
         rows = pq.read_table(part, filters=[("episode", "=", int(episode))]).to_pandas()

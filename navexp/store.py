@@ -253,10 +253,7 @@ def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.
     frames, stale = [], []
     for part in parts:
         try:
-            if (
-                read_metadata(part).get("navexp.fingerprint", "").split("-")[0]
-                != code_fingerprint()
-            ):
+            if not computed_by_this_code(part):
                 stale.append(part.name)
                 if not include_stale:
                     continue
@@ -270,6 +267,11 @@ def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.
     if not frames:
         raise StudyError(f"{folder}: no current part files (part-*.parquet) to read")
     return pd.concat(frames, ignore_index=True)
+
+
+def computed_by_this_code(part: str | os.PathLike) -> bool:
+    """Whether a part's rows come from the current navexp code (its code fingerprint)."""
+    return read_metadata(part).get("navexp.fingerprint", "").split("-")[0] == code_fingerprint()
 
 
 def read_metadata(path: str | os.PathLike) -> dict[str, str]:

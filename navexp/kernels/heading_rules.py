@@ -44,33 +44,19 @@ def choose_free_heading(target_rel, offsets, blocked):
 
     Ties go to the heading nearer the current one, then to the left (larger angle).
     """
-    best = -1
-    best_d = math.inf
-    best_turn = math.inf
-    best_side = -math.inf
-    for k in range(offsets.shape[0]):
-        if blocked[k]:
-            continue
-        signed = wrap_angle(offsets[k] - target_rel)
-        d = abs(signed)
-        turn = abs(offsets[k])
-        if _better(d, turn, signed, best_d, best_turn, best_side):
-            best, best_d, best_turn, best_side = k, d, turn, signed
-    return best
+    return nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], 0)
 
 
 @jit
 def nearest_free(target_rel, offsets, blocked, start, length, side):
-    """As :func:`choose_free_heading` among the ``length`` grid headings from index
-    ``start`` on (circularly) that lie on ``side`` of the target (+1 left, -1 right,
-    0 either); -1 if none."""
+    """As :func:`choose_free_heading` among the grid headings ``start``, ...,
+    ``start + length - 1`` that lie on ``side`` of the target (+1 left, -1 right, 0
+    either); -1 if none."""
     best = -1
     best_d = math.inf
     best_turn = math.inf
     best_side = -math.inf
-    n = offsets.shape[0]
-    for m in range(length):
-        k = (start + m) % n
+    for k in range(start, start + length):
         if blocked[k]:
             continue
         signed = wrap_angle(offsets[k] - target_rel)
