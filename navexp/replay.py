@@ -106,28 +106,49 @@ def locate(
     return sorted(next(iter(points.values())), key=lambda run: run[0].controller.name)
 
 
+def resimulate(cfg: Config, stored: pd.DataFrame):
+    """Re-simulate the episodes of ``stored`` (rows of one run of ``cfg``) with full traces.
+
+    Returns
+    -------
+    (Chunk, ndarray, ndarray)
+        The episodes' kernel inputs, robot traces (E, steps + 1, N_TRACE) and disc traces
+        (E, steps + 1, D, 4), in the order of ``stored``.
+
+    Raises
+    ------
+    ReplayMismatch
+        A re-simulated row differs from its stored one (the message names the columns).
+    """
+    episodes = stored["episode"].to_numpy(np.int64)
+    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    chunk = sample_chunk(cfg, scenario, episodes)
+    steps = max_steps(cfg)
+    n = len(episodes)
+    outcome = np.empty(n, dtype=np.int64)
+    metrics = np.empty((n, R.N_METRICS))
+    trace_r = np.full((n, steps + 1, R.N_TRACE), np.nan)
+    trace_o = np.full((n, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
+    run_chunk(batch_kernel(cfg, scenario), chunk, outcome, metrics, trace_r, trace_o)
+    rows = episode_frame(cfg, outcome, metrics, chunk.seeds, episodes)
+    for i in range(n):
+        row, want = rows.iloc[i], stored.iloc[i]
+        differ = [c for c in CHECKED if not _same(row[c], want[c])]
+        if differ:
+            raise ReplayMismatch(
+                f"episode {episodes[i]} of {cfg.controller.name}: the re-simulation differs from "
+                f"the stored row in "
+                f"{', '.join(f'{c} ({row[c]!r} vs stored {want[c]!r})' for c in differ)}"
+            )
+    return chunk, trace_r, trace_o
+
+
 def replay(cfg: Config, stored: pd.Series) -> Replay:
     """Re-simulate ``stored``'s episode of ``cfg`` with full traces; its row must equal the
     stored one (:class:`ReplayMismatch` names the columns that differ)."""
-    episode = int(stored["episode"])
-    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
-    bk = batch_kernel(cfg, scenario)
-    chunk = sample_chunk(cfg, scenario, np.array([episode], dtype=np.int64))
-    steps = max_steps(cfg)
-    outcome = np.empty(1, dtype=np.int64)
-    metrics = np.empty((1, R.N_METRICS))
-    trace_r = np.full((1, steps + 1, R.N_TRACE), np.nan)
-    trace_o = np.full((1, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
-    run_chunk(bk, chunk, outcome, metrics, trace_r, trace_o)
-    row = episode_frame(cfg, outcome, metrics, chunk.seeds, np.array([episode])).iloc[0]
-    differ = [c for c in CHECKED if not _same(row[c], stored[c])]
-    if differ:
-        raise ReplayMismatch(
-            f"episode {episode} of {cfg.controller.name}: the re-simulation differs from the "
-            f"stored row in {', '.join(f'{c} ({row[c]!r} vs stored {stored[c]!r})' for c in differ)}"
-        )
+    chunk, trace_r, trace_o = resimulate(cfg, stored.to_frame().T)
     robot, obstacles = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
-    robot["episode"] = obstacles["episode"] = episode
+    robot["episode"] = obstacles["episode"] = int(stored["episode"])
     return Replay(cfg, stored, robot, obstacles, chunk)
 
 

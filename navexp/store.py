@@ -47,6 +47,9 @@ TRACE_DIR = "_traces"  # a leading "_" keeps it out of pandas.read_parquet(study
 ROW_SOURCES = ("batch.py", "config.py", "config_rules.py", "scenario_config.py", "errors.py",
                "outcome.py", "kernels", "scenarios")  # fmt: skip
 """What in navexp/ determines rows (its source is part of every part's fingerprint)."""
+FORENSIC_KERNELS = ("kernels/escape.py",)
+"""Jitted code in ROW_SOURCES that no episode runs (it searches stored episodes again):
+left out of the fingerprint; ``tests/test_layout.py`` checks that no row source imports it."""
 
 IDENTITY_COLUMNS = (
     ("study", pa.string()),
@@ -171,6 +174,8 @@ def code_fingerprint() -> str:
     for item in ROW_SOURCES:
         path = root / item
         for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            if str(file.relative_to(root)) in FORENSIC_KERNELS:
+                continue
             digest.update(str(file.relative_to(root)).encode() + b"\0" + file.read_bytes())
     return digest.hexdigest()[:16]
 

@@ -1,9 +1,11 @@
 """The safety envelope of an integrated-controller study (navexp.envelope).
 
-    python pipelines/envelope.py study=law_envelope
+    python pipelines/envelope.py study=law [escape_search=100] [escape_seed=0]
 
-Rows of `scenario` (crowd) with the default orbit escape. Writes
-<study_dir>/_reports/envelope.csv and .md, the figure `envelope` under
+Rows of `scenario` (crowd) with the default orbit escape. Up to `escape_search`
+collisions of each point (a seeded sample; all where there are fewer) are searched
+for an escape (navexp.avoidability; 0: none). Writes <study_dir>/_reports/envelope.csv
+and .md, escapes.csv (one row per searched collision), the figure `envelope` under
 <study_dir>/_figures/, and prints the points inside the envelope.
 """
 
@@ -12,7 +14,8 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from navexp.envelope import envelope_figure, envelope_table
+from navexp.avoidability import classify_study
+from navexp.envelope import envelope_figure, envelope_keys, envelope_table, with_axes
 from navexp.errors import ConfigError
 from navexp.figures import save_figures
 from navexp.hydra_store import one_line_errors, run_cli
@@ -29,8 +32,19 @@ def main(cfg: DictConfig) -> None:
         df = df[df["controller.orbit_escape"]]  # the default; the law study sweeps both
     if df.empty:
         raise ConfigError(f"scenario={cfg.scenario!r}: no rows of it in {cfg.study_dir}")
-    table = envelope_table(df)
     out = report_dir(cfg.study_dir)
+    escapes = None
+    if cfg.escape_search > 0:
+        keys = envelope_keys(with_axes(df))
+        hits = with_axes(df[df["collision"]]).sample(frac=1.0, random_state=cfg.escape_seed)
+        sample = hits.groupby(keys, dropna=False).head(cfg.escape_search)  # seeded, per point
+        escapes = classify_study(
+            cfg.study_dir, sample.drop(columns=["speed_ratio", "turning_radius"])
+        )
+        escapes.to_csv(out / "escapes.csv", index=False)
+        split = ", ".join(f"{n} {c}" for c, n in escapes["escape_class"].value_counts().items())
+        print(f"escape search: {len(escapes)} collisions: {split}")
+    table = envelope_table(df, escapes)
     table.to_csv(out / "envelope.csv", index=False)
     (out / "envelope.md").write_text(markdown_rows(table) + "\n")
     inside = table[table["inside"]]
@@ -38,7 +52,8 @@ def main(cfg: DictConfig) -> None:
     print(markdown_rows(inside))
     paths = save_figures({"envelope": envelope_figure(table, cfg.by)}, cfg.study_dir,
                          tuple(cfg.formats))  # fmt: skip
-    for path in [out / "envelope.csv", out / "envelope.md", *paths]:
+    written = [out / "envelope.csv", out / "envelope.md", *paths]
+    for path in written + ([out / "escapes.csv"] if escapes is not None else []):
         print(f"navexp: wrote {path}")
 
 

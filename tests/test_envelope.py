@@ -41,6 +41,32 @@ def test_envelope_bounds_and_split():
     envelope_figure(envelope_table(df))  # draws
 
 
+def test_collisions_split_by_escape_class():
+    df = pd.concat([rows("nearest", 0.0, 4), rows("nearest", 0.5, 30)])
+    searched = df[df["collision"]].iloc[:14].copy()  # all 4 of the static point, 10 of 30
+    searched["escape_class"] = ["unavoidable", "avoidable", "avoidable", "avoidable",
+                                *["avoidable"] * 6, *["unavoidable"] * 3, "undecided"]  # fmt: skip
+    searched["contact_time"], searched["no_return_time"] = 5.0, np.linspace(4.0, 5.0, 14)
+    t = envelope_table(df, searched).set_index("speed_ratio")
+    assert t.loc[0.0, ["searched", "avoidable", "unavoidable", "undecided"]].tolist() == [
+        4,
+        3,
+        1,
+        0,
+    ]
+    assert t.loc[0.0, "avoidable_rate"] == pytest.approx(3 / 10000)
+    # Wilson 95% upper bound of 3 in 10,000, by hand: (p + z^2/2n + z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)
+    z, n, p = 1.959964, 10000, 3 / 10000
+    upper = (p + z * z / (2 * n) + z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))) / (
+        1 + z * z / n
+    )
+    assert t.loc[0.0, "avoidable_upper"] == pytest.approx(upper, rel=1e-6)
+    assert t.loc[0.0, "avoidable_inside"] == (upper < 1e-3)
+    # a sampled point: rates scaled from the sample's shares, no bound claimed
+    assert t.loc[0.5, "unavoidable_rate"] == pytest.approx(30 / 10000 * 3 / 10)
+    assert np.isnan(t.loc[0.5, "avoidable_upper"]) and not t.loc[0.5, "avoidable_inside"]
+
+
 def test_variants_of_one_controller_pair_up():
     df = pd.concat([rows("nearest", 0.5, 30), rows("keep_side", 0.5, 10)])
     table, unpaired = paired.paired_table(df, "nearest", by="controller.heading_rule")
@@ -64,3 +90,10 @@ def test_envelope_cli_writes_table_and_figure(tmp_path):
     assert len(table) == 4 and set(table["turning_radius"]) == {1.0, 0.5}
     assert (study / "_figures" / "envelope.png").is_file()
     assert "inside the envelope" in proc.stdout
+    # every collision of the smoke points (fewer than escape_search) was searched
+    escapes = pd.read_csv(study / "_reports" / "escapes.csv")
+    assert (table["searched"] == table["collisions"]).all() and table["collisions"].sum() > 0
+    assert len(escapes) == table["collisions"].sum()
+    assert set(escapes["escape_class"]) <= {"avoidable", "unavoidable", "undecided"}
+    assert (escapes["no_return_time"] <= escapes["contact_time"] + 0.1 + 1e-9).all()
+    assert (escapes["sensed_time"] <= escapes["reference_time"] + 1e-9).all()

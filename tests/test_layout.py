@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from navexp.store import FORENSIC_KERNELS, ROW_SOURCES
+
 PACKAGE = Path(__file__).resolve().parent.parent / "navexp"
 MODULES = sorted(
     ".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
@@ -45,3 +47,34 @@ def test_no_import_inside_a_function_and_no_module_over_400_lines(path):
 
 def test_the_layout_check_finds_an_inner_import():
     assert _function_imports(ast.parse("def f():\n    import os\n")) == [2]
+
+
+def _imported_modules(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+            names.update(f"{node.module}.{alias.name}" for alias in node.names)
+    return names
+
+
+def test_no_row_source_imports_a_forensic_kernel():
+    # the forensic kernels are left out of the parts' fingerprint: were a row source to
+    # use one, rows would depend on code the fingerprint does not see
+    forensic = {"navexp." + k.removesuffix(".py").replace("/", ".") for k in FORENSIC_KERNELS}
+    sources = [p for item in ROW_SOURCES for p in
+               (sorted((PACKAGE / item).rglob("*.py")) if (PACKAGE / item).is_dir() else [PACKAGE / item])]  # fmt: skip
+    offenders = {str(p.relative_to(PACKAGE)): sorted(_imported_modules(p) & forensic)
+                 for p in sources if str(p.relative_to(PACKAGE)) not in FORENSIC_KERNELS}  # fmt: skip
+    assert {k: v for k, v in offenders.items() if v} == {}
+    assert len(sources) > 20 and forensic == {"navexp.kernels.escape"}
+
+
+def test_the_import_check_sees_both_import_forms(tmp_path):
+    path = tmp_path / "m.py"
+    path.write_text("from navexp.kernels import escape\nimport navexp.kernels.escape as e\n")
+    assert "navexp.kernels.escape" in _imported_modules(path)
+    path.write_text("import navexp.kernels.escape\n")
+    assert "navexp.kernels.escape" in _imported_modules(path)

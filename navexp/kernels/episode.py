@@ -229,17 +229,11 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     """
     short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
     name = f"run_episodes_{short[0]}_{short[1]}"
-    touching = dict(vars(contact), crowd_disc_at=crowd_model.disc_at,
-                    crowd_speed_bound=crowd_model.speed_bound)  # fmt: skip
-    for template in (contact._gap, contact._contact_with, contact._first_contact,
-                     contact._attribute_contact):  # fmt: skip
-        touching[template.__name__] = jit(
-            _bind(template, touching, f"{template.__name__}_{short[1]}")
-        )
+    first_contact, attribute_contact = contact_kernels(crowd_model)
     bound = dict(
         _run_episodes.__globals__,
-        first_contact=touching["_first_contact"],
-        attribute_contact=touching["_attribute_contact"],
+        first_contact=first_contact,
+        attribute_contact=attribute_contact,
         controller_workspace=controller.workspace,
         controller_observe=controller.observe,
         controller_decide=controller.decide,
@@ -252,6 +246,19 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     )
     episode = jit(_bind(_run_episode, bound, f"{name}_one"))
     return jit_parallel(_bind(_run_episodes, dict(bound, run_episode=episode), name))
+
+
+@functools.cache
+def contact_kernels(crowd_model: types.ModuleType):
+    """The exact-contact templates of :mod:`navexp.kernels.contact` bound to a crowd
+    model's ``disc_at`` and ``speed_bound``: ``(first_contact, attribute_contact)``."""
+    short = crowd_model.__name__.rsplit(".", 1)[-1]
+    touching = dict(vars(contact), crowd_disc_at=crowd_model.disc_at,
+                    crowd_speed_bound=crowd_model.speed_bound)  # fmt: skip
+    for template in (contact._gap, contact._contact_with, contact._first_contact,
+                     contact._attribute_contact):  # fmt: skip
+        touching[template.__name__] = jit(_bind(template, touching, f"{template.__name__}_{short}"))
+    return touching["_first_contact"], touching["_attribute_contact"]
 
 
 def _bind(template, globals_: dict, name: str) -> types.FunctionType:

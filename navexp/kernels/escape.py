@@ -1,0 +1,375 @@
+"""Escape search: could any admissible control have kept the robot clear of every obstacle?
+
+A robot state is an *inevitable collision state* (ICS; Fraichard & Asama,
+"Inevitable collision states: a step towards safer robots?", Advanced Robotics
+18(10), 2004) when every admissible future of the robot collides. Here the
+futures are searched in hindsight, with the obstacles' actual motion (the crowd
+model replayed from the episode's seed; only crowds that do not react to the
+robot, so that the robot's choice cannot change them), over a finite horizon:
+from state ``(x, y, theta)`` at step ``k0``, is there a sequence of turn rates,
+one per period, from ``controls * U_max``, that touches nothing (exact contacts,
+:mod:`navexp.kernels.contact`) until step ``k_end``, or enters the target first?
+
+The search is breadth-first over periods, the frontier being real states reached
+by real control sequences. States that fall in the same cell of
+``cell_xy`` x ``cell_xy`` x ``cell_theta`` are merged (one representative kept);
+when more than ``max_frontier`` cells survive, the cells are doubled until they
+fit. So an escape found is an escape (its trajectory was checked exactly), while
+"none found" holds up to the merging and the finite control set: the tests and
+the README measure how often a finer search changes the answer.
+
+Among static obstacles (the episode's speed bound is 0) an escape is certified
+early: a state whose full turning circle (left or right, radius ``V / U_max``)
+touches nothing can circle for ever (:func:`circle_clear`, exact).
+
+``escape_kernel(crowd_model)`` binds the crowd model and its exact-contact kernels
+(:func:`navexp.kernels.episode.contact_kernels`, the episode loop's own). It is not part
+of the episode loop: no row depends on it (``navexp.store.FORENSIC_KERNELS``).
+"""
+
+import functools
+import math
+import types
+
+import numpy as np
+from numba import prange
+
+from navexp.kernels.dubins import dubins_step, first_entry
+from navexp.kernels.episode import _bind, contact_kernels
+from navexp.kernels.geometry import point_segment_distance
+from navexp.kernels.jit import jit, jit_parallel
+from navexp.kernels.records import S_TARGET_X, S_TARGET_Y, T_THETA, T_U, T_X, T_Y, CrowdInputs
+
+# columns of the search's output (E, N_ESCAPE)
+X_ESCAPED = 0  # 1: an escape exists from the reference state; 0: none found
+X_HIT = 1  # index of the obstacle touched in the episode (discs, then walls); -1: none
+X_SENSED = 2  # first step at which that obstacle was within the scanner's range
+X_REFERENCE = 3  # the step searched from: max(sensed, contact step - lookback)
+X_END = 4  # the step an escape must reach (contact step + horizon, at most max_steps)
+X_PEAK = 5  # largest frontier (states) the search held
+X_COARSENED = 6  # times the cells were doubled to fit max_frontier
+X_CONTACT = 7  # the step whose period holds the contact (or whose sample overlaps)
+X_NO_RETURN = 8  # first step of the robot's trajectory with no escape (contact step + 1: none)
+N_ESCAPE = 9
+
+FATE_MOVED, FATE_CONTACT, FATE_TARGET = 0, 1, 2  # what one period does to a searched state
+PROBE_SWITCHES = np.array([1, 3, 6, 10, 15, 1_000_000])  # periods before a probe's second control
+
+CELL_KEY_BITS = 20  # per cell coordinate: exact keys while |x| / cell_xy < 2**19
+
+
+@jit
+def circle_clear(obs, x, y, theta, turn_radius, left, radius):
+    """Whether the full turning circle from ``(x, y, theta)`` (to the left or right, of
+    ``turn_radius``) keeps a robot of ``radius`` clear of the obstacles as placed.
+
+    Exact: a disc of radius ``r`` at distance ``d`` from the circle's centre is touched
+    iff ``|d - turn_radius| <= r + radius``; a wall iff the range of its points'
+    distances from the centre, ``[nearest, farther end]``, meets
+    ``[turn_radius - radius, turn_radius + radius]``.
+    """
+    sign = 1.0 if left else -1.0
+    cx = x - sign * turn_radius * math.sin(theta)
+    cy = y + sign * turn_radius * math.cos(theta)
+    for i in range(obs.count):
+        r = obs.radius[i]
+        if r > 0.0 and abs(math.hypot(obs.x[i] - cx, obs.y[i] - cy) - turn_radius) <= r + radius:
+            return False
+    for w in range(obs.n_walls):
+        x0, y0, x1, y1 = obs.walls[w, 0], obs.walls[w, 1], obs.walls[w, 2], obs.walls[w, 3]
+        near = point_segment_distance(cx, cy, x0, y0, x1, y1)
+        far = max(math.hypot(x0 - cx, y0 - cy), math.hypot(x1 - cx, y1 - cy))
+        if near <= turn_radius + radius and far >= turn_radius - radius:
+            return False
+    return True
+
+
+@jit
+def surface_distance(obs, i, x, y):
+    """Distance (m) from ``(x, y)`` to obstacle ``i``'s surface (discs, then walls);
+    ``inf`` for an absent disc."""
+    if i < obs.count:
+        r = obs.radius[i]
+        return math.hypot(obs.x[i] - x, obs.y[i] - y) - r if r > 0.0 else math.inf
+    w = obs.walls[i - obs.count]
+    return point_segment_distance(x, y, w[0], w[1], w[2], w[3])
+
+
+@jit
+def nearest_obstacle(obs, x, y):
+    """Index of the obstacle whose surface is nearest ``(x, y)`` (discs, then walls)."""
+    best, hit = math.inf, -1
+    for i in range(obs.count + obs.n_walls):
+        d = surface_distance(obs, i, x, y)
+        if d < best:
+            best, hit = d, i
+    return hit
+
+
+@jit
+def cell_keys(xs, ys, ths, n, cell_xy, cell_theta):
+    """One int64 per state of the first ``n``: its cell ``(x, y, theta)``, packed."""
+    keys = np.empty(n, dtype=np.int64)
+    half = 1 << (CELL_KEY_BITS - 1)
+    mask = (1 << CELL_KEY_BITS) - 1
+    for s in range(n):
+        ix = (int(math.floor(xs[s] / cell_xy)) + half) & mask
+        iy = (int(math.floor(ys[s] / cell_xy)) + half) & mask
+        ih = int(math.floor((ths[s] + math.pi) / cell_theta)) & mask
+        keys[s] = (ix << (2 * CELL_KEY_BITS)) | (iy << CELL_KEY_BITS) | ih
+    return keys
+
+
+@jit
+def merge_cells(xs, ys, ths, n, cell_xy, cell_theta, out_x, out_y, out_th):
+    """Keep one state per cell of the first ``n`` states (the first in cell order) in
+    ``out_*``; returns how many were kept."""
+    keys = cell_keys(xs, ys, ths, n, cell_xy, cell_theta)
+    order = np.argsort(keys, kind="mergesort")
+    kept = 0
+    for j in range(n):
+        s = order[j]
+        if j > 0 and keys[s] == keys[order[j - 1]]:
+            continue
+        out_x[kept], out_y[kept], out_th[kept] = xs[s], ys[s], ths[s]
+        kept += 1
+    return kept
+
+
+def _search_episodes(setups, controls, search, anchors, discs, disc_group, walls, wall_discs,
+                     counts, track_x, track_y, t0, agents, seeds, poses, traces, steps_taken,
+                     lookback, horizon, out):  # fmt: skip
+    """Template: every episode's search in parallel (``search_episode`` is bound); only
+    arrays cross into the ``prange`` region, as in the episode kernel."""
+    for e in prange(seeds.shape[0]):
+        crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
+                            track_y, t0, agents)  # fmt: skip
+        search_episode(e, setups, controls, search, crowd, seeds, poses, traces,  # noqa: F821
+                       steps_taken, lookback, horizon, out)  # fmt: skip
+
+
+def _walk_crowd(state, obs, setup, traces, e, steps):
+    """Move the crowd ``steps`` periods on from its start, beside the traced robot."""
+    for j in range(steps):
+        crowd_place(state, obs, j * setup.sim.dt)  # noqa: F821
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])  # noqa: F821
+        crowd_advance(state, setup.sim.dt)  # noqa: F821
+
+
+def _search_episode(e, setups, controls, search, crowd, seeds, poses, traces, steps_taken,
+                    lookback, horizon, out):  # fmt: skip
+    """Template of one episode's searches; ``crowd_*`` and ``first_contact`` are bound.
+
+    ``search`` = ``(cell_xy, cell_theta, max_frontier)``; ``traces`` (E, steps + 1,
+    N_TRACE) the episode's robot trace; ``steps_taken[e]`` its periods (it collided
+    during the last one or at the sample after it); ``lookback`` and ``horizon`` in
+    periods. Along the robot's own trajectory escapability can only be lost (an escape
+    from step k + 1 is one from k), so the point of no return is found by bisection.
+    """
+    setup = setups[0]
+    dt = setup.sim.dt
+    n_steps = steps_taken[e]
+    # 1. the obstacle touched: walk the episode to its contact
+    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
+    hit = -1
+    for j in range(n_steps + 1):
+        crowd_place(state, obs, j * dt)  # noqa: F821
+        x, y, theta = traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA]
+        if j == n_steps:
+            hit = nearest_obstacle(obs, x, y)  # an overlap at the sample
+            break
+        touch, _, touched = first_contact(state, obs, x, y, theta, traces[e, j, T_U],  # noqa: F821
+                                          setup.robot.speed, setup.robot.radius, j * dt, dt,
+                                          speed_cap)  # fmt: skip
+        if touch <= dt:
+            hit = touched
+            break
+        crowd_react(state, obs, setup, x, y, theta)  # noqa: F821
+        crowd_advance(state, dt)  # noqa: F821
+    contact_step = j
+    # 2. when it came into the scanner's range
+    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    sensed = contact_step
+    for j in range(contact_step + 1):
+        crowd_place(state, obs, j * dt)  # noqa: F821
+        if surface_distance(obs, hit, traces[e, j, T_X], traces[e, j, T_Y]) <= setup.sensor.range:
+            sensed = j
+            break
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])  # noqa: F821
+        crowd_advance(state, dt)  # noqa: F821
+    k0 = max(sensed, contact_step - lookback)
+    k_end = min(contact_step + horizon, setup.sim.max_steps)
+    out[e, X_HIT], out[e, X_SENSED], out[e, X_REFERENCE], out[e, X_END] = hit, sensed, k0, k_end
+    out[e, X_CONTACT] = contact_step
+    # 3. the searches: from k0, then the point of no return between k0 and the contact
+    escaped, peak, coarsened = escapes_from(e, k0, k_end, setup, controls, search, crowd,  # noqa: F821
+                                            seeds, poses, traces)  # fmt: skip
+    out[e, X_ESCAPED] = 1 if escaped else 0
+    lo, hi = k0, contact_step + 1  # escapable at lo; the first step without escape in (lo, hi]
+    if not escaped:
+        hi = k0
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        ok, p, c = escapes_from(e, mid, k_end, setup, controls, search, crowd, seeds, poses,  # noqa: F821
+                                traces)  # fmt: skip
+        peak, coarsened = max(peak, p), coarsened + c
+        if ok:
+            lo = mid
+        else:
+            hi = mid
+    out[e, X_NO_RETURN] = hi
+    out[e, X_PEAK], out[e, X_COARSENED] = peak, coarsened
+
+
+def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, traces):
+    """Whether an escape exists from the robot's traced state at step ``k0`` that touches
+    nothing until ``k_end`` (or enters the target first); also the largest frontier and
+    the times the cells were doubled. Probes first (each pair of controls, switched
+    after a few periods; they decide most escapable states at once), then the
+    breadth-first search."""
+    dt = setup.sim.dt
+    speed, radius, u_max = setup.robot.speed, setup.robot.radius, setup.robot.max_turn_rate
+    turn_radius = speed / u_max
+    target = (poses[e, S_TARGET_X], poses[e, S_TARGET_Y], setup.world.target_radius)
+    cell_xy, cell_theta, max_frontier = search[0], search[1], int(search[2])
+    n_controls = controls.shape[0]
+    start = (traces[e, k0, T_X], traces[e, k0, T_Y], traces[e, k0, T_THETA])
+    # probes: control a for `switch` periods, then b
+    n_switch = PROBE_SWITCHES.shape[0]
+    n_probe = n_controls * n_controls * n_switch
+    px, py, pth = np.full(n_probe, start[0]), np.full(n_probe, start[1]), np.full(n_probe, start[2])
+    alive = np.ones(n_probe, dtype=np.bool_)
+    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
+    _walk_crowd(state, obs, setup, traces, e, k0)
+    any_alive = True
+    for k in range(k0, k_end):
+        crowd_place(state, obs, k * dt)  # noqa: F821
+        any_alive = False
+        for q in range(n_probe):
+            if not alive[q]:
+                continue
+            if speed_cap == 0.0 and circling_clear(obs, px[q], py[q], pth[q], turn_radius, radius):
+                return True, 1, 0
+            a, rest = divmod(q, n_controls * n_switch)
+            b, switch = divmod(rest, n_switch)
+            u = (controls[a] if k - k0 < PROBE_SWITCHES[switch] else controls[b]) * u_max
+            fate, x1, y1, th1 = period_fate(state, obs, px[q], py[q], pth[q], u, speed, radius,  # noqa: F821
+                                            k * dt, dt, speed_cap, target)  # fmt: skip
+            if fate == FATE_TARGET:
+                return True, 1, 0
+            alive[q] = fate == FATE_MOVED
+            px[q], py[q], pth[q] = x1, y1, th1
+            any_alive = any_alive or alive[q]
+        if not any_alive:
+            break
+        crowd_react(state, obs, setup, px[0], py[0], pth[0])  # noqa: F821
+        crowd_advance(state, dt)  # noqa: F821
+    if any_alive:
+        crowd_place(state, obs, k_end * dt)  # noqa: F821
+        for q in range(n_probe):
+            if alive[q] and min_gap(obs, px[q], py[q]) > radius:
+                return True, 1, 0
+    # breadth-first over periods
+    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    _walk_crowd(state, obs, setup, traces, e, k0)
+    fx, fy, fth = np.empty(max_frontier), np.empty(max_frontier), np.empty(max_frontier)
+    nx = np.empty(max_frontier * n_controls)
+    ny = np.empty(max_frontier * n_controls)
+    nth = np.empty(max_frontier * n_controls)
+    fx[0], fy[0], fth[0] = start
+    n, peak, coarsened = 1, 1, 0
+    for k in range(k0, k_end):
+        crowd_place(state, obs, k * dt)  # noqa: F821
+        m = 0
+        for s in range(n):
+            if speed_cap == 0.0 and circling_clear(obs, fx[s], fy[s], fth[s], turn_radius, radius):
+                return True, peak, coarsened
+            for c in range(n_controls + (1 if k == k0 else 0)):
+                # from k0 the robot's own control too: an escape from k0 + 1 is then one from k0
+                u = controls[c] * u_max if c < n_controls else traces[e, k0, T_U]
+                fate, x1, y1, th1 = period_fate(state, obs, fx[s], fy[s], fth[s], u, speed,  # noqa: F821
+                                                radius, k * dt, dt, speed_cap, target)  # fmt: skip
+                if fate == FATE_TARGET:
+                    return True, peak, coarsened
+                if fate == FATE_MOVED:
+                    nx[m], ny[m], nth[m] = x1, y1, th1
+                    m += 1
+        if m == 0:
+            return False, peak, coarsened
+        cxy, cth = cell_xy, cell_theta
+        if m > max_frontier:  # too many cells: coarser ones until the frontier fits
+            while np.unique(cell_keys(nx, ny, nth, m, cxy, cth)).shape[0] > max_frontier:
+                cxy, cth = 2.0 * cxy, 2.0 * cth
+                coarsened += 1
+        n = merge_cells(nx, ny, nth, m, cxy, cth, fx, fy, fth)
+        peak = max(peak, n)
+        crowd_react(state, obs, setup, fx[0], fy[0], fth[0])  # noqa: F821
+        crowd_advance(state, dt)  # noqa: F821
+    crowd_place(state, obs, k_end * dt)  # noqa: F821
+    for s in range(n):  # survived every period: clear at the last sample too?
+        if min_gap(obs, fx[s], fy[s]) > radius:
+            return True, peak, coarsened
+    return False, peak, coarsened
+
+
+def _period_fate(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, target):
+    """One period under ``u``: FATE_TARGET (the target entered before any contact),
+    FATE_CONTACT or FATE_MOVED, and the pose after it."""
+    touch, _, _ = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap)  # noqa: F821
+    if first_entry(x, y, theta, u, speed, dt, target[0], target[1], target[2]) < touch:
+        return FATE_TARGET, x, y, theta
+    if touch <= dt:
+        return FATE_CONTACT, x, y, theta
+    x1, y1, th1 = dubins_step(x, y, theta, u, speed, dt)
+    return FATE_MOVED, x1, y1, th1
+
+
+@jit
+def circling_clear(obs, x, y, theta, turn_radius, radius):
+    """Whether the left or the right full turning circle from ``(x, y, theta)`` is clear."""
+    return circle_clear(obs, x, y, theta, turn_radius, True, radius) or circle_clear(
+        obs, x, y, theta, turn_radius, False, radius
+    )
+
+
+@jit
+def min_gap(obs, x, y):
+    """Distance (m) from ``(x, y)`` to the nearest obstacle surface."""
+    best = math.inf
+    for i in range(obs.count + obs.n_walls):
+        best = min(best, surface_distance(obs, i, x, y))
+    return best
+
+
+@functools.cache
+def escape_kernel(crowd_model: types.ModuleType):
+    """The compiled escape search for one crowd model.
+
+    Returns
+    -------
+    callable
+        ``kernel(setup, controls, search, *crowd, seeds, poses, traces, steps_taken,
+        lookback, horizon, out)``: a one-element SETUP array, the control set as
+        fractions of ``U_max``, ``(cell_xy, cell_theta, max_frontier)`` (float array),
+        the fields of :class:`~navexp.kernels.records.CrowdInputs`, kernel seeds (uint64), poses, robot
+        traces, each episode's periods, ``lookback`` and ``horizon`` in periods, and
+        ``out`` (E, N_ESCAPE) float.
+    """
+    short = crowd_model.__name__.rsplit(".", 1)[-1]
+    bound = dict(
+        _search_episode.__globals__,
+        first_contact=contact_kernels(crowd_model)[0],
+        crowd_start=crowd_model.start,
+        crowd_place=crowd_model.place,
+        crowd_react=crowd_model.react,
+        crowd_advance=crowd_model.advance,
+        crowd_max_speed=crowd_model.max_speed,
+    )
+    for name, template in (("_walk_crowd", _walk_crowd), ("period_fate", _period_fate),
+                           ("escapes_from", _escapes_from)):  # fmt: skip
+        bound[name] = jit(_bind(template, bound, f"{name.lstrip('_')}_{short}"))
+    one = jit(_bind(_search_episode, bound, f"search_escape_{short}_one"))
+    return jit_parallel(_bind(_search_episodes, dict(bound, search_episode=one),
+                              f"search_escape_{short}"))  # fmt: skip
