@@ -37,6 +37,7 @@ from tqdm.auto import tqdm
 
 from navexp.batch import kernel_setup
 from navexp.config import CROWD_MODELS, Config, config_from_dict, validate
+from navexp.config_rules import require
 from navexp.errors import ConfigError, StudyError
 from navexp.kernels import escape as X
 from navexp.kernels.records import C_DISCS
@@ -52,7 +53,19 @@ def search_settings(cfg: Config, controls=(-1.0, 0.0, 1.0), cell_xy: float = 0.0
                     cell_theta: float = math.radians(1.0), max_frontier: int = 20_000,
                     lookback: float | None = None, horizon: float | None = None) -> dict:  # fmt: skip
     """The search's settings with their defaults filled in: ``lookback`` (s) the time to
-    cross the scanner's range at the robot's speed, ``horizon`` (s) a half turn."""
+    cross the scanner's range at the robot's speed, ``horizon`` (s) a half turn.
+
+    Raises
+    ------
+    ConfigError
+        A setting out of range (named, one line).
+    """
+    require(len(controls) > 0 and all(-1.0 <= c <= 1.0 for c in controls), "controls",
+            controls, "fractions of U_max in [-1, 1], at least one")  # fmt: skip
+    for key, value in (("cell_xy", cell_xy), ("cell_theta", cell_theta), ("horizon", horizon)):
+        require(value is None or value > 0, key, value, "> 0")
+    require(max_frontier >= 1, "max_frontier", max_frontier, ">= 1")
+    require(lookback is None or lookback >= 0, "lookback", lookback, ">= 0")
     return dict(
         controls=tuple(float(c) for c in controls), cell_xy=float(cell_xy),
         cell_theta=float(cell_theta), max_frontier=int(max_frontier),

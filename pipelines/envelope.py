@@ -32,6 +32,8 @@ def main(cfg: DictConfig) -> None:
         df = df[df["controller.orbit_escape"]]  # the default; the law study sweeps both
     if df.empty:
         raise ConfigError(f"scenario={cfg.scenario!r}: no rows of it in {cfg.study_dir}")
+    if not isinstance(cfg.escape_search, int) or cfg.escape_search < 0:
+        raise ConfigError(f"escape_search={cfg.escape_search!r}: must be an integer >= 0")
     out = report_dir(cfg.study_dir)
     escapes = None
     if cfg.escape_search > 0:

@@ -97,3 +97,17 @@ def test_envelope_cli_writes_table_and_figure(tmp_path):
     assert set(escapes["escape_class"]) <= {"avoidable", "unavoidable", "undecided"}
     assert (escapes["no_return_time"] <= escapes["contact_time"] + 0.1 + 1e-9).all()
     assert (escapes["sensed_time"] <= escapes["reference_time"] + 1e-9).all()
+
+
+def test_envelope_cli_refuses_a_bad_escape_search(tmp_path):
+    from test_pipelines import run_cli
+
+    study = tmp_path / "s"
+    run_cli("simulate.py", "-m", "debug=smoke", f"study_dir={study}",
+            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    proc = run_cli("envelope.py", f"study_dir={study}", "escape_search=-1", check=False)
+    assert (
+        proc.returncode == 2
+        and "escape_search" in proc.stderr
+        and len(proc.stderr.strip().splitlines()) == 1
+    )

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from navexp import reference, run_batch
-from navexp.avoidability import classify_collisions, search_chunk
+from navexp.avoidability import classify_collisions, search_chunk, search_settings
 from navexp.batch import Chunk, _stack, episode_seeds
 from navexp.config import config_from_dict, validate
 from navexp.errors import ConfigError
@@ -181,3 +181,11 @@ def test_a_crowd_that_sees_the_robot_is_refused():
         "scenario": {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True}}))  # fmt: skip
     with pytest.raises(ConfigError, match="reacts to the robot"):
         classify_collisions(cfg, pd.DataFrame({"episode": [0], "collision": [True]}))
+
+
+@pytest.mark.parametrize("bad", [dict(controls=(-1.0, 2.0)), dict(controls=()), dict(cell_xy=0.0),
+                                 dict(max_frontier=0), dict(horizon=-1.0), dict(lookback=-0.1)])  # fmt: skip
+def test_bad_search_settings_are_refused_by_name(bad):
+    cfg = run_config()
+    with pytest.raises(ConfigError, match=next(iter(bad))):
+        search_settings(cfg, **bad)
