@@ -42,6 +42,7 @@ from navexp.errors import ConfigError, StudyError
 from navexp.kernels import escape as X
 from navexp.kernels.records import C_DISCS
 from navexp.replay import resimulate
+from navexp.scenario_config import REACTIVE_MODELS
 from navexp.scenarios import build_scenario
 from navexp.store import computed_by_this_code, read_metadata
 
@@ -77,7 +78,7 @@ def search_settings(cfg: Config, controls=(-1.0, 0.0, 1.0), cell_xy: float = 0.0
 def check_searchable(cfg: Config) -> None:
     """Refuse runs whose crowd would have moved otherwise had the robot moved otherwise."""
     model = cfg.scenario.crowd_model
-    if model in ("orca", "social_force") and cfg.scenario.robot_visible:
+    if model in REACTIVE_MODELS and cfg.scenario.robot_visible:
         raise ConfigError(
             f"scenario.crowd_model={model} with scenario.robot_visible=true: the crowd reacts "
             "to the robot, so its motion under another control is unknown (no escape search)"
@@ -183,7 +184,7 @@ def classify_study(study_dir: str | Path, rows: pd.DataFrame, progress: bool = T
     configs = {}
     for part in sorted(Path(study_dir).glob("part-*.parquet")):
         if computed_by_this_code(part):
-            first = pq.read_table(part).slice(0, 1).to_pandas().iloc[0]
+            first = next(pq.ParquetFile(part).iter_batches(batch_size=1)).to_pandas().iloc[0]
             meta = json.loads(read_metadata(part)["navexp.config"])
             configs.setdefault(_point_key(first), validate(config_from_dict(meta)))
     rows = rows[rows["collision"]]

@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from test_pipelines import run_cli, smoke_sweep
 
 from navexp import paired
 from navexp.envelope import envelope_figure, envelope_table
@@ -79,12 +80,8 @@ def test_variants_of_one_controller_pair_up():
 
 
 def test_envelope_cli_writes_table_and_figure(tmp_path):
-    from test_pipelines import run_cli
-
-    study = tmp_path / "s"
-    run_cli("simulate.py", "-m", "debug=smoke", "controller.heading_rule=nearest,reachable",
-            "robot.max_turn_rate=1,2", f"study_dir={study}",
-            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    study, _ = smoke_sweep(tmp_path, "controller.heading_rule=nearest,reachable",
+                           "robot.max_turn_rate=1,2")  # fmt: skip
     proc = run_cli("envelope.py", f"study_dir={study}")
     table = pd.read_csv(study / "_reports" / "envelope.csv")
     assert len(table) == 4 and set(table["turning_radius"]) == {1.0, 0.5}
@@ -100,11 +97,7 @@ def test_envelope_cli_writes_table_and_figure(tmp_path):
 
 
 def test_envelope_cli_refuses_a_bad_escape_search(tmp_path):
-    from test_pipelines import run_cli
-
-    study = tmp_path / "s"
-    run_cli("simulate.py", "-m", "debug=smoke", f"study_dir={study}",
-            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    study, _ = smoke_sweep(tmp_path)
     proc = run_cli("envelope.py", f"study_dir={study}", "escape_search=-1", check=False)
     assert (
         proc.returncode == 2

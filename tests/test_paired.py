@@ -3,7 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
-from test_pipelines import run_cli
+from test_pipelines import run_cli, smoke_sweep
 
 from navexp import paired
 
@@ -81,10 +81,7 @@ def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path
 
 
 def test_compare_writes_the_report_and_the_figure(tmp_path):
-    study = tmp_path / "s"
-    run_cli("simulate.py", "-m", "debug=smoke", "controller=integrated,vo",
-            "scenario.density=0.02,0.05", f"study_dir={study}",
-            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    study, _ = smoke_sweep(tmp_path, "controller=integrated,vo", "scenario.density=0.02,0.05")
     proc = run_cli("compare.py", f"study_dir={study}")
     table = pd.read_csv(study / "_reports" / "paired.csv")
     assert list(table["scenario.density"]) == [0.02, 0.05]

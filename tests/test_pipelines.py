@@ -26,17 +26,19 @@ def run_cli(script, *args, env=None, check=True):
     return proc
 
 
-def smoke_sweep(tmp_path, *extra):
+def smoke_sweep(tmp_path, *overrides):
+    """``simulate.py -m debug=smoke <overrides>`` into ``tmp_path / "study"``: the study folder
+    and the finished process."""
     study = tmp_path / "study"
-    proc = run_cli("simulate.py", "-m", "experiment=quickstart", "debug=smoke", f"study_dir={study}",
-                   f"hydra.sweep.dir={tmp_path / 'multirun'}", *extra)  # fmt: skip
+    proc = run_cli("simulate.py", "-m", "debug=smoke", *overrides, f"study_dir={study}",
+                   f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
     return study, proc
 
 
 @pytest.fixture(scope="module")
 def smoke_study(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("pipeline")
-    study, proc = smoke_sweep(tmp)
+    study, proc = smoke_sweep(tmp, "experiment=quickstart")
     return tmp, study, proc
 
 
@@ -59,7 +61,7 @@ def test_smoke_multirun_writes_readable_parts(smoke_study):
 def test_rerun_skips_complete_parts(smoke_study, tmp_path):
     tmp, study, _ = smoke_study
     before = {p: p.stat().st_mtime_ns for p in study.glob("part-*.parquet")}
-    _, proc = smoke_sweep(tmp)
+    _, proc = smoke_sweep(tmp, "experiment=quickstart")
     assert "6 sweep point(s): 6 complete, skipped; 0 to run" in proc.stdout
     assert {p: p.stat().st_mtime_ns for p in study.glob("part-*.parquet")} == before
 

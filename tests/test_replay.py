@@ -6,7 +6,7 @@ import glob
 import numpy as np
 import pytest
 from PIL import Image
-from test_pipelines import run_cli
+from test_pipelines import run_cli, smoke_sweep
 
 from navexp.batch import run_batch
 from navexp.config import config_from_dict, validate
@@ -47,9 +47,7 @@ def test_replay_fails_loudly_on_a_changed_row():
 
 
 def test_replay_cli_animates_one_frame_per_saved_step_and_refuses_missing_episodes(tmp_path):
-    study = tmp_path / "s"
-    run_cli("simulate.py", "-m", "debug=smoke", "controller=integrated,vo", "sim.max_time=3",
-            f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    study, _ = smoke_sweep(tmp_path, "controller=integrated,vo", "sim.max_time=3")
     proc = run_cli("replay.py", f"study_dir={study}", "episode=2", "controller=vo")
     assert "identical to the stored row" in proc.stdout
     (gif,) = glob.glob(str(study / "_replays" / "episode-2-vo-*.gif"))

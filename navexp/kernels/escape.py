@@ -39,6 +39,7 @@ from navexp.kernels.episode import _bind, contact_kernels
 from navexp.kernels.geometry import point_segment_distance
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import S_TARGET_X, S_TARGET_Y, T_THETA, T_U, T_X, T_Y, CrowdInputs
+from navexp.kernels.sensing import clearance
 
 # columns of the search's output (E, N_ESCAPE)
 X_ESCAPED = 0  # 1: an escape exists from the reference state; 0: none found
@@ -269,7 +270,7 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
     if any_alive:
         crowd_place(state, obs, k_end * dt)  # noqa: F821
         for q in range(n_probe):
-            if alive[q] and min_gap(obs, px[q], py[q]) > radius:
+            if alive[q] and clear_at(obs, px[q], py[q], radius):
                 return True, 1, 0
     # breadth-first over periods
     obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
@@ -309,7 +310,7 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
         crowd_advance(state, dt)  # noqa: F821
     crowd_place(state, obs, k_end * dt)  # noqa: F821
     for s in range(n):  # survived every period: clear at the last sample too?
-        if min_gap(obs, fx[s], fy[s]) > radius:
+        if clear_at(obs, fx[s], fy[s], radius):
             return True, peak, coarsened
     return False, peak, coarsened
 
@@ -335,12 +336,9 @@ def circling_clear(obs, x, y, theta, turn_radius, radius):
 
 
 @jit
-def min_gap(obs, x, y):
-    """Distance (m) from ``(x, y)`` to the nearest obstacle surface."""
-    best = math.inf
-    for i in range(obs.count + obs.n_walls):
-        best = min(best, surface_distance(obs, i, x, y))
-    return best
+def clear_at(obs, x, y, radius):
+    """Whether a robot of ``radius`` at ``(x, y)`` touches none of the obstacles as placed."""
+    return clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls) > radius
 
 
 @functools.cache
