@@ -6,6 +6,10 @@ velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
 
 __version__ = "0.1.0"
 
+from navexp.environment import exit_on_bad_environment  # noqa: E402 (before numba)
+
+exit_on_bad_environment()
+
 from navexp.batch import run_batch, run_batch_with_traces  # noqa: E402
 from navexp.config import Config, ConfigError, config_from_dict, validate  # noqa: E402
 

@@ -13,6 +13,7 @@ group's). Episodes of both controllers on the same crowd go side by side.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels import records as R
 from navexp.kernels.records import Obstacles
 from navexp.scenarios import build_scenario
+from navexp.store import replace_atomically
 
 COLORS = {"integrated": "tab:blue", "vo": "tab:orange"}
 
@@ -176,9 +178,12 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
     anim = FuncAnimation(fig, frame, frames=frames)
     writer = FFMpegWriter(fps=fps) if path.suffix == ".mp4" else PillowWriter(fps=fps)
     callback = (lambda i, n: progress(1)) if progress is not None else None
-    path.parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=writer, progress_callback=callback)
-    plt.close(fig)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")  # the writer reads it
+    try:
+        replace_atomically(path, lambda t: anim.save(t, writer=writer, progress_callback=callback),
+                           tmp)  # fmt: skip
+    finally:
+        plt.close(fig)
     return path
 
 

@@ -36,7 +36,7 @@ import pyarrow.parquet as pq
 from tqdm.auto import tqdm
 
 from navexp.batch import kernel_setup
-from navexp.config import CROWD_MODELS, Config, config_from_dict, validate
+from navexp.config import CROWD_MODELS, Config
 from navexp.config_rules import require
 from navexp.errors import ConfigError, StudyError
 from navexp.kernels import escape as X
@@ -44,7 +44,7 @@ from navexp.kernels.records import C_DISCS
 from navexp.replay import resimulate
 from navexp.scenario_config import REACTIVE_MODELS
 from navexp.scenarios import build_scenario
-from navexp.store import computed_by_this_code, read_metadata
+from navexp.store import part_config, read_metadata, stale_reason
 
 CLASSES = ("avoidable", "unavoidable", "undecided")
 CHUNK = 16  # collisions re-simulated at once (the disc traces take steps x discs x 32 B each)
@@ -183,10 +183,10 @@ def classify_study(study_dir: str | Path, rows: pd.DataFrame, progress: bool = T
     """
     configs = {}
     for part in sorted(Path(study_dir).glob("part-*.parquet")):
-        if computed_by_this_code(part):
+        meta = read_metadata(part)
+        if stale_reason(meta) is None:
             first = next(pq.ParquetFile(part).iter_batches(batch_size=1)).to_pandas().iloc[0]
-            meta = json.loads(read_metadata(part)["navexp.config"])
-            configs.setdefault(_point_key(first), validate(config_from_dict(meta)))
+            configs.setdefault(_point_key(first), part_config(meta))
     rows = rows[rows["collision"]]
     keys = rows.apply(_point_key, axis=1) if len(rows) else pd.Series(dtype=str)
     frames = []

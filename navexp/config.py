@@ -13,9 +13,11 @@ derived from it.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import operator
+import re
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 from typing import Any, NamedTuple
 
@@ -69,6 +71,16 @@ class IntegratedControllerConfig(ConfigGroup):
         require(self.heading_rule in integrated.HEADING_RULES, "controller.heading_rule",
                 self.heading_rule, f"one of {tuple(integrated.HEADING_RULES)}")  # fmt: skip
 
+    def canonical(self, run: Config) -> IntegratedControllerConfig:
+        """A gain equal to its default in effect (``1 / sim.dt``) is the default (null)."""
+        if self.gain is not None and self.gain == 1.0 / run.sim.dt:
+            return dataclasses.replace(self, gain=None)
+        return self
+
+    def memory_terms(self, run: Config) -> list[tuple[float, str, str]]:
+        """Bytes of the workspace each running episode allocates (none beyond the scan)."""
+        return []
+
     def kernel_params(self, run: Config) -> np.ndarray:
         """The kernel's record (the gain in effect, enums as their codes)."""
         return record(integrated.PARAMS, d_safe=self.d_safe, look_ahead=self.look_ahead,
@@ -94,6 +106,12 @@ class VOControllerConfig(ConfigGroup):
         require(self.shape in velocity_obstacle.SHAPES, "controller.shape", self.shape,
                  f"one of {tuple(velocity_obstacle.SHAPES)}")  # fmt: skip
         bounds("controller", self, velocity_noise_std=">= 0", wall_disc_radius="> 0")
+
+    def memory_terms(self, run: Config) -> list[tuple[float, str, str]]:
+        """Bytes of the workspace each running episode allocates: the candidates (the
+        obstacle discs are counted with the crowd)."""
+        return [(9.0 * self.candidates, f"controller.candidates={self.candidates}",
+                 "the candidate headings")]  # fmt: skip
 
     def kernel_params(self, run: Config) -> np.ndarray:
         """The kernel's record (enums as their codes)."""
@@ -137,8 +155,17 @@ class SimConfig(ConfigGroup):
     def check(self, run: Config) -> None:
         bounds("sim", self, dt="> 0", episodes=">= 1", trace_episodes=">= 0", chunk_size=">= 1")
         require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
+        require(self.max_time / self.dt <= MAX_STEPS, "sim.max_time", self.max_time,
+                f"<= {MAX_STEPS:.0e} periods of sim.dt ({self.dt}): {self.max_time / self.dt:.3g} "
+                "asked")  # fmt: skip
         require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
         bounds("sim", self, threads=">= 0")
+
+
+MAX_STEPS = 10**9
+"""The most periods an episode may have (``sim.max_time / sim.dt``): 3 years at 0.1 s."""
+STUDY_NAME = re.compile(r"[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)*")
+"""A study name: path components of letters, digits and ``_.-`` (``/`` nests studies)."""
 
 
 class Controller(NamedTuple):
@@ -222,24 +249,33 @@ def config_from_dict(data: dict[str, Any]) -> Config:
 def validate(cfg: Config) -> Config:
     """Check every value rule, raise :class:`ConfigError` on the first broken one; return
     ``cfg`` (for chaining)."""
+    check_study_name(cfg.study)
+    for group, registry in (("controller", CONTROLLERS), ("scenario", SCENARIOS)):
+        obj = getattr(cfg, group)
+        name = getattr(obj, "name", None)
+        require(name in registry, f"{group}.name", name, f"one of {tuple(registry)}")
+        require(isinstance(obj, registry[name].config), f"{group}.name", name,
+                f"the name of a {registry[name].config.__name__} "
+                f"(this is a {type(obj).__name__})")  # fmt: skip
     for group in GROUP_CLASSES:
         obj = getattr(cfg, group)
         for name, kind in field_types(type(obj)).items():
             value, key = getattr(obj, name), f"{group}.{name}"
             if kind is float and value is not None:
-                require(isinstance(value, int | float) and math.isfinite(value), key, value,
-                         "a finite number")  # fmt: skip
+                require(isinstance(value, int | float) and not isinstance(value, bool)
+                        and math.isfinite(value), key, value, "a finite number")  # fmt: skip
             elif kind is int:
                 require(isinstance(value, int) and not isinstance(value, bool), key, value,
                          "an integer")  # fmt: skip
+            elif kind is bool:
+                require(isinstance(value, bool), key, value, "true or false")
+            elif kind is str and value is not None:
+                require(isinstance(value, str), key, value, "a string")
     cfg.robot.check(cfg)
     c = cfg.controller
-    require(c.name in CONTROLLERS, "controller.name", c.name, f"one of {tuple(CONTROLLERS)}")
     require(c.d_safe > cfg.robot.radius, "controller.d_safe", c.d_safe,
              f"> robot.radius ({cfg.robot.radius})")  # fmt: skip
     c.check(cfg)
-    require(cfg.scenario.name in SCENARIOS, "scenario.name", cfg.scenario.name,
-             f"one of {tuple(SCENARIOS)}")  # fmt: skip
     cfg.scenario.check(cfg)
     cfg.sensor.check(cfg)
     cfg.sim.check(cfg)
@@ -247,6 +283,20 @@ def validate(cfg: Config) -> Config:
     require(cfg.robot.speed <= reach, "robot.speed", cfg.robot.speed,
              f"<= sensor.range / sim.dt ({reach:g}): the robot may not outrun its scan")  # fmt: skip
     return cfg
+
+
+def check_study_name(study: Any) -> None:
+    """Raise :class:`ConfigError` unless ``study`` names a folder inside the studies folder."""
+    ok = isinstance(study, str) and STUDY_NAME.fullmatch(study) is not None
+    ok = ok and all(part not in (".", "..") for part in study.split("/"))
+    require(ok, "study", study, "a name of letters, digits and _.- (/ nests studies; no '..')")
+
+
+def canonical(cfg: Config) -> Config:
+    """``cfg`` with every value that equals its default in effect written as that default
+    (each group's ``canonical``), so that both spellings name the same part."""
+    groups = {g: getattr(cfg, g).canonical(cfg) for g in GROUP_CLASSES}
+    return dataclasses.replace(cfg, **groups)
 
 
 def max_steps(cfg: Config) -> int:

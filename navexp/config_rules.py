@@ -39,6 +39,11 @@ class ConfigGroup:
             elif kind is int and isinstance(value, float) and value.is_integer():
                 object.__setattr__(self, name, int(value))
 
+    def canonical(self, run: Any) -> ConfigGroup:
+        """This group with values that equal their default in effect written as the default
+        (so that both spellings name the same part); most groups have none."""
+        return self
+
 
 def require(ok: bool, key: str, value: Any, rule: str) -> None:
     """Raise ``ConfigError("key=value: must be rule")`` unless ``ok``."""
@@ -47,12 +52,14 @@ def require(ok: bool, key: str, value: Any, rule: str) -> None:
 
 
 def bounds(group: str, obj: Any, **rules: str) -> None:
-    """Rules of the form ``name="> 0"`` or ``name=">= 1"`` on ``obj``'s fields, in order."""
+    """Rules of the form ``name="> 0"``, ``name=">= 1"``, ``name="<= 1e6"`` (or a tuple of
+    them) on ``obj``'s fields, in order."""
+    compare = {">": float.__gt__, ">=": float.__ge__, "<=": float.__le__}
     for name, rule in rules.items():
-        op, bound = rule.split()
         value = getattr(obj, name)
-        ok = value > float(bound) if op == ">" else value >= float(bound)
-        require(ok, f"{group}.{name}", value, rule)
+        for one in (rule,) if isinstance(rule, str) else rule:
+            op, bound = one.split()
+            require(compare[op](float(value), float(bound)), f"{group}.{name}", value, one)
 
 
 def require_order(group: str, low: str, high: str, obj: Any) -> None:

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from navexp.errors import ConfigError
-from navexp.store import parameter_fields, read_study, read_traces
+from navexp.store import parameter_fields, read_study, read_traces, replace_atomically
 
 log = logging.getLogger("navexp")
 
@@ -263,7 +263,7 @@ def save_figures(figures: dict, study_dir: str | Path, formats=("png", "pdf")) -
     for name, fig in figures.items():
         for fmt in formats:
             path = out / f"{name}.{fmt}"
-            fig.savefig(path, dpi=150)
+            replace_atomically(path, lambda tmp, f=fmt, g=fig: g.savefig(tmp, dpi=150, format=f))
             paths.append(path)
         plt.close(fig)
     return paths

@@ -25,6 +25,7 @@ import functools
 import logging
 import os
 import sys
+import tempfile
 import typing
 from dataclasses import MISSING, dataclass, field
 from pathlib import Path
@@ -44,11 +45,14 @@ from omegaconf.errors import OmegaConfBaseException
 
 from navexp import config as C
 from navexp.batch import check_memory, episode_seeds
+from navexp.interrupt import terminate_as_interrupt
+from navexp.kernels.jit import check_kernel_cache
 from navexp.scenarios import build_scenario
-from navexp.store import part_fingerprint, part_state, traces_complete
+from navexp.store import part_fingerprint, part_key, part_state, traces_complete
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "conf"
 EXIT_BAD_CONFIG = 2
+EXIT_INTERRUPTED = 130  # as a shell reports a command ended by Ctrl-C
 CONFIG_ERRORS = (HydraException, OmegaConfBaseException, C.ConfigError)
 """What counts as bad input: a one-line error and exit 2, not a traceback."""
 
@@ -126,30 +130,65 @@ def launch_dir() -> Path:
 def to_config(cfg: DictConfig) -> C.Config:
     """A validated :class:`navexp.config.Config` from a composed Hydra config.
 
-    A relative ``study_dir`` is taken from the folder the command started in, so
-    that ``hydra.job.chdir=true`` or a cluster job writes the same parts.
+    A relative ``study_dir`` or ``scenario.data_file`` is taken from the folder the
+    command started in, so that ``hydra.job.chdir=true`` or a cluster job writes the
+    same parts from the same data.
     """
     run = C.validate(C.config_from_dict(resolved_dict(cfg)))
-    return dataclasses.replace(run, study_dir=str(launch_dir() / run.study_dir))
+    here = launch_dir()
+    data_file = getattr(run.scenario, "data_file", None)
+    if data_file:
+        scenario = dataclasses.replace(run.scenario, data_file=str(here / data_file))
+        run = dataclasses.replace(run, scenario=scenario)
+    return dataclasses.replace(run, study_dir=str(here / run.study_dir))
 
 
 def check_writable(study_dir: str) -> None:
-    """Raise :class:`ConfigError` unless parts can be written under ``study_dir``."""
+    """Raise :class:`ConfigError` unless parts can be written under ``study_dir``: a file is
+    created and removed in its deepest existing folder (``os.access`` says yes to root
+    on read-only filesystems and on ``/proc``)."""
     folder = Path(study_dir)
     existing = next(p for p in (folder, *folder.parents) if p.exists())
     if not existing.is_dir():
         raise C.ConfigError(f"study_dir={study_dir!r}: {existing} is not a folder")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise C.ConfigError(f"study_dir={study_dir!r}: {existing} is not writable")
+    try:
+        with tempfile.NamedTemporaryFile(dir=existing, prefix=".navexp-writable-"):
+            pass
+    except OSError as err:
+        raise C.ConfigError(f"study_dir={study_dir!r}: {existing} is not writable "
+                            f"({err.strerror or err})") from None  # fmt: skip
 
 
 def check_feasible(cfg: C.Config) -> None:
     """What would fail in a job, found before any starts: the study folder, the memory a
     run needs, a crowd too dense to place (the first episode is sampled)."""
+    check_kernel_cache()
     check_writable(cfg.study_dir)
     scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
     check_memory(cfg, scenario)
     scenario.sample(np.random.default_rng(episode_seeds(cfg, np.arange(1))[0]))
+
+
+def check_launcher(launcher: DictConfig) -> None:
+    """Raise :class:`ConfigError` for a joblib ``n_jobs`` that joblib would refuse later."""
+    n_jobs = launcher.get("n_jobs", 1) if "joblib" in str(launcher.get("_target_", "")) else 1
+    if n_jobs is not None and (isinstance(n_jobs, bool) or not isinstance(n_jobs, int)
+                               or n_jobs == 0):  # fmt: skip
+        raise C.ConfigError(f"hydra.launcher.n_jobs={n_jobs!r}: must be a whole number of jobs, "
+                            "not 0 (-1: one per core)")  # fmt: skip
+
+
+def same_points_once(configs: list[C.Config], jobs: list[list[str]]) -> list[C.Config]:
+    """The configs with each part once; says which jobs name the same part (a value equal
+    to its default in effect, as ``controller.gain=10`` at ``sim.dt=0.1``). Their jobs
+    still start, and the later ones skip the part the first computed (its lock)."""
+    first: dict[str, int] = {}
+    for i, run in enumerate(configs):
+        j = first.setdefault(part_key(run), i)
+        if j != i:
+            print(f"navexp: sweep points '{' '.join(jobs[j])}' and '{' '.join(jobs[i])}' are "
+                  "the same point (one part): it is computed once", flush=True)  # fmt: skip
+    return [configs[i] for i in sorted(first.values())]
 
 
 def point_status(cfg: C.Config) -> str:
@@ -222,6 +261,7 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
         with initialize_config_dir(config_dir=str(folder), version_base="1.3"):
             if args.multirun:
                 head = compose(name, overrides=fixed, return_hydra_config=True)
+                check_launcher(head.hydra.launcher)
                 jobs = sweep_jobs(head, args.overrides)
                 on_cluster = "slurm" in str(head.hydra.launcher.get("_target_", "")).lower()
             else:
@@ -233,6 +273,7 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
         GlobalHydra.instance().clear()
     for run in configs:
         check_feasible(run)
+    configs = same_points_once(configs, jobs)
     if args.multirun and on_cluster:
         folders = sorted({run.study_dir for run in configs})
         print(f"navexp: study_dir {', '.join(folders)}: every SLURM node must see it (a shared "
@@ -286,8 +327,11 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
     ``check`` (e.g. :func:`preflight` of ``sys.argv``) runs first. Hydra is asked
     to raise its errors (``HYDRA_FULL_ERROR=1``) instead of printing them, so that
     this function can tell bad input from a bug: any other error keeps its traceback.
+    SIGTERM and SIGHUP are taken as Ctrl-C (:func:`navexp.interrupt.terminate_as_interrupt`):
+    a sweep's workers are stopped and the command ends with one line and exit 130.
     """
     os.environ["HYDRA_FULL_ERROR"] = "1"
+    terminate_as_interrupt()
     try:
         if check is not None:
             check()
@@ -295,6 +339,11 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
     except CONFIG_ERRORS as err:
         print(f"navexp: error: {error_line(err)}", file=sys.stderr)
         return EXIT_BAD_CONFIG
+    except KeyboardInterrupt as err:
+        why = f" ({err})" if str(err) else ""
+        print(f"navexp: interrupted{why}: complete parts are kept, nothing is half-written; "
+              "run the same command again to finish what is missing", file=sys.stderr)  # fmt: skip
+        return EXIT_INTERRUPTED
     return 0
 
 

@@ -15,14 +15,14 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pyarrow.parquet as pq
+import pyarrow.compute as pc
 
 from navexp.batch import _trace_frames, batch_kernel, episode_frame, run_chunk, sample_chunk
-from navexp.config import Config, config_from_dict, flatten, max_steps, validate
+from navexp.config import Config, flatten, max_steps
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
-from navexp.store import METRIC_COLUMNS, computed_by_this_code, read_metadata
+from navexp.store import METRIC_COLUMNS, part_config, read_part, stale_reason
 
 REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
 CHECKED = ("seed", *(name for name, _ in METRIC_COLUMNS))
@@ -78,22 +78,24 @@ def locate(
     parts = sorted(folder.glob("part-*.parquet")) if folder.is_dir() else []
     if not parts:
         raise StudyError(f"{folder}: no such study (no part files)")
-    found, largest, stale = [], -1, 0
+    found, largest, stale = [], -1, []
     for part in parts:
-        if not computed_by_this_code(part):
-            stale += 1  # computed by other code: its rows cannot be reproduced
-            continue
-        rows = pq.read_table(part, filters=[("episode", "=", int(episode))]).to_pandas()
-        largest = max(largest, pq.read_metadata(part).num_rows - 1)
+        meta, table = read_part(part)
+        largest = max(largest, table.num_rows - 1)
+        rows = table.filter(pc.equal(table["episode"], int(episode))).to_pandas()
         if rows.empty or not all(_matches(rows.iloc[0], k, v) for k, v in (where or {}).items()):
             continue
-        meta = json.loads(read_metadata(part)["navexp.config"])
-        found.append((validate(config_from_dict(meta)), rows.iloc[0]))
+        reason = stale_reason(meta)
+        if reason:  # its rows cannot be reproduced by this code and data
+            stale.append(f"{part.name} is stale: {reason}")
+            continue
+        found.append((part_config(meta), rows.iloc[0]))
+    if not found and stale:
+        raise StudyError(f"episode={episode}: {'; '.join(stale)}; rerun its sweep to recompute")
     if not found:
         what = f" with {', '.join(f'{k}={v}' for k, v in where.items())}" if where else ""
-        left_out = f"; {stale} part(s) by other navexp code left out" if stale else ""
         raise StudyError(f"episode={episode}: not in {folder}{what} (its parts hold episodes "
-                         f"0-{largest}{left_out})")  # fmt: skip
+                         f"0-{largest})")  # fmt: skip
     points = {}
     for cfg, row in found:
         flat = {k: v for k, v in flatten(cfg).items() if not k.startswith("controller")}

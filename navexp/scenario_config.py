@@ -33,6 +33,9 @@ CROWD_MODELS = {
 }
 """Crowd-model kernel modules (``start``, ``place``, ``react``, ``advance``) by name."""
 REACTIVE_MODELS = ("orca", "social_force")
+SF_MIN_RELAXATION = 1e-6  # s; with SF_MAX_FACTOR it bounds every social-force term
+SF_MAX_FACTOR = 1e6  # far above PySocialForce's defaults (5.1, 10, 2)
+SF_MAX_WALL_EXPONENT = 500  # the wall term's exp(-gap / sigma) has gap >= -radius
 
 
 @dataclass(frozen=True)
@@ -72,9 +75,12 @@ class CrowdModelKeys(ConfigGroup):
                 f"one of {applies} for scenario {self.name}")  # fmt: skip
         bounds("scenario", self, orca_neighbor_dist="> 0", orca_max_neighbors=">= 1")
         bounds("scenario", self, orca_time_horizon="> 0", orca_safety_space=">= 0")
-        bounds("scenario", self, sf_relaxation_time="> 0", sf_social_factor=">= 0")
-        bounds("scenario", self, sf_lambda_importance=">= 0", sf_gamma="> 0", sf_n="> 0")
-        bounds("scenario", self, sf_n_prime="> 0", sf_obstacle_factor=">= 0")
+        # the force terms stay finite (no overflow to a frozen or NaN crowd) within these
+        most = f"<= {SF_MAX_FACTOR:g}"
+        bounds("scenario", self, sf_relaxation_time=f">= {SF_MIN_RELAXATION:g}",
+               sf_social_factor=(">= 0", most), sf_lambda_importance=(">= 0", most))  # fmt: skip
+        bounds("scenario", self, sf_gamma="> 0", sf_n="> 0", sf_n_prime="> 0",
+               sf_obstacle_factor=(">= 0", most))  # fmt: skip
         bounds("scenario", self, sf_obstacle_sigma="> 0", sf_obstacle_threshold=">= 0")
         bounds("scenario", self, sf_max_speed_multiplier="> 0")
 
@@ -123,6 +129,11 @@ class ScenarioConfig(CrowdModelKeys):
         self.check_crowd_model()
         require(self.walls == "none" or self.crowd_model != "orca", "scenario.walls", self.walls,
                 "none with crowd_model=orca (RVO2's static obstacles are not modelled)")  # fmt: skip
+        least = self.radius_max / SF_MAX_WALL_EXPONENT  # exp(radius / sigma) stays finite
+        require(self.walls == "none" or self.crowd_model != "social_force"
+                or self.sf_obstacle_sigma >= least, "scenario.sf_obstacle_sigma",
+                self.sf_obstacle_sigma, f">= scenario.radius_max / {SF_MAX_WALL_EXPONENT} "
+                f"({least:.3g}) with walls")  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -144,6 +155,8 @@ class PedestrianScenarioConfig(CrowdModelKeys):
 
     def check(self, run: Config) -> None:
         bounds("scenario", self, target_radius="> 0")
+        require(self.data_file is None or self.data_file.strip() != "", "scenario.data_file",
+                self.data_file, "a file's path, or null for scenario.dataset")  # fmt: skip
         require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
                 self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
         bounds(

@@ -23,6 +23,7 @@ import hashlib
 import json
 import logging
 import os
+import socket
 import subprocess
 import warnings
 from datetime import datetime, timezone
@@ -36,9 +37,16 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 import navexp
-from navexp.batch import parameter_types, run_batch_with_traces
-from navexp.config import EXECUTION_FIELDS, Config, flatten
-from navexp.errors import StudyError
+from navexp.batch import parameter_types
+from navexp.config import (
+    EXECUTION_FIELDS,
+    Config,
+    canonical,
+    config_from_dict,
+    flatten,
+    validate,
+)
+from navexp.errors import ConfigError, StudyError
 from navexp.scenarios import build_scenario
 
 log = logging.getLogger("navexp")
@@ -91,8 +99,11 @@ def result_schema() -> pa.Schema:
 
 
 def part_key(cfg: Config) -> str:
-    """A hash of everything that determines a part's rows (not threads, jobs or paths)."""
-    flat = {k: v for k, v in flatten(cfg).items() if k not in EXECUTION_FIELDS}
+    """A hash of everything that determines a part's rows (not threads, jobs or paths).
+
+    Values are taken in their canonical spelling (:func:`navexp.config.canonical`): a
+    value equal to its default in effect names the same part as the default."""
+    flat = {k: v for k, v in flatten(canonical(cfg)).items() if k not in EXECUTION_FIELDS}
     flat.pop("study_dir", None)
     text = json.dumps(flat, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -130,11 +141,13 @@ def git_commit() -> str | None:
     return out.stdout.strip() or None
 
 
-def provenance(resolved_config: dict, fingerprint: str = "") -> dict[str, str]:
-    """Metadata of a part: resolved config, fingerprint, versions, git commit, creation
-    time (UTC)."""
+def provenance(cfg: Config, resolved_config: dict, fingerprint: str = "") -> dict[str, str]:
+    """Metadata of a part: the run's config (``navexp.run_config``, as it ran: absolute
+    paths), the resolved Hydra config, fingerprint, versions, git commit, creation time
+    (UTC)."""
     return {
         "navexp.fingerprint": fingerprint,
+        "navexp.run_config": json.dumps(dataclasses.asdict(cfg), sort_keys=True, default=str),
         "navexp.config": json.dumps(resolved_config, sort_keys=True, default=str),
         "navexp.version": navexp.__version__,
         "navexp.git_commit": git_commit() or "",
@@ -149,14 +162,24 @@ def write_parquet_atomic(table: pa.Table, path: Path) -> Path:
     """Write ``table`` to ``path`` via a temporary file in the same folder and a rename.
 
     A reader (or a rerun) never sees a half-written file: the temporary name
-    starts with ``.`` and ends in ``.tmp``, which ``pandas.read_parquet`` of the
-    folder ignores, and ``os.replace`` is atomic on one filesystem.
+    (:func:`temporary_name`) starts with ``.`` and ends in ``.tmp``, which
+    ``pandas.read_parquet`` of the folder ignores, and ``os.replace`` is atomic on one
+    filesystem.
     """
-    path = Path(path)
+    return replace_atomically(Path(path), lambda tmp: pq.write_table(table, tmp))
+
+
+def replace_atomically(path: Path, write, tmp: Path | None = None) -> Path:
+    """``write(tmp)``, then ``tmp`` renamed to ``path``: ``path`` is either its old self or
+    complete, never half-written (a failed ``write`` leaves it as it was).
+
+    ``tmp`` defaults to :func:`temporary_name`; pass one that keeps ``path``'s suffix
+    for writers that choose the format by it (Pillow).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = tmp or temporary_name(path)
     try:
-        pq.write_table(table, tmp)
+        write(tmp)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -164,6 +187,27 @@ def write_parquet_atomic(table: pa.Table, path: Path) -> Path:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def temporary_name(path: Path) -> Path:
+    """``.<name>.<host>.<pid>.tmp`` beside ``path``: whose it is, for :func:`orphaned`."""
+    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
+
+
+def orphaned(tmp: Path, path: Path) -> bool:
+    """Whether ``tmp``, a temporary file of ``path`` (:func:`temporary_name`), belongs to no
+    living writer: its process is gone from this host (another host's are never judged)."""
+    owner = tmp.name.removeprefix(f".{path.name}.").removesuffix(".tmp")
+    host, _, pid = owner.rpartition(".")
+    if (host and host != socket.gethostname()) or not pid.isdigit():
+        return False
+    try:
+        os.kill(int(pid), 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # alive, another user's
+        return False
+    return False
 
 
 @functools.cache
@@ -185,11 +229,15 @@ def _file_digest(path: str, mtime_ns: int, size: int) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
+def data_files(cfg: Config) -> tuple[str, ...]:
+    """The data files a run's episodes depend on (absolute paths; none for synthetic crowds)."""
+    return build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius).data_files
+
+
 def part_fingerprint(cfg: Config) -> str:
     """``<code fingerprint>-<digest of the data files>`` of a run (see module docstring)."""
-    files = build_scenario(cfg.scenario, horizon=cfg.sim.max_time).data_files
     data = hashlib.sha256()
-    for file in files:
+    for file in data_files(cfg):
         stat = Path(file).stat()
         data.update(_file_digest(file, stat.st_mtime_ns, stat.st_size).encode())
     return f"{code_fingerprint()}-{data.hexdigest()[:16]}"
@@ -202,16 +250,27 @@ def rows_digest(frame: pd.DataFrame) -> str:
     return hashlib.sha256(names.encode() + hashed.tobytes()).hexdigest()[:32]
 
 
+def damage(table: pa.Table, frame: pd.DataFrame, meta: dict[str, str]) -> str | None:
+    """What is wrong with a part's rows as read (None: nothing): another schema, rows
+    not matching their digest, episodes not ``0..n-1``."""
+    if not table.schema.remove_metadata().equals(result_schema()):
+        return "its columns are not this navexp's schema"
+    if meta.get("navexp.rows_digest") != rows_digest(frame):
+        return "its rows do not match their digest"
+    if not (frame["episode"].to_numpy() == np.arange(len(frame))).all():
+        return "its episodes are not 0..n-1"
+    return None
+
+
 def part_state(cfg: Config, fingerprint: str | None = None) -> tuple[str, pd.DataFrame | None]:
     """What is on disk for ``cfg``'s part, and its rows where they can be used.
 
     Returns
     -------
     (str, DataFrame or None)
-        ``"missing"``; ``"damaged"`` (unreadable, other schema, rows not matching their
-        digest, episodes not ``0..n-1``); ``"stale"`` (another fingerprint);
-        ``"short"`` (fewer than ``sim.episodes`` episodes, rows returned) or
-        ``"complete"`` (rows returned).
+        ``"missing"``; ``"damaged"`` (unreadable, or :func:`damage`); ``"stale"``
+        (another fingerprint); ``"short"`` (fewer than ``sim.episodes`` episodes, rows
+        returned) or ``"complete"`` (rows returned).
     """
     path = part_path(cfg)
     if not path.exists():
@@ -226,13 +285,62 @@ def part_state(cfg: Config, fingerprint: str | None = None) -> tuple[str, pd.Dat
         return "damaged", None
     if meta.get("navexp.fingerprint") != (fingerprint or part_fingerprint(cfg)):
         return "stale", None
-    episodes = frame["episode"].to_numpy()
-    if (
-        meta.get("navexp.rows_digest") != rows_digest(frame)
-        or not (episodes == np.arange(len(frame))).all()
-    ):
+    if damage(table, frame, meta):
         return "damaged", None
     return ("short" if len(frame) < cfg.sim.episodes else "complete"), frame
+
+
+def part_config(meta: dict[str, str]) -> Config:
+    """The config a part's rows were computed with (its metadata's ``navexp.run_config``;
+    parts written before it: the resolved ``navexp.config``)."""
+    text = meta.get("navexp.run_config") or meta.get("navexp.config") or "{}"
+    return validate(config_from_dict(json.loads(text)))
+
+
+def stale_reason(meta: dict[str, str]) -> str | None:
+    """Why a part's rows are not what this navexp would compute now (None: they are):
+    other navexp code, or a data file changed (or gone) since."""
+    fingerprint = meta.get("navexp.fingerprint", "")
+    if fingerprint.split("-")[0] != code_fingerprint():
+        return "computed by other navexp code"
+    try:
+        cfg = part_config(meta)
+        if part_fingerprint(cfg) == fingerprint:
+            return None
+        return f"{', '.join(data_files(cfg))} changed since it was computed"
+    except (ConfigError, OSError) as err:
+        return f"its data cannot be read now ({err})"
+
+
+def read_part(part: Path) -> tuple[dict[str, str], pa.Table]:
+    """A part's metadata and table, refused with one line naming the file where it is not
+    a readable navexp part.
+
+    Raises
+    ------
+    StudyError
+        Not Parquet, or no navexp metadata (a foreign file named ``part-*``).
+    """
+    try:
+        meta = read_metadata(part)
+        table = pq.read_table(part)
+    except Exception as err:
+        raise StudyError(f"{part}: cannot be read as Parquet ({err}); if it is a navexp part, "
+                         "rerun its sweep to recompute it, else move it out of the study "
+                         "folder") from err  # fmt: skip
+    if "navexp.fingerprint" not in meta or "navexp.rows_digest" not in meta:
+        raise StudyError(f"{part}: not a navexp part (no navexp metadata); move it out of the "
+                         "study folder")  # fmt: skip
+    return meta, table
+
+
+POINT_COLUMNS_SKIPPED = ("episode", "seed")
+
+
+def sweep_point_of(frame: pd.DataFrame) -> str:
+    """The sweep point a part's rows belong to: its identity and parameter values."""
+    columns = [c for c in frame.columns[: -len(METRIC_COLUMNS)] if c not in POINT_COLUMNS_SKIPPED]
+    return json.dumps(frame[columns].iloc[0].tolist(), default=str)
 
 
 def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.DataFrame:
@@ -240,13 +348,15 @@ def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.
 
     Only ``part-*.parquet`` files in the folder itself are read; anything else
     (but ``_figures``, ``_traces``, ... and hidden files) is named in a warning.
-    Parts computed by other navexp code (another code fingerprint) are left out
-    with a warning unless ``include_stale``; rerunning the sweep recomputes them.
+    Stale parts (:func:`stale_reason`: other navexp code, or a data file changed) are
+    left out with a warning unless ``include_stale``; rerunning the sweep recomputes
+    them.
 
     Raises
     ------
     StudyError
-        No such folder, no part in it, or a part that cannot be read (named).
+        No such folder, no current part in it, a part that is damaged or not a navexp
+        part, or two parts holding the same sweep point (each named).
     """
     folder = Path(study_dir)
     if not folder.is_dir():
@@ -255,28 +365,32 @@ def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.
     others = sorted(p.name for p in folder.iterdir() if p.name[0] not in "._" and p not in parts)
     if others:
         warnings.warn(f"{folder}: not part files, ignored: {', '.join(others)}", stacklevel=2)
-    frames, stale = [], []
+    frames, stale, points = [], [], {}
     for part in parts:
-        try:
-            if not computed_by_this_code(part):
-                stale.append(part.name)
-                if not include_stale:
-                    continue
-            frames.append(pq.read_table(part).to_pandas())
-        except Exception as err:
-            raise StudyError(f"{part}: cannot be read ({err}); rerun its sweep") from err
+        meta, table = read_part(part)
+        reason = stale_reason(meta)
+        if reason:
+            stale.append(f"{part.name} ({reason})")
+            if not include_stale:
+                continue
+        frame = table.to_pandas()
+        problem = None if reason else damage(table, frame, meta)
+        if problem:
+            raise StudyError(f"{part}: damaged ({problem}); rerun its sweep to recompute it")
+        point = sweep_point_of(frame)
+        if point in points:
+            raise StudyError(f"{points[point]} and {part}: both hold the same sweep point "
+                             f"({frame['controller'].iloc[0]}, {frame['scenario'].iloc[0]}); "
+                             "keep one of them")  # fmt: skip
+        points[point] = part
+        frames.append(frame)
     if stale:
         what = "included" if include_stale else "left out"
-        warnings.warn(f"{folder}: {len(stale)} part(s) computed by other navexp code "
-                      f"{what}: {', '.join(stale)}; rerun the sweep to recompute", stacklevel=2)  # fmt: skip
+        warnings.warn(f"{folder}: {len(stale)} stale part(s) {what}: {'; '.join(stale)}; "
+                      "rerun the sweep to recompute", stacklevel=2)  # fmt: skip
     if not frames:
         raise StudyError(f"{folder}: no current part files (part-*.parquet) to read")
     return pd.concat(frames, ignore_index=True)
-
-
-def computed_by_this_code(part: str | os.PathLike) -> bool:
-    """Whether a part's rows come from the current navexp code (its code fingerprint)."""
-    return read_metadata(part).get("navexp.fingerprint", "").split("-")[0] == code_fingerprint()
 
 
 def read_metadata(path: str | os.PathLike) -> dict[str, str]:
@@ -308,79 +422,6 @@ def traces_complete(cfg: Config, fingerprint: str) -> bool:
         )
     except Exception:  # missing or unreadable: computed again
         return False
-
-
-def _tag(frame: pd.DataFrame, episodes: pd.DataFrame, key: str) -> pd.DataFrame:
-    """Trace rows with the part, controller, scenario and episode seed (to pair controllers)."""
-    frame = frame.copy()
-    frame.insert(0, "part", key)
-    frame.insert(1, "controller", episodes["controller"].iloc[0])
-    frame.insert(2, "scenario", episodes["scenario"].iloc[0])
-    frame.insert(3, "seed", episodes["seed"].to_numpy()[frame["episode"].to_numpy()])
-    return frame
-
-
-def _write_traces(cfg: Config, result, fingerprint: str) -> None:
-    key = part_key(cfg)
-    meta = {"navexp.fingerprint": fingerprint}
-    for frame, where in zip(
-        (result.robot_trace, result.obstacle_trace), trace_paths(cfg), strict=True
-    ):
-        table = pa.Table.from_pandas(_tag(frame, result.episodes, key), preserve_index=False)
-        write_parquet_atomic(with_metadata(table, meta), where)
-
-
-def run_point(cfg: Config, resolved: dict, progress=None) -> tuple[str, Path]:
-    """Make sure the part of ``cfg`` holds its episodes, computed by this code and data.
-
-    Returns ``(status, path)``: ``"skipped"`` (complete), ``"computed"`` (missing, or
-    ``sim.overwrite``), ``"recomputed"`` (stale or damaged), ``"extended"`` (had
-    fewer episodes: only the missing ones ran) or ``"traced"`` (rows complete,
-    traces computed).
-
-    Parameters
-    ----------
-    cfg : Config
-        Validated run config.
-    resolved : dict
-        The resolved config as plain data (stored in the part's metadata).
-    progress : callable, optional
-        Called with the episodes finished after each chunk.
-    """
-    path = part_path(cfg)
-    fingerprint = part_fingerprint(cfg)
-    state, have = ("missing", None) if cfg.sim.overwrite else part_state(cfg, fingerprint)
-    need_traces = not traces_complete(cfg, fingerprint)
-    if state == "complete" and not need_traces:
-        log.info("part %s exists and is complete: skipped", path.name)
-        return "skipped", path
-    for stale in path.parent.glob(f".{path.name}.*.tmp"):  # left by a killed run
-        stale.unlink(missing_ok=True)
-    first = len(have) if have is not None else 0
-    if first < cfg.sim.episodes:
-        result = run_batch_with_traces(cfg, progress=progress, first=first)
-        if first == 0 and cfg.sim.trace_episodes:
-            _write_traces(cfg, result, fingerprint)
-            need_traces = False
-        rows = (
-            result.episodes
-            if have is None
-            else pd.concat([have, result.episodes], ignore_index=True)
-        )
-        table = to_table(rows)
-        meta = {
-            **provenance(resolved, fingerprint),
-            "navexp.rows_digest": rows_digest(table.to_pandas()),
-        }
-        write_parquet_atomic(with_metadata(table, meta), path)
-        log.info("wrote %s (%d episodes, %d new)", path, len(rows), len(rows) - first)
-    if need_traces:  # rows were there: run the traced episodes again (their rows are the same)
-        wanted = min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size)
-        traced = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=wanted))
-        _write_traces(cfg, run_batch_with_traces(traced), fingerprint)
-    status = {"missing": "computed", "stale": "recomputed", "damaged": "recomputed",
-              "short": "extended", "complete": "traced"}[state]  # fmt: skip
-    return status, path
 
 
 def read_traces(study_dir: str | os.PathLike, kind: str) -> pd.DataFrame:

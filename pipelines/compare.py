@@ -15,6 +15,7 @@ import hydra
 from omegaconf import DictConfig
 from tqdm import tqdm
 
+from navexp.arguments import column, figure_formats, study_name
 from navexp.figures import paired_figure, save_figures
 from navexp.hydra_store import one_line_errors, run_cli
 from navexp.paired import markdown, paired_table, point_columns, report_dir
@@ -24,8 +25,14 @@ from navexp.store import read_study
 @hydra.main(config_path="../conf", config_name="compare", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
+    study_name(cfg.study)
+    formats = figure_formats("formats", cfg.formats)
     df = read_study(cfg.study_dir)
-    points = df.groupby(point_columns(df, cfg.by), dropna=False).ngroups
+    keys = point_columns(df, cfg.by)
+    swept = [c for c in keys if c != "scenario"]
+    x = column("x", cfg.x or (swept[0] if swept else "scenario"), keys,
+               "a column that tells the study's sweep points apart")  # fmt: skip
+    points = df.groupby(keys, dropna=False).ngroups
     with tqdm(total=points, desc="paired points", unit="point", delay=2.0) as bar:
         table, unpaired = paired_table(df, cfg.baseline, progress=bar.update, by=cfg.by)
     out = report_dir(cfg.study_dir)
@@ -34,10 +41,8 @@ def main(cfg: DictConfig) -> None:
     text = markdown(table, unpaired)
     (out / f"{name}.md").write_text(text)
     print(text)
-    swept = [c for c in point_columns(df, cfg.by) if c != "scenario"]
-    x = cfg.x or (swept[0] if swept else "scenario")
     figure = paired_figure(table, x, cfg.by)
-    paths = save_figures({name: figure}, cfg.study_dir, tuple(cfg.formats))
+    paths = save_figures({name: figure}, cfg.study_dir, formats)
     for path in [out / f"{name}.csv", out / f"{name}.md", *paths]:
         print(f"navexp: wrote {path}")
 

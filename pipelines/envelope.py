@@ -2,7 +2,7 @@
 
     python pipelines/envelope.py study=law [escape_search=100] [escape_seed=0]
 
-Rows of `scenario` (crowd) with the default orbit escape. Up to `escape_search`
+Rows of `controller_name` (integrated) in `scenario` (crowd) with the default orbit escape. Up to `escape_search`
 collisions of each point (a seeded sample; all where there are fewer) are searched
 for an escape (navexp.avoidability; 0: none). Writes <study_dir>/_reports/envelope.csv
 and .md, escapes.csv (one row per searched collision), the figure `envelope` under
@@ -14,6 +14,7 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
+from navexp.arguments import column, figure_formats, study_name, whole_number
 from navexp.avoidability import classify_study
 from navexp.envelope import envelope_figure, envelope_keys, envelope_table, with_axes
 from navexp.errors import ConfigError
@@ -26,14 +27,19 @@ from navexp.store import read_study
 @hydra.main(config_path="../conf", config_name="envelope", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
+    study_name(cfg.study)
+    formats = figure_formats("formats", cfg.formats)
+    whole_number("escape_search", cfg.escape_search)
+    whole_number("escape_seed", cfg.escape_seed)
     df = read_study(cfg.study_dir)
-    df = df[df["scenario"] == cfg.scenario]
+    controller = column("controller_name", cfg.controller_name, df["controller"].unique(),
+                        "a controller of the study")  # fmt: skip
+    df = df[(df["scenario"] == cfg.scenario) & (df["controller"] == controller)]
     if "controller.orbit_escape" in df and df["controller.orbit_escape"].nunique() > 1:
         df = df[df["controller.orbit_escape"]]  # the default; the law study sweeps both
     if df.empty:
-        raise ConfigError(f"scenario={cfg.scenario!r}: no rows of it in {cfg.study_dir}")
-    if not isinstance(cfg.escape_search, int) or cfg.escape_search < 0:
-        raise ConfigError(f"escape_search={cfg.escape_search!r}: must be an integer >= 0")
+        raise ConfigError(f"scenario={cfg.scenario!r}: no rows of it with controller "
+                          f"{controller} in {cfg.study_dir}")  # fmt: skip
     out = report_dir(cfg.study_dir)
     escapes = None
     if cfg.escape_search > 0:
@@ -52,8 +58,7 @@ def main(cfg: DictConfig) -> None:
     inside = table[table["inside"]]
     print(f"{len(inside)} of {len(table)} points inside the envelope (95% upper bound < 1e-3):")
     print(markdown_rows(inside))
-    paths = save_figures({"envelope": envelope_figure(table, cfg.by)}, cfg.study_dir,
-                         tuple(cfg.formats))  # fmt: skip
+    paths = save_figures({"envelope": envelope_figure(table, cfg.by)}, cfg.study_dir, formats)
     written = [out / "envelope.csv", out / "envelope.md", *paths]
     for path in written + ([out / "escapes.csv"] if escapes is not None else []):
         print(f"navexp: wrote {path}")

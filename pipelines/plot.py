@@ -11,6 +11,7 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
+from navexp.arguments import figure_formats, study_name
 from navexp.figures import make_figures
 from navexp.hydra_store import one_line_errors, run_cli
 
@@ -18,7 +19,9 @@ from navexp.hydra_store import one_line_errors, run_cli
 @hydra.main(config_path="../conf", config_name="plot", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
-    for path in make_figures(cfg.study_dir, x=cfg.x, formats=tuple(cfg.formats)):
+    study_name(cfg.study)
+    formats = figure_formats("formats", cfg.formats)
+    for path in make_figures(cfg.study_dir, x=cfg.x, formats=formats):
         print(f"navexp: wrote {path}")
 
 

@@ -18,6 +18,13 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from navexp.animation import animate, formats_available
+from navexp.arguments import (
+    ANIMATION_FORMATS,
+    figure_formats,
+    positive_number,
+    study_name,
+    whole_number,
+)
 from navexp.errors import ConfigError
 from navexp.hydra_store import one_line_errors, run_cli
 from navexp.replay import REPLAY_DIR, locate, replay
@@ -43,7 +50,11 @@ def point_filter(cfg: DictConfig) -> dict:
 def main(cfg: DictConfig) -> None:
     if cfg.episode is None:
         raise ConfigError("episode=N: which episode to replay (missing)")
-    runs = locate(cfg.study_dir, int(cfg.episode), point_filter(cfg))
+    study_name(cfg.study)
+    episode = whole_number("episode", cfg.episode)
+    fps = positive_number("fps", cfg.fps)
+    formats = figure_formats("formats", cfg.formats, ANIMATION_FORMATS)
+    runs = locate(cfg.study_dir, episode, point_filter(cfg))
     replays = []
     for run_cfg, row in runs:
         rep = replay(run_cfg, row)
@@ -52,15 +63,15 @@ def main(cfg: DictConfig) -> None:
               "identical to the stored row)")  # fmt: skip
         replays.append(rep)
     names = "-".join(r.cfg.controller.name for r in replays)
-    stem = f"episode-{int(cfg.episode)}-{names}-{part_key(replays[0].cfg)[:8]}"
+    stem = f"episode-{episode}-{names}-{part_key(replays[0].cfg)[:8]}"
     frames = max(len(r.robot) for r in replays)
-    usable = formats_available(cfg.formats)
-    for fmt in sorted(set(cfg.formats) - set(usable)):
+    usable = formats_available(formats)
+    for fmt in sorted(set(formats) - set(usable)):
         print(f"navexp: {fmt} skipped: ffmpeg not found")
     for fmt in usable:
         path = Path(cfg.study_dir) / REPLAY_DIR / f"{stem}.{fmt}"
         with tqdm(total=frames, desc=f"frames ({fmt})", unit="frame", delay=2.0) as bar:
-            animate(replays, path, cfg.fps, bar.update)
+            animate(replays, path, fps, bar.update)
         print(f"navexp: wrote {path}")
 
 

@@ -17,7 +17,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from navexp.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
-from navexp.store import run_point
+from navexp.sweep_point import run_point
 
 
 def threads_per_job(requested: int) -> int:

@@ -9,7 +9,7 @@ from conftest import make_config
 
 from navexp.config import PedestrianScenarioConfig
 from navexp.figures import make_figures, rate_summary, swept_parameters, wilson_interval
-from navexp.store import run_point
+from navexp.sweep_point import run_point
 
 
 def test_wilson_interval_hand_values():

@@ -192,13 +192,18 @@ def test_a_huge_frame_gap_is_refused_before_allocating(tmp_path):
         load_recording(str(data))
 
 
-def test_no_start_in_a_given_file_blames_the_file(tmp_path):
+def test_no_start_blames_the_rule_that_refused_every_draw(tmp_path):
     data = tmp_path / "small.txt"  # a 2 m scene: no start and target 8-15 m apart
     data.write_text("".join(f"{f * 10} {p} {p * 0.5 + f * 0.01:.2f} {p * 0.3:.2f}\n"
                             for f in range(400) for p in range(4)))  # fmt: skip
     scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), horizon=10.0)
-    with pytest.raises(ConfigError, match=r"^scenario.data_file='.*small.txt': found no start"):
+    with pytest.raises(ConfigError, match=r"^scenario.min_distance=8.0: no start and target "
+                       r"8.0-15.0 m apart across the scene .*spans about"):  # fmt: skip
         scenario.sample(np.random.default_rng(0))
+    crowded = PedestrianScenarioConfig(data_file=str(data), min_distance=0.1, start_clearance=50)
+    with pytest.raises(ConfigError, match=r"^scenario.start_clearance=50.0: found no start .*"
+                       r"scenario.data_file='.*small.txt'"):  # fmt: skip
+        build_scenario(crowded, horizon=10.0).sample(np.random.default_rng(0))
 
 
 def test_reactive_pedestrians_enter_when_recorded_and_walk_to_where_they_left(tmp_path):

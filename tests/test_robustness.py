@@ -59,8 +59,9 @@ BAD_INPUTS = [
         "scenario.walls='corridor': must be none with crowd_model=orca",
     ),
     # sizes checked against memory before anything is allocated
-    ("sim.episodes=1000000000", "sim.episodes=1000000000: needs about"),
-    ("sim.max_time=1e9", "sim.trace_episodes=1: traces of 1 episode(s) of 10000000001 steps"),
+    ("sim.episodes=1000000000", "sim.episodes=1000000000: their rows need about"),
+    ("sim.max_time=1e7", "sim.trace_episodes=1: traces of 1 episode(s) of 100000001 steps"),
+    ("sim.max_time=1e9", "sim.max_time=1000000000.0: must be <= 1e+09 periods of sim.dt"),
     # fails at once instead of searching for minutes; the key to blame is named
     (
         "scenario.density=1e5",

@@ -64,9 +64,14 @@ def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
     deadline = time.time() + 120
     while sum(state == "RUNNING" for _, state in jobs()) < 2 and time.time() < deadline:
         time.sleep(0.5)
+    ours = {job for job, _ in jobs()}
     victim = sorted(job for job, state in jobs() if state == "RUNNING")[0]
     subprocess.run(["scancel", victim], check=True)
     assert proc.wait(timeout=300) != 0  # the sweep reports the cancelled job
+    deadline = time.time() + 300  # the other job runs on after the sweep exits: count after it
+    while ours & {job for job, _ in jobs()} and time.time() < deadline:
+        time.sleep(0.5)
+    assert not ours & {job for job, _ in jobs()}
     parts = list((tmp_path / "study").glob("part-*.parquet"))
     assert len(parts) <= 1 and not list((tmp_path / "study").glob(".*.tmp"))
     rerun = run_cli("simulate.py", *args)

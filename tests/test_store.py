@@ -19,7 +19,8 @@ from navexp.batch import episode_seeds
 from navexp.config import Config, PedestrianScenarioConfig, SimConfig
 from navexp.errors import StudyError
 from navexp.scenarios.pedestrians import dataset_path
-from navexp.store import part_key, part_path, part_state, read_study, run_point, trace_paths
+from navexp.store import part_key, part_path, part_state, read_study, trace_paths
+from navexp.sweep_point import run_point
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -105,7 +106,9 @@ def test_a_part_by_other_code_is_stale_and_recomputed(tmp_path):
     meta[b"navexp.fingerprint"] = b"0123456789abcdef-" + meta[b"navexp.fingerprint"].split(b"-")[1]
     pq.write_table(table.replace_schema_metadata(meta), path)
     assert part_state(cfg)[0] == "stale"
-    with pytest.warns(UserWarning, match="computed by other navexp code left out"):
+    with pytest.warns(
+        UserWarning, match=r"stale part\(s\) left out: .*computed by other navexp code"
+    ):
         with pytest.raises(StudyError, match="no current part"):
             read_study(cfg.study_dir)
     assert run_point(cfg, {})[0] == "recomputed"

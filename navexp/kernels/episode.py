@@ -62,23 +62,25 @@ from navexp.kernels.separation import crowd_separation, group_leads
 
 def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
                   counts, track_x, track_y, t0, agents, poses, seeds, outcome, metrics,
-                  trace_robot, trace_obstacles):  # fmt: skip
+                  trace_robot, trace_obstacles, abort):  # fmt: skip
     """Template of the batch kernel: every episode in parallel (``run_episode`` is bound).
 
     Only arrays cross into the ``prange`` region (numba passes no tuples there):
-    the records come as one-element arrays and the crowd as its arrays.
+    the records come as one-element arrays and the crowd as its arrays. ``abort``
+    (one int64, set by another thread) ends every episode at its next period: the
+    outputs are then incomplete and the caller discards them.
     """
     beam_cos = np.cos(offsets)  # once per batch: per episode it cost 12% of the speed
     beam_sin = np.sin(offsets)
     for e in prange(seeds.shape[0]):
         run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs,  # noqa: F821
                     disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents, poses,
-                    seeds, outcome, metrics, trace_robot, trace_obstacles)  # fmt: skip
+                    seeds, outcome, metrics, trace_robot, trace_obstacles, abort)  # fmt: skip
 
 
 def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs, disc_group,
                  walls, wall_discs, counts, track_x, track_y, t0, agents, poses, seeds, outcome,
-                 metrics, trace_robot, trace_obstacles):  # fmt: skip
+                 metrics, trace_robot, trace_obstacles, abort):  # fmt: skip
     """Template of one episode; ``controller_*`` and ``crowd_*`` are bound per kernel.
 
     A serial function of its own, so that numba's parallel transforms leave the
@@ -120,6 +122,8 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     crowd_contacts = 0
     blame = (math.nan, math.nan, math.nan)  # the first collision's attribution
     for step in range(max_steps + 1):
+        if abort[0] != 0:  # the caller was interrupted: these outputs are discarded
+            break
         t = step * dt
         crowd_place(state, obs, t)  # noqa: F821
         d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
@@ -219,13 +223,13 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     -------
     callable
         ``kernel(setup, params, offsets, *crowd, poses, seeds, outcome, metrics,
-        trace_robot, trace_obstacles)``: a one-element
+        trace_robot, trace_obstacles, abort)``: a one-element
         :data:`~navexp.kernels.records.SETUP` array, a one-element array of the
         controller's ``PARAMS``, the beam offsets (K,), the fields of
         :class:`~navexp.kernels.records.CrowdInputs` in order, poses (E, N_POSE),
         seeds (E,) uint64; outputs outcome (E,) int64, metrics (E, N_METRICS),
         traces (E_traced, steps + 1, N_TRACE) and (E_traced, steps + 1, D, 4) (disc ``x, y, vx,
-        vy``).
+        vy``); ``abort`` (1,) int64, nonzero to end every episode at its next period.
     """
     short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
     name = f"run_episodes_{short[0]}_{short[1]}"

@@ -67,6 +67,8 @@ class Scenario:
         Files whose contents the episodes depend on (part of a part's fingerprint).
     max_discs : int
         The most discs an episode can hold (for memory estimates).
+    size_keys : tuple of str
+        The scenario keys that set ``max_discs`` (named when it is too large).
     """
 
     motion = "linear"
@@ -74,6 +76,7 @@ class Scenario:
     frame_dt = 0.4
     data_files: tuple[str, ...] = ()
     max_discs = 0
+    size_keys: tuple[str, ...] = ()
 
     def __init__(self) -> None:
         self.bounds = (0.0, 0.0, 0.0, 0.0)

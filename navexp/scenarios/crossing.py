@@ -51,23 +51,36 @@ class CrossingScenario(Scenario):
         extent = max(cfg.circle_radius + cfg.start_noise, 0.5 * cfg.square_width)
         self.bounds = (-extent, extent, -extent, extent)
         self.max_discs = cfg.humans
+        self.size_keys = ("humans",)
         r = cfg.circle_radius
         self.pose = np.array([0.0, -r, 0.5 * math.pi, 0.0, r])
 
-    def _redraw(self, draw, ok) -> tuple[float, float]:
-        """``draw()`` until ``ok(point)``; a ConfigError after ``MAX_TRIES`` draws."""
+    def _redraw(self, draw, ok, placed: int) -> tuple[float, float]:
+        """``draw()`` until ``ok(point)``; a ConfigError after ``MAX_TRIES`` draws (``placed``
+        humans are already in)."""
         for _ in range(MAX_TRIES):
             point = draw()
             if ok(point):
                 return point
-        raise self._too_crowded()
+        raise self._too_crowded(placed)
 
-    def _too_crowded(self) -> ConfigError:
+    def _too_crowded(self, placed: int) -> ConfigError:
+        """No room for another human: with none placed yet the region itself is too small
+        for one beside the robot's start and target, and its size is blamed; else the
+        count, with the region's size and how many did fit."""
         cfg = self.cfg
+        key = "circle_radius" if cfg.name == "circle_crossing" else "square_width"
+        region = f"scenario.{key}={getattr(cfg, key)!r}"
+        if placed == 0:
+            return ConfigError(
+                f"{region}: no room for one human of radius {cfg.human_radius} m "
+                f"{cfg.discomfort_dist} m from the robot's start and target in {cfg.name} "
+                f"(no free start after {MAX_TRIES} draws)"
+            )
         return ConfigError(
             f"scenario.humans={cfg.humans}: no room for that many humans of radius "
-            f"{cfg.human_radius} m {cfg.discomfort_dist} m apart in {cfg.name} "
-            f"(no free start after {MAX_TRIES} draws)"
+            f"{cfg.human_radius} m {cfg.discomfort_dist} m apart in {cfg.name} with {region} "
+            f"({placed} fitted; no free start after {MAX_TRIES} draws)"
         )
 
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
@@ -91,16 +104,16 @@ class CrossingScenario(Scenario):
         agents = np.zeros((cfg.humans, N_AGENT))
         for i in range(cfg.humans):
             if cfg.name == "circle_crossing":
-                start = self._redraw(on_circle, lambda p: apart(p, starts + goals))
+                start = self._redraw(on_circle, lambda p: apart(p, starts + goals), i)
                 goal = (-start[0], -start[1])
             else:
                 sign = -1.0 if rng.random() > 0.5 else 1.0
                 start = self._redraw(lambda s=sign: (rng.random() * half * s,
                                                      (rng.random() - 0.5) * cfg.square_width),
-                                     lambda p: apart(p, starts))  # fmt: skip
+                                     lambda p: apart(p, starts), i)  # fmt: skip
                 goal = self._redraw(lambda s=sign: (-rng.random() * half * s,
                                                     (rng.random() - 0.5) * cfg.square_width),
-                                    lambda p: apart(p, goals))  # fmt: skip
+                                    lambda p: apart(p, goals), i)  # fmt: skip
             starts.append((*start, cfg.human_radius))
             goals.append((*goal, cfg.human_radius))
             agents[i, [G_X, G_Y, G_GOAL_X, G_GOAL_Y]] = (*start, *goal)

@@ -63,14 +63,18 @@ class CrowdScenario(Scenario):
         self.motion = cfg.crowd_model
         self.bounds = (0.0, cfg.length, -0.5 * cfg.width, 0.5 * cfg.width)
         self.count = int(round(cfg.density * cfg.length * cfg.width))
-        fits = int(PACKING * cfg.length * cfg.width / (np.pi * cfg.radius_min**2))
+        disc_area = math.pi * cfg.radius_min**2  # 0.0 for radii below 1e-162 m
+        fits = PACKING * cfg.length * cfg.width / disc_area if disc_area > 0 else math.inf
         if self.count > fits:  # fail at once: rejection placement would search for minutes
             raise ConfigError(
                 f"scenario.density={cfg.density!r}: {self.count} obstacles of radius >= "
                 f"{cfg.radius_min} m cannot fit in the {cfg.length} x {cfg.width} m region "
-                f"(at most {fits}, density {fits / (cfg.length * cfg.width):.3g} per m^2)"
+                f"(at most {int(fits)}, density {fits / (cfg.length * cfg.width):.3g} per m^2)"
             )
         self.max_discs = self.count * (cfg.group_size_max if cfg.name == "groups" else 1)
+        self.size_keys = ("density", "length", "width") + (
+            ("group_size_max",) if cfg.name == "groups" else ()
+        )
         self.walls = wall_segments(cfg.walls, cfg.length, cfg.width, cfg.radius_max)
         self.pose = np.array([0.0, 0.0, 0.0, cfg.length, 0.0])
 

@@ -52,6 +52,9 @@ EXTENT_QUANTILES = (0.02, 0.98)  # walkable extent: robust to a few stray annota
 MAX_TRIES = 10_000
 
 
+MAX_COORDINATE = 1e6  # m: a recorded position farther from the origin is not a scene's
+
+
 class PedestrianDataError(ConfigError):
     """A malformed recording; the message names the file and the line."""
 
@@ -153,6 +156,9 @@ def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
             raise PedestrianDataError(f"{where}: non-finite value in {line.strip()!r}")
         frame = _parse_int(fields[0], where, "frame")
         pid = _parse_int(fields[1], where, "pedestrian id")
+        if max(abs(values[2]), abs(values[3])) > MAX_COORDINATE:
+            raise PedestrianDataError(f"{where}: position ({fields[2]}, {fields[3]}) lies beyond "
+                                      f"+-{MAX_COORDINATE:g} m")  # fmt: skip
         rows.append((frame, pid, values[2], values[3], lineno))
     if not rows:
         raise PedestrianDataError(f"{path}:1: no data rows")
@@ -221,6 +227,7 @@ class PedestrianScenario(Scenario):
         self.recording = rec = load_recording(self.data_files[0])
         self.track_x, self.track_y = rec.x, rec.y
         self.max_discs = rec.x.shape[1]
+        self.size_keys = ("data_file",) if cfg.data_file else ("dataset",)
         self.horizon = horizon
         # an episode may not outlive the recording: past its end the scene is empty and
         # success would be easy, so start times leave the whole episode to come
@@ -255,6 +262,7 @@ class PedestrianScenario(Scenario):
         t_max = self.t_max
         (u_lo, u_hi), (w_lo, w_hi) = self.u_range, self.w_range
         band = SIDE_BAND * (w_hi - w_lo)
+        apart = 0  # draws whose start and target were far enough apart
         for _ in range(MAX_TRIES):
             t0 = float(rng.uniform(0.0, t_max))
             near, far = (w_lo, w_hi) if rng.random() < 0.5 else (w_hi, w_lo)
@@ -264,19 +272,12 @@ class PedestrianScenario(Scenario):
             dist = float(np.hypot(*(target - start)))
             if not cfg.min_distance <= dist <= cfg.max_distance:
                 continue
+            apart += 1
             if self._clearance_at(t0, start) < cfg.start_clearance:
                 continue
             break
         else:
-            key = (
-                f"scenario.data_file={cfg.data_file!r}"
-                if cfg.data_file
-                else f"scenario.dataset={cfg.dataset!r}"
-            )
-            raise ConfigError(
-                f"{key}: found no start and target "
-                f"{cfg.min_distance}-{cfg.max_distance} m apart across the scene"
-            )
+            raise self._no_start(apart)
         columns = self.columns_during(t0, t0 + self.horizon)
         discs = np.zeros((len(columns), N_DISC))
         discs[:, D_RADIUS] = cfg.pedestrian_radius
@@ -287,6 +288,28 @@ class PedestrianScenario(Scenario):
         agents = self.agents_from(columns, t0)
         return EpisodeSample(pose=pose, discs=discs, disc_group=np.arange(len(columns)),
                              agents=agents, t0=t0)  # fmt: skip
+
+    def _no_start(self, apart: int) -> ConfigError:
+        """The error when no start and target were found: it names the rule that refused
+        them (their distance, the clearance at the start, or else the scene)."""
+        cfg = self.cfg
+        span = float(np.hypot(np.ptp(self.u_range), np.ptp(self.w_range)))
+        if apart == 0:
+            return ConfigError(
+                f"scenario.min_distance={cfg.min_distance!r}: no start and target "
+                f"{cfg.min_distance}-{cfg.max_distance} m apart across the scene in "
+                f"{MAX_TRIES} draws (it spans about {span:.3g} m)"
+            )
+        key = (
+            f"scenario.data_file={cfg.data_file!r}"
+            if cfg.data_file
+            else f"scenario.dataset={cfg.dataset!r}"
+        )
+        return ConfigError(
+            f"scenario.start_clearance={cfg.start_clearance!r}: found no start that far from "
+            f"every pedestrian of {key} in {MAX_TRIES} draws ({apart} had a target "
+            f"{cfg.min_distance}-{cfg.max_distance} m away)"
+        )
 
     def agents_from(self, columns: np.ndarray, t0: float) -> np.ndarray:
         """Reactive agents of the pedestrians ``columns`` for an episode starting at ``t0``:

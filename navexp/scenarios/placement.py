@@ -16,6 +16,7 @@ from navexp.kernels.jit import jit
 
 CANDIDATES = 64  # positions drawn at once per body
 MAX_DRAWS = 32  # draws per body before giving up: 2,048 positions
+BLOCK = 64  # bodies per kernel call, so that Ctrl-C is answered between calls
 
 
 class CrowdTooDense(ValueError):
@@ -72,8 +73,15 @@ def place_bodies(
         cand = np.empty((n, CANDIDATES, 2))
         cand[placed:, :, 0] = rng.uniform(x_min, x_max, (n - placed, CANDIDATES))
         cand[placed:, :, 1] = rng.uniform(y_min, y_max, (n - placed, CANDIDATES))
-        reached = _place_sequential(placed, cand, offsets, radii, start, keep_out,
+        reached = placed
+        while True:  # as one call over all bodies, in blocks (huge crowds take minutes)
+            stop = min(reached + BLOCK, n)
+            got = _place_sequential(reached, stop, cand, offsets, radii, start, keep_out,
                                     float(keep_out_radius), centres)  # fmt: skip
+            if got < stop or stop == n:
+                reached = got
+                break
+            reached = got
         stuck = stuck + 1 if reached == placed else 0
         if stuck >= MAX_DRAWS:
             raise CrowdTooDense(placed, n)
@@ -82,13 +90,16 @@ def place_bodies(
 
 
 @jit
-def _place_sequential(first, candidates, offsets, radii, start, keep_out, keep_out_radius, centres):
-    """Place bodies ``first, first + 1, ...`` at their first clear candidate position.
+def _place_sequential(first, last, candidates, offsets, radii, start, keep_out, keep_out_radius,
+                      centres):  # fmt: skip
+    """Place bodies ``first, ..., last - 1`` at their first clear candidate position.
 
     Parameters
     ----------
     first : int
         Bodies before ``first`` are already in ``centres``.
+    last : int
+        One past the last body to place in this call.
     candidates : ndarray, shape (n, C, 2)
         Candidate centres of each body, tried in order.
     offsets : ndarray, shape (D, 2)
@@ -105,10 +116,9 @@ def _place_sequential(first, candidates, offsets, radii, start, keep_out, keep_o
     Returns
     -------
     int
-        The first body that found no clear candidate (``n`` when all are placed).
+        The first body that found no clear candidate (``last`` when all are placed).
     """
-    n = centres.shape[0]
-    for b in range(first, n):
+    for b in range(first, last):
         placed = False
         for c in range(candidates.shape[1]):
             cx = candidates[b, c, 0]
@@ -144,4 +154,4 @@ def _place_sequential(first, candidates, offsets, radii, start, keep_out, keep_o
                 break
         if not placed:
             return b
-    return n
+    return last

@@ -3,7 +3,8 @@
 # (hydra/launcher=submitit_slurm) on a laptop or in CI. Needs root (or sudo).
 #
 #   tests/slurm/start-cluster.sh          install what is missing, configure, start; wait until up
-#   tests/slurm/start-cluster.sh stop     stop slurmd, slurmctld and munged
+#   tests/slurm/start-cluster.sh stop     stop what start started: slurmd, slurmctld, slurmdbd,
+#                                         munged and MariaDB
 #   tests/slurm/start-cluster.sh status   sinfo
 #
 # Idempotent: running it again on a running cluster changes nothing. One partition,
@@ -28,8 +29,15 @@ stop() {
     done
 }
 
+stop_database() {
+    $SUDO service mariadb stop >/dev/null 2>&1 || $SUDO pkill -x mariadbd 2>/dev/null || true
+    for _ in $(seq 100); do pgrep -x mariadbd >/dev/null || return 0; sleep 0.2; done
+    echo "mariadbd did not stop" >&2
+    return 1
+}
+
 case "${1:-start}" in
-    stop) stop; exit 0 ;;
+    stop) stop; stop_database; exit 0 ;;
     status) exec sinfo ;;
     start) ;;
     *) echo "usage: $0 [start|stop|status]" >&2; exit 2 ;;

@@ -1,0 +1,32 @@
+"""Environment variables navexp depends on, checked before numba is imported.
+
+numba reads ``NUMBA_NUM_THREADS`` when it is imported and raises a bare
+``ValueError`` for a bad value; navexp says what is wrong in one line instead and
+exits with status 2, as for any other bad input.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+EXIT_BAD_INPUT = 2
+
+
+def environment_problem() -> str | None:
+    """What is wrong with navexp's environment variables (None: nothing)."""
+    threads = os.environ.get("NUMBA_NUM_THREADS")
+    if threads is not None and not (threads.strip().isdigit() and int(threads) > 0):
+        return (
+            f"NUMBA_NUM_THREADS={threads!r}: must be a positive integer (numba's thread "
+            "count; unset it for one thread per core, or set sim.threads)"
+        )
+    return None
+
+
+def exit_on_bad_environment() -> None:
+    """Print the problem as ``navexp: error: ...`` and exit with status 2, if there is one."""
+    problem = environment_problem()
+    if problem:
+        print(f"navexp: error: {problem}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)

@@ -1,0 +1,466 @@
+"""What a hostile user found (issue "Nothing counted twice, nothing stale, no traceback"):
+each test failed on the code before the fix. Pre-flight and the entry points' own
+checks are called in-process (the same functions the shell runs first); a subprocess
+only where a process boundary is the point (signals, environment, Hydra's folders)."""
+
+import concurrent.futures
+import dataclasses
+import importlib.util
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+from conftest import make_config
+from hydra import compose, initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from test_pipelines import ROOT, run_cli, smoke_sweep
+
+from navexp import run_batch
+from navexp.config import (
+    Config,
+    CrossingScenarioConfig,
+    IntegratedControllerConfig,
+    PedestrianScenarioConfig,
+    ScenarioConfig,
+    SimConfig,
+    VOControllerConfig,
+    validate,
+)
+from navexp.errors import ConfigError, StudyError
+from navexp.hydra_store import CONFIG_DIR, CONFIG_ERRORS, check_writable, preflight
+from navexp.kernels.jit import kernel_cache_dir, kernel_digest
+from navexp.replay import locate
+from navexp.scenarios import build_scenario
+from navexp.store import part_key, part_path, read_metadata, read_study, replace_atomically
+from navexp.sweep_point import run_point
+
+PEDESTRIANS = ROOT / "navexp" / "data" / "pedestrians" / "crowds_zara01.txt"
+
+
+def point(tmp_path, controller="integrated", **sim):
+    cfg = make_config(controller, episodes=sim.pop("episodes", 20), max_time=10.0, **sim)
+    return dataclasses.replace(cfg, study_dir=str(tmp_path / "study"))
+
+
+def refused(argv, tmp_path, match):
+    """Pre-flight of ``simulate.py argv`` refuses with ``match`` and writes nothing."""
+    study = tmp_path / "study"
+    with pytest.raises(CONFIG_ERRORS, match=match):
+        preflight([*argv, f"study_dir={study}"])
+    assert not study.exists()
+
+
+# 1. one point, one part; two parts of one point are refused by the reader
+
+
+def test_a_value_equal_to_its_default_in_effect_names_the_same_part(tmp_path):
+    study, proc = smoke_sweep(tmp_path, "controller.gain=null,10")  # sim.dt 0.1: 10 = 1/dt
+    assert "are the same point (one part): it is computed once" in proc.stdout
+    assert "1 sweep point(s)" in proc.stdout
+    assert len(list(study.glob("part-*.parquet"))) == 1
+    assert proc.stdout.count("navexp: computed") == 1 and "navexp: skipped" in proc.stdout
+    assert len(read_study(study)) == 4
+
+
+def test_two_parts_of_one_point_are_refused_naming_both(tmp_path):
+    cfg = point(tmp_path)
+    run_point(cfg)
+    copy = part_path(cfg).with_name("part-0000000000000000.parquet")
+    shutil.copy(part_path(cfg), copy)
+    with pytest.raises(StudyError, match=rf"{copy.name} and .*{part_path(cfg).name}: both hold"):
+        read_study(cfg.study_dir)
+
+
+# 2. the kernel cache is always the current code's, or refused
+
+
+def test_an_unwritable_cache_folder_is_refused_in_one_line(tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    proc = run_cli("simulate.py", "debug=smoke", f"study_dir={tmp_path / 'study'}",
+                   env={"NAVEXP_CACHE_DIR": str(blocker), "NUMBA_CACHE_DIR": ""}, check=False)  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().startswith(f"navexp: error: NAVEXP_CACHE_DIR='{blocker}'")
+    assert len(proc.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "study").exists()
+
+
+@pytest.mark.parametrize("variable", ["NAVEXP_CACHE_DIR", "NUMBA_CACHE_DIR"])
+def test_any_cache_root_holds_one_folder_per_kernel_digest(tmp_path, monkeypatch, variable):
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv(variable, str(tmp_path))
+    assert kernel_cache_dir() == tmp_path / f"numba-{kernel_digest()}"
+
+
+# 3. the envelope is one controller's
+
+
+def test_envelope_counts_only_the_controller_it_is_for(tmp_path):
+    study, _ = smoke_sweep(tmp_path, "controller=integrated,vo")
+    run_cli("envelope.py", f"study_dir={study}", "escape_search=0")
+    table = pd.read_csv(study / "_reports" / "envelope.csv")
+    assert table["episodes"].tolist() == [4]  # 4 integrated episodes, not 8 pooled
+    proc = run_cli("envelope.py", f"study_dir={study}", "controller_name=pid", check=False)
+    assert proc.returncode == 2
+    assert "controller_name='pid': not a controller of the study" in proc.stderr
+
+
+# 4, 18. signals end a sweep and its workers; Ctrl-C stops a long kernel call
+
+
+def session_processes(sid: int) -> list[str]:
+    out = subprocess.run(["ps", "-o", "pid=,args=", "-s", str(sid)], capture_output=True,
+                         text=True).stdout  # fmt: skip
+    return [line for line in out.splitlines() if line.strip()]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
+    study = tmp_path / "study"
+    proc = subprocess.Popen(
+        [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "-m", "debug=smoke",
+         "sim.episodes=100000", "scenario.density=0.01,0.02,0.03,0.04", f"study_dir={study}",
+         f"hydra.sweep.dir={tmp_path / 'multirun'}"],
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        start_new_session=True,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
+            time.sleep(0.2)  # the parent and its joblib workers
+        time.sleep(3.0)  # the workers are computing
+        assert len(session_processes(proc.pid)) >= 3
+        proc.send_signal(sig)
+        output = proc.communicate(timeout=30)[0]
+        for _ in range(60):
+            if not session_processes(proc.pid):
+                break
+            time.sleep(0.5)
+        assert session_processes(proc.pid) == [], "workers outlived their sweep"
+        assert proc.returncode == 130, output
+        assert "navexp: interrupted" in output and "Traceback" not in output
+        assert not list(study.glob("part-*.parquet"))  # 100,000 episodes: none finished
+    finally:
+        if proc.poll() is None or session_processes(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def interrupt_after(seconds: float) -> threading.Timer:
+    timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running():
+    cfg = make_config("vo", episodes=4)
+    run_batch(cfg)  # compiled: what follows is the kernel alone
+    slow = dataclasses.replace(cfg, controller=VOControllerConfig(candidates=100_000))
+    start = time.monotonic()
+    interrupt_after(1.0)
+    with pytest.raises(KeyboardInterrupt):
+        run_batch(slow)  # minutes of work (it ignored Ctrl-C for over 150 s)
+    assert time.monotonic() - start < 30
+    assert not [t for t in threading.enumerate() if t.name == "navexp-kernel" and t.is_alive()]
+
+
+def test_ctrl_c_stops_the_placement_of_a_huge_crowd():
+    huge = dataclasses.replace(make_config(episodes=1), scenario=ScenarioConfig(length=1e6))
+    scenario = build_scenario(huge.scenario, 100.0, 0.25)  # 800,000 discs: hours of placing
+    start = time.monotonic()
+    interrupt_after(1.0)
+    with pytest.raises(KeyboardInterrupt):
+        scenario.sample(np.random.default_rng(0))
+    assert time.monotonic() - start < 30
+
+
+# 5. concurrent runs of one point
+
+
+def test_two_concurrent_runs_of_one_point_both_end_well_with_one_part(tmp_path):
+    cfg = point(tmp_path, episodes=600)
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        statuses = sorted(s for s, _ in pool.map(run_point, [cfg, cfg]))
+    assert statuses == ["computed", "skipped"]  # the second waited for the first
+    assert len(list((tmp_path / "study").glob("part-*.parquet"))) == 1
+    assert len(read_study(cfg.study_dir)) == 600
+
+
+def test_only_temporary_files_of_dead_writers_are_removed(tmp_path):
+    cfg = point(tmp_path)
+    path = part_path(cfg)
+    path.parent.mkdir(parents=True)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    writer = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
+    host = os.uname().nodename
+    orphan = path.with_name(f".{path.name}.{host}.{dead.pid}.tmp")
+    alive = path.with_name(f".{path.name}.{host}.{writer.pid}.tmp")
+    other_host = path.with_name(f".{path.name}.elsewhere.{dead.pid}.tmp")
+    try:
+        for tmp in (orphan, alive, other_host):
+            tmp.write_text("being written")
+        run_point(cfg)
+    finally:
+        writer.kill()
+    assert not orphan.exists() and alive.exists() and other_host.exists()
+
+
+# 6, 10. the entry points check their own arguments before any work or file
+
+
+def entry(script: str, config_name: str, overrides: list[str], capsys):
+    """Run ``pipelines/<script>``'s task on a composed config (as Hydra does); the exit
+    status and stderr."""
+    spec = importlib.util.spec_from_file_location(script, ROOT / "pipelines" / f"{script}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        cfg = compose(config_name, overrides=overrides, return_hydra_config=True)
+    HydraConfig.instance().set_config(cfg)
+    try:
+        with pytest.raises(SystemExit) as ended:
+            module.main(cfg)
+    finally:
+        HydraConfig.instance().cfg = None
+        GlobalHydra.instance().clear()
+    return ended.value.code, capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def replayable(tmp_path_factory):
+    study, _ = smoke_sweep(tmp_path_factory.mktemp("replayable"))
+    return study
+
+
+BAD_ARGUMENTS = [
+    ("replay", ["episode=abc"], "episode='abc': must be a whole number"),
+    ("replay", ["episode=[1,2]"], "episode=[1, 2]: must be a whole number"),
+    ("replay", ["episode=1000000000000000000000"], "must be a whole number in [0, 2**63)"),
+    ("replay", ["episode=1.5"], "episode=1.5: must be a whole number"),
+    ("replay", ["episode=true"], "episode=True: must be a whole number"),
+    ("replay", ["episode=1", "fps=0"], "fps=0.0: must be a finite number > 0"),
+    ("replay", ["episode=1", "fps=-5"], "fps=-5.0: must be a finite number > 0"),
+    ("replay", ["episode=1", "formats=[bmpx]"], "'bmpx' is not one of gif, mp4"),
+    ("plot", ["formats=[bmpx]"], "formats=['bmpx']: 'bmpx' is not one of"),
+    ("plot", ["formats=png"], "formats='png': must be a list, e.g. formats=["),
+    ("compare", ["formats=[bmpx]"], "'bmpx' is not one of"),
+    ("compare", ["x=nosuch"], "x='nosuch': not a column that tells the study's sweep points"),
+    ("envelope", ["escape_seed=abc"], "escape_seed='abc': must be a whole number"),
+    ("envelope", ["escape_search=-1"], "escape_search=-1: must be a whole number"),
+    ("plot", ["study=../../escaped"], "study='../../escaped': must be a name of letters"),
+]
+
+
+@pytest.mark.parametrize("script,overrides,message", BAD_ARGUMENTS)
+def test_entry_points_refuse_bad_arguments_before_writing(replayable, capsys, script, overrides,
+                                                         message):  # fmt: skip
+    before = sorted(p.relative_to(replayable) for p in replayable.rglob("*"))
+    code, err = entry(script, script, [*overrides, f"study_dir={replayable}"], capsys)
+    assert code == 2 and err.startswith("navexp: error: ") and message in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert sorted(p.relative_to(replayable) for p in replayable.rglob("*")) == before
+
+
+def test_a_failed_write_leaves_the_previous_file(tmp_path):
+    good = tmp_path / "episode.gif"
+    good.write_bytes(b"a good animation")
+
+    def broken(tmp):
+        tmp.write_bytes(b"half")
+        raise ValueError("writer failed")
+
+    with pytest.raises(ValueError, match="writer failed"):
+        replace_atomically(good, broken, tmp_path / ".episode.tmp.gif")
+    assert good.read_bytes() == b"a good animation"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["episode.gif"]
+
+
+# 7, 11. data files: edited after a run, relative with hydra.job.chdir
+
+
+def pedestrian_point(tmp_path, data):
+    cfg = Config(scenario=PedestrianScenarioConfig(data_file=str(data), min_recording_left=5.0),
+                 sim=SimConfig(episodes=4, max_time=10.0, progress=False),
+                 study_dir=str(tmp_path / "study"))  # fmt: skip
+    return validate(cfg)
+
+
+def test_readers_and_replay_leave_out_a_part_whose_data_changed(tmp_path):
+    data = tmp_path / "zara.txt"
+    shutil.copy(PEDESTRIANS, data)
+    cfg = pedestrian_point(tmp_path, data)
+    run_point(cfg)
+    assert len(read_study(cfg.study_dir)) == 4
+    data.write_text(data.read_text().replace("\n", " \n", 1))  # same scene, other bytes
+    with pytest.warns(UserWarning, match=rf"stale part\(s\) left out: .*{data} changed"):
+        with pytest.raises(StudyError, match="no current part"):
+            read_study(cfg.study_dir)
+    with pytest.raises(StudyError, match=rf"^episode=1: part-\w+.parquet is stale: {data} changed"):
+        locate(cfg.study_dir, 1)
+
+
+def test_a_relative_data_file_means_the_launch_folder_with_chdir(tmp_path):
+    shutil.copy(PEDESTRIANS, tmp_path / "zara.txt")
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "debug=smoke",
+         "scenario=pedestrians", "scenario.data_file=zara.txt", "hydra.job.chdir=true",
+         "study_dir=study", "hydra.run.dir=run"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    (part,) = (tmp_path / "study").glob("part-*.parquet")
+    stored = json.loads(read_metadata(part)["navexp.run_config"])
+    assert stored["scenario"]["data_file"] == str(tmp_path / "zara.txt")
+
+
+# 8, 9, 12, 13, 15, 17. pre-flight: sizes, steps, the key blamed, extremes, names, folders
+
+PREFLIGHT_REFUSALS = [
+    (["scenario.crowd_model=orca", "scenario.orca_max_neighbors=10000000000"],
+     r"^scenario.orca_max_neighbors=10000000000: ORCA's buffers need about"),
+    (["controller=vo", "controller.candidates=100000000000"],
+     r"^controller.candidates=100000000000: the candidate headings need about"),
+    (["sensor.beams=10000000000"], r"^sensor.beams=10000000000: the scans need about"),
+    (["controller=vo", "scenario.walls=corridor", "controller.wall_disc_radius=1e-9"],
+     r"^controller.wall_disc_radius=1e-09: 4.8e\+10 discs along the walls need about"),
+    (["scenario.length=1e7", "sim.trace_episodes=0"], r"^scenario.density=0.05, scenario.length=10000000.0, "
+     r"scenario.width=16.0: crowds of up to 8000000 discs need about"),
+    (["sim.max_time=1e30"], r"^sim.max_time=1e\+30: must be <= 1e\+09 periods of sim.dt"),
+    (["sim.dt=1e-20"], r"^sim.max_time=10.0: must be <= 1e\+09 periods of sim.dt \(1e-20\)"),
+    (["scenario=square_crossing", "scenario.square_width=0.01"],  # one human fits, not two
+     r"^scenario.humans=5: no room .* with scenario.square_width=0.01 \(1 fitted"),
+    (["scenario=circle_crossing", "scenario.circle_radius=0.01", "scenario.start_noise=0"],
+     r"^scenario.circle_radius=0.01: no room for one human"),
+    (["scenario=pedestrians", "scenario.min_distance=100", "scenario.max_distance=200"],
+     r"^scenario.min_distance=100.0: no start and target 100.0-200.0 m apart"),
+    (["scenario.radius_min=1e-200", "scenario.density=1e5", "sim.trace_episodes=0"], r"^scenario.density=100000.0, "
+     r"scenario.length=20.0, scenario.width=16.0: crowds of up to 32000000 discs need about"),
+    (["hydra.launcher.n_jobs=0"], r"^hydra.launcher.n_jobs=0: must be a whole number of jobs"),
+    (["scenario.crowd_model=social_force", "scenario.sf_relaxation_time=1e-300"],
+     r"^scenario.sf_relaxation_time=1e-300: must be >= 1e-06"),
+    (["scenario.crowd_model=social_force", "scenario.sf_social_factor=1e300"],
+     r"^scenario.sf_social_factor=1e\+300: must be <= 1e\+06"),
+    (["scenario.crowd_model=social_force", "scenario.walls=corridor",
+      "scenario.sf_obstacle_sigma=1e-9"], r"^scenario.sf_obstacle_sigma=1e-09: must be >= "),
+    (["study="], r"^study='': must be a name of letters"),
+    (["study=../../escaped"], r"^study='../../escaped': must be a name"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("argv,match", PREFLIGHT_REFUSALS, ids=lambda v: str(v)[:60])
+def test_preflight_refuses_naming_the_key(tmp_path, argv, match):
+    refused(["-m", "debug=smoke", *argv], tmp_path, match)
+
+
+def test_the_memory_estimate_counts_one_chunk_of_the_episodes_asked():
+    cfg = dataclasses.replace(make_config(episodes=2), sim=SimConfig(episodes=2, chunk_size=10**12))
+    run_batch(cfg)  # refused before as if it needed 10**12 episodes' inputs
+
+
+def test_extreme_finite_values_run_or_are_refused_without_a_traceback(tmp_path):
+    tiny = validate(Config(scenario=ScenarioConfig(radius_min=1e-200, density=0.01),
+                           sim=SimConfig(episodes=2, max_time=5.0, progress=False)))  # fmt: skip
+    assert len(run_batch(tiny)) == 2  # discs of 1e-200 m: ZeroDivisionError before
+    far = tmp_path / "far.txt"
+    far.write_text("".join(f"{f * 10} 1 {1e155 + f} 2.0\n" for f in range(50)))
+    with pytest.raises(ConfigError, match=r"far.txt:1: position \(1e\+155, 2.0\) lies beyond"):
+        build_scenario(PedestrianScenarioConfig(data_file=str(far)), 10.0, 0.25)
+    proc = run_cli("simulate.py", "--help", env={"NUMBA_NUM_THREADS": "0"}, check=False)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == ("navexp: error: NUMBA_NUM_THREADS='0': must be a positive "
+                                   "integer (numba's thread count; unset it for one thread per "
+                                   "core, or set sim.threads)")  # fmt: skip
+
+
+def test_a_study_folder_is_proven_writable(tmp_path):
+    with pytest.raises(ConfigError, match=r"^study_dir='/proc/x': /proc is not writable"):
+        check_writable("/proc/x")  # os.access says yes to root here
+    check_writable(str(tmp_path / "new" / "study"))
+    assert list(tmp_path.iterdir()) == []  # the probe file is gone
+
+
+# 14. social force within its bounds stays finite
+
+
+def test_social_force_at_its_extreme_allowed_values_stays_finite():
+    keys = ScenarioConfig(crowd_model="social_force", walls="corridor", density=0.1,
+                          sf_relaxation_time=1e-6, sf_social_factor=1e6,
+                          sf_lambda_importance=1e6, sf_obstacle_factor=1e6,
+                          sf_obstacle_sigma=0.5 / 500)  # fmt: skip
+    cfg = validate(Config(scenario=keys, sim=SimConfig(episodes=8, max_time=10.0,
+                                                       trace_episodes=8, progress=False)))  # fmt: skip
+    result = navexp_traces(cfg)
+    moved = result.obstacle_trace.groupby("obstacle")[["x", "y"]].agg(np.ptp)
+    assert np.isfinite(result.obstacle_trace[["x", "y", "vx", "vy"]].dropna().to_numpy()).all()
+    assert (moved.max(axis=1) > 0.1).mean() > 0.5  # the crowd moves, it is not frozen
+
+
+def navexp_traces(cfg):
+    from navexp.batch import run_batch_with_traces
+
+    return run_batch_with_traces(cfg)
+
+
+# 16. files that are not navexp parts
+
+
+def test_foreign_and_junk_part_files_are_named(tmp_path):
+    cfg = point(tmp_path, trace_episodes=1)
+    run_point(cfg)
+    study = tmp_path / "study"
+    trace = next((study / "_traces").glob("robot-*.parquet"))
+    foreign = study / "part-0000000000000000.parquet"
+    shutil.copy(trace, foreign)
+    with pytest.raises(StudyError, match=rf"{foreign}: not a navexp part"):
+        read_study(study)
+    foreign.write_bytes(b"PAR1 junk")
+    with pytest.raises(StudyError, match=rf"{foreign}: cannot be read as Parquet .* move it out"):
+        read_study(study)
+    foreign.unlink()
+    table = pq.read_table(part_path(cfg))
+    pq.write_table(table.drop_columns(["steps"]), part_path(cfg))  # a navexp part, damaged
+    with pytest.raises(StudyError, match=r"damaged \(its columns are not this navexp's schema\); "
+                       "rerun its sweep"):  # fmt: skip
+        read_study(study)
+
+
+# 19. the Python API checks what the shell checks
+
+
+@pytest.mark.parametrize(
+    "cfg,match",
+    [
+        (Config(scenario=CrossingScenarioConfig(name="crowd")),
+         r"^scenario.name='crowd': must be the name of a ScenarioConfig"),
+        (Config(controller=IntegratedControllerConfig(name="vo")),
+         r"^controller.name='vo': must be the name of a VOControllerConfig"),
+        (Config(sim=SimConfig(stop_on_collision="no")),
+         r"^sim.stop_on_collision='no': must be true or false"),
+        (Config(controller=IntegratedControllerConfig(orbit_escape=2)),
+         r"^controller.orbit_escape=2: must be true or false"),
+        (Config(scenario=PedestrianScenarioConfig(data_file="")),
+         r"^scenario.data_file='': must be a file's path"),
+        (Config(study="../x"), r"^study='../x': must be a name"),
+    ],
+)  # fmt: skip
+def test_the_python_api_refuses_what_the_shell_refuses(cfg, match):
+    with pytest.raises(ConfigError, match=match):
+        run_batch(cfg)
+
+
+def test_the_canonical_gain_is_one_part_from_python_too():
+    cfg = make_config()
+    ten = dataclasses.replace(cfg, controller=IntegratedControllerConfig(gain=10.0))
+    other = dataclasses.replace(cfg, controller=IntegratedControllerConfig(gain=5.0))
+    assert part_key(ten) == part_key(cfg) != part_key(other)
