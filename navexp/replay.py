@@ -22,7 +22,7 @@ from navexp.config import Config, flatten, max_steps
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.scenarios import build_scenario
-from navexp.store import METRIC_COLUMNS, part_config, read_part, stale_reason
+from navexp.store import METRIC_COLUMNS, part_config, part_key, read_part, stale_reason
 
 REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
 CHECKED = ("seed", *(name for name, _ in METRIC_COLUMNS))
@@ -89,15 +89,19 @@ def locate(
         if reason:  # its rows cannot be reproduced by this code and data
             stale.append(f"{part.name} is stale: {reason}")
             continue
-        found.append((part_config(meta), rows.iloc[0]))
+        found.append((part_config(meta), rows.iloc[0], part))
     if not found and stale:
         raise StudyError(f"episode={episode}: {'; '.join(stale)}; rerun its sweep to recompute")
     if not found:
         what = f" with {', '.join(f'{k}={v}' for k, v in where.items())}" if where else ""
         raise StudyError(f"episode={episode}: not in {folder}{what} (its parts hold episodes "
                          f"0-{largest})")  # fmt: skip
-    points = {}
-    for cfg, row in found:
+    points, runs = {}, {}
+    for cfg, row, part in found:
+        same = runs.setdefault(part_key(cfg), part)
+        if same != part:
+            raise StudyError(f"{same} and {part}: both hold the same sweep point "
+                             f"({cfg.controller.name}); keep one of them")  # fmt: skip
         flat = {k: v for k, v in flatten(cfg).items() if not k.startswith("controller")}
         points.setdefault(json.dumps(flat, sort_keys=True, default=str), []).append((cfg, row))
     if len(points) > 1:

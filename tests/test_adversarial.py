@@ -79,6 +79,8 @@ def test_two_parts_of_one_point_are_refused_naming_both(tmp_path):
     shutil.copy(part_path(cfg), copy)
     with pytest.raises(StudyError, match=rf"{copy.name} and .*{part_path(cfg).name}: both hold"):
         read_study(cfg.study_dir)
+    with pytest.raises(StudyError, match=rf"{copy.name} and .*{part_path(cfg).name}: both hold"):
+        locate(cfg.study_dir, 1)  # replay drew "integrated-integrated"
 
 
 # 2. the kernel cache is always the current code's, or refused
@@ -132,7 +134,7 @@ def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
          "sim.episodes=100000", "scenario.density=0.01,0.02,0.03,0.04", f"study_dir={study}",
          f"hydra.sweep.dir={tmp_path / 'multirun'}"],
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-        start_new_session=True,
+        start_new_session=True, preexec_fn=default_sigint,
     )  # fmt: skip
     try:
         deadline = time.monotonic() + 120
@@ -155,29 +157,45 @@ def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
             os.killpg(proc.pid, signal.SIGKILL)
 
 
-def interrupt_after(seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
+@pytest.fixture
+def ctrl_c():
+    """``ctrl_c(seconds)`` sends this process SIGINT after ``seconds``, with Python's handler
+    in place (a shell starts background jobs with SIGINT ignored)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timers = []
+
+    def after(seconds: float) -> None:
+        timers.append(threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT)))
+        timers[-1].start()
+
+    yield after
+    for timer in timers:
+        timer.cancel()
+    signal.signal(signal.SIGINT, previous)
 
 
-def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running():
+def default_sigint() -> None:
+    """In a child before exec: SIGINT as a terminal sends it (not ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running(ctrl_c):
     cfg = make_config("vo", episodes=4)
     run_batch(cfg)  # compiled: what follows is the kernel alone
     slow = dataclasses.replace(cfg, controller=VOControllerConfig(candidates=100_000))
     start = time.monotonic()
-    interrupt_after(1.0)
+    ctrl_c(1.0)
     with pytest.raises(KeyboardInterrupt):
         run_batch(slow)  # minutes of work (it ignored Ctrl-C for over 150 s)
     assert time.monotonic() - start < 30
     assert not [t for t in threading.enumerate() if t.name == "navexp-kernel" and t.is_alive()]
 
 
-def test_ctrl_c_stops_the_placement_of_a_huge_crowd():
+def test_ctrl_c_stops_the_placement_of_a_huge_crowd(ctrl_c):
     huge = dataclasses.replace(make_config(episodes=1), scenario=ScenarioConfig(length=1e6))
     scenario = build_scenario(huge.scenario, 100.0, 0.25)  # 800,000 discs: hours of placing
     start = time.monotonic()
-    interrupt_after(1.0)
+    ctrl_c(1.0)
     with pytest.raises(KeyboardInterrupt):
         scenario.sample(np.random.default_rng(0))
     assert time.monotonic() - start < 30
