@@ -22,13 +22,13 @@ import numpy as np
 from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 from matplotlib.patches import Circle
 
+from navexp.atomic_files import replace_atomically
 from navexp.batch import batch_kernel
 from navexp.config import CONTROLLERS
 from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels import records as R
 from navexp.kernels.records import Obstacles
 from navexp.scenarios import build_scenario
-from navexp.store import replace_atomically
 
 COLORS = {"integrated": "tab:blue", "vo": "tab:orange"}
 

@@ -9,6 +9,7 @@ import math
 from collections.abc import Iterable
 from typing import Any
 
+from matplotlib.backend_bases import FigureCanvasBase
 from omegaconf import ListConfig
 
 from navexp.config import check_study_name
@@ -39,11 +40,7 @@ def positive_number(key: str, value: Any) -> float:
 def figure_formats(key: str, value: Any, allowed: Iterable[str] | None = None) -> tuple[str, ...]:
     """``value`` as a tuple of file formats, refused unless it is a non-empty list of
     formats matplotlib can write (or of ``allowed``)."""
-    if allowed is None:
-        from matplotlib.backend_bases import FigureCanvasBase
-
-        allowed = FigureCanvasBase.get_supported_filetypes()
-    allowed = tuple(allowed)
+    allowed = tuple(FigureCanvasBase.get_supported_filetypes() if allowed is None else allowed)
     if not isinstance(value, list | tuple | ListConfig) or not value:
         raise ConfigError(f"{key}={value!r}: must be a list, e.g. {key}=[{allowed[0]}]")
     bad = [f for f in value if f not in allowed]

@@ -30,16 +30,15 @@ from navexp.config import (
     max_steps,
     validate,
 )
-from navexp.errors import ConfigError, memory_limit
 from navexp.interrupt import abort_flag, call_abortable
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.jit import check_kernel_cache
 from navexp.kernels.sensing import beam_offsets
+from navexp.memory_plan import check_memory
 from navexp.outcome import Outcome
 from navexp.scenario_config import CROWD_MODEL_FIELDS
 from navexp.scenarios import EpisodeSample, Scenario, build_scenario
-from navexp.scenarios.placement import CANDIDATES as PLACEMENT_CANDIDATES
 from navexp.scenarios.walls import wall_discs
 
 METRICS = (
@@ -123,64 +122,6 @@ def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
     return BatchKernel(
         kernel, kernel_setup(cfg, scenario), cfg.controller.kernel_params(cfg), offsets
     )
-
-
-ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy, pandas, Arrow)
-
-
-def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]]:
-    """What a run allocates, as ``(bytes, key, what)``: the key whose value sets the size.
-
-    Every array a run allocates is here: rows; one chunk of inputs (``min(chunk_size,
-    episodes)`` episodes, sampled and stacked) and the placement's candidates; traces;
-    and, once per running thread, the controller's workspace, the crowd model's
-    buffers and the crowd's contact bookkeeping. The
-    sizes are rough but err high.
-    """
-    sim, sc = cfg.sim, cfg.scenario
-    chunk = min(sim.chunk_size, sim.episodes)
-    threads = min(sim.threads or numba.config.NUMBA_NUM_THREADS, chunk)
-    discs = max(scenario.max_discs, 1)
-    spacing = getattr(cfg.controller, "wall_disc_radius", 0.25)
-    walls = getattr(scenario, "walls", np.zeros((0, 4)))
-    lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
-    wall_points = float(np.sum(np.ceil(lengths / spacing) + 1.0)) if len(walls) else 0.0
-    traced = min(sim.trace_episodes, sim.episodes, sim.chunk_size)
-    steps = max_steps(cfg) + 1
-    sizes = ", ".join(f"scenario.{k}={getattr(sc, k)!r}" for k in scenario.size_keys)
-    tracked = CROWD_MODELS[scenario.motion].SEPARATION_TRACKED
-    beams = cfg.sensor.beams
-    terms = [
-        (float(sim.episodes) * ROW_BYTES, f"sim.episodes={sim.episodes}", "their rows"),
-        (8.0 * traced * steps * (R.N_TRACE + 9 * discs), f"sim.trace_episodes={sim.trace_episodes}",
-         f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})"),
-        (8.0 * discs * (2 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 16
-                        + 2 * PLACEMENT_CANDIDATES)
-         + (4.0 * threads * discs**2 if tracked else 0.0), sizes or f"scenario={sc.name}",
-         f"crowds of up to {discs} discs"),
-        (8.0 * wall_points * (2 * chunk + 10 * threads), f"controller.wall_disc_radius={spacing!r}",
-         f"{wall_points:.3g} discs along the walls"),
-        (8.0 * beams * (3 + 3 * threads), f"sensor.beams={beams}", "the scans"),
-    ]  # fmt: skip
-    terms += [(threads * b, key, what) for b, key, what in cfg.controller.memory_terms(cfg)]
-    if scenario.motion == "orca":
-        terms.append((80.0 * threads * (sc.orca_max_neighbors + 1),
-                      f"scenario.orca_max_neighbors={sc.orca_max_neighbors}", "ORCA's buffers"))  # fmt: skip
-    return terms
-
-
-def check_memory(cfg: Config, scenario: Scenario) -> None:
-    """Refuse a run whose :func:`memory_terms` add up to more than
-    :func:`navexp.errors.memory_limit`, naming the key of the largest term."""
-    limit = memory_limit()
-    terms = memory_terms(cfg, scenario)
-    total = sum(b for b, _, _ in terms)
-    if total > limit:
-        size, key, what = max(terms, key=lambda term: term[0])
-        raise ConfigError(
-            f"{key}: {what} need about {size / 1e9:.3g} GB (the run {total / 1e9:.3g} GB), "
-            f"more than the {limit / 1e9:.3g} GB a run may use"
-        )
 
 
 def scenario_key(cfg: Config) -> int:

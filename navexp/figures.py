@@ -12,8 +12,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from navexp.atomic_files import replace_atomically
 from navexp.errors import ConfigError
-from navexp.store import parameter_fields, read_study, read_traces, replace_atomically
+from navexp.store import parameter_fields, read_study, read_traces
 
 log = logging.getLogger("navexp")
 

@@ -44,9 +44,10 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from navexp import config as C
-from navexp.batch import check_memory, episode_seeds
+from navexp.batch import episode_seeds
 from navexp.interrupt import terminate_as_interrupt
 from navexp.kernels.jit import check_kernel_cache
+from navexp.memory_plan import check_memory
 from navexp.scenarios import build_scenario
 from navexp.store import part_fingerprint, part_key, part_state, traces_complete
 

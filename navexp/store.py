@@ -23,7 +23,6 @@ import hashlib
 import json
 import logging
 import os
-import socket
 import subprocess
 import warnings
 from datetime import datetime, timezone
@@ -156,58 +155,6 @@ def provenance(cfg: Config, resolved_config: dict, fingerprint: str = "") -> dic
         "navexp.pyarrow_version": pa.__version__,
         "navexp.created": datetime.now(timezone.utc).isoformat(timespec="seconds"),
     }
-
-
-def write_parquet_atomic(table: pa.Table, path: Path) -> Path:
-    """Write ``table`` to ``path`` via a temporary file in the same folder and a rename.
-
-    A reader (or a rerun) never sees a half-written file: the temporary name
-    (:func:`temporary_name`) starts with ``.`` and ends in ``.tmp``, which
-    ``pandas.read_parquet`` of the folder ignores, and ``os.replace`` is atomic on one
-    filesystem.
-    """
-    return replace_atomically(Path(path), lambda tmp: pq.write_table(table, tmp))
-
-
-def replace_atomically(path: Path, write, tmp: Path | None = None) -> Path:
-    """``write(tmp)``, then ``tmp`` renamed to ``path``: ``path`` is either its old self or
-    complete, never half-written (a failed ``write`` leaves it as it was).
-
-    ``tmp`` defaults to :func:`temporary_name`; pass one that keeps ``path``'s suffix
-    for writers that choose the format by it (Pillow).
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = tmp or temporary_name(path)
-    try:
-        write(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
-
-
-def temporary_name(path: Path) -> Path:
-    """``.<name>.<host>.<pid>.tmp`` beside ``path``: whose it is, for :func:`orphaned`."""
-    return path.with_name(f".{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
-
-
-def orphaned(tmp: Path, path: Path) -> bool:
-    """Whether ``tmp``, a temporary file of ``path`` (:func:`temporary_name`), belongs to no
-    living writer: its process is gone from this host (another host's are never judged)."""
-    owner = tmp.name.removeprefix(f".{path.name}.").removesuffix(".tmp")
-    host, _, pid = owner.rpartition(".")
-    if (host and host != socket.gethostname()) or not pid.isdigit():
-        return False
-    try:
-        os.kill(int(pid), 0)
-    except ProcessLookupError:
-        return True
-    except PermissionError:  # alive, another user's
-        return False
-    return False
 
 
 @functools.cache

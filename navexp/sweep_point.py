@@ -20,10 +20,10 @@ from pathlib import Path
 import pandas as pd
 import pyarrow as pa
 
+from navexp.atomic_files import orphaned, write_parquet_atomic
 from navexp.batch import run_batch_with_traces
 from navexp.config import Config
 from navexp.store import (
-    orphaned,
     part_fingerprint,
     part_key,
     part_path,
@@ -34,7 +34,6 @@ from navexp.store import (
     trace_paths,
     traces_complete,
     with_metadata,
-    write_parquet_atomic,
 )
 
 log = logging.getLogger("navexp")

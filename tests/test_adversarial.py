@@ -26,6 +26,7 @@ from hydra.core.hydra_config import HydraConfig
 from test_pipelines import ROOT, run_cli, smoke_sweep
 
 from navexp import run_batch
+from navexp.atomic_files import replace_atomically
 from navexp.config import (
     Config,
     CrossingScenarioConfig,
@@ -41,7 +42,7 @@ from navexp.hydra_store import CONFIG_DIR, CONFIG_ERRORS, check_writable, prefli
 from navexp.kernels.jit import kernel_cache_dir, kernel_digest
 from navexp.replay import locate
 from navexp.scenarios import build_scenario
-from navexp.store import part_key, part_path, read_metadata, read_study, replace_atomically
+from navexp.store import part_key, part_path, read_metadata, read_study
 from navexp.sweep_point import run_point
 
 PEDESTRIANS = ROOT / "navexp" / "data" / "pedestrians" / "crowds_zara01.txt"

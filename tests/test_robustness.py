@@ -51,7 +51,7 @@ BAD_INPUTS = [
     ("scenario=circle_crossing scenario.crowd_model=linear", "for scenario circle_crossing"),
     ("scenario.orca_time_horizon=0", "scenario.orca_time_horizon=0.0: must be > 0"),
     ("scenario.orca_max_neighbors=0", "scenario.orca_max_neighbors=0: must be >= 1"),
-    ("scenario.sf_relaxation_time=-1", "scenario.sf_relaxation_time=-1.0: must be > 0"),
+    ("scenario.sf_relaxation_time=-1", "scenario.sf_relaxation_time=-1.0: must be >= 1e-06"),
     ("scenario=circle_crossing scenario.humans=-1", "scenario.humans=-1: must be >= 0"),
     ("scenario=circle_crossing scenario.humans=200", "scenario.humans=200: no room for"),
     (
