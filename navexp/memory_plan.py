@@ -40,7 +40,7 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
     beams = cfg.sensor.beams
     terms = [
         (float(sim.episodes) * ROW_BYTES, f"sim.episodes={sim.episodes}", "their rows"),
-        (8.0 * traced * steps * (R.N_TRACE + 9 * discs), f"sim.trace_episodes={sim.trace_episodes}",
+        (8.0 * traced * steps * (3 * R.N_TRACE + 16 * discs), f"sim.trace_episodes={sim.trace_episodes}",
          f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})"),
         (8.0 * discs * (2 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 16
                         + 2 * PLACEMENT_CANDIDATES)
