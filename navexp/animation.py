@@ -28,7 +28,7 @@ from navexp.config import CONTROLLERS
 from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels import records as R
 from navexp.kernels.records import Obstacles
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 
 COLORS = {"integrated": "tab:blue", "vo": "tab:orange"}
 
@@ -40,7 +40,7 @@ class View:
         self.rep = rep
         cfg = rep.cfg
         self.name = cfg.controller.name
-        scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+        scenario = scenario_of(cfg)
         bk = batch_kernel(cfg, scenario)
         self.setup, self.params, self.offsets = bk.setup[0], bk.params[0], bk.offsets
         crowd = rep.chunk.crowd

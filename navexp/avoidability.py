@@ -43,7 +43,7 @@ from navexp.kernels import escape as X
 from navexp.kernels.records import C_DISCS
 from navexp.replay import resimulate
 from navexp.scenario_config import REACTIVE_MODELS
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 from navexp.store import part_config, read_metadata, stale_reason
 
 CLASSES = ("avoidable", "unavoidable", "undecided")
@@ -107,7 +107,7 @@ def classify_collisions(cfg: Config, stored: pd.DataFrame, **settings) -> pd.Dat
     """
     check_searchable(cfg)
     rows = stored[stored["collision"]].reset_index(drop=True)
-    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    scenario = scenario_of(cfg)
     frames = []
     for first in range(0, len(rows), CHUNK):
         part = rows.iloc[first : first + CHUNK]

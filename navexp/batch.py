@@ -38,7 +38,7 @@ from navexp.kernels.sensing import beam_offsets
 from navexp.memory_plan import check_memory
 from navexp.outcome import Outcome
 from navexp.scenario_config import CROWD_MODEL_FIELDS
-from navexp.scenarios import EpisodeSample, Scenario, build_scenario
+from navexp.scenarios import EpisodeSample, Scenario, scenario_of
 from navexp.scenarios.walls import wall_discs
 
 METRICS = (
@@ -224,7 +224,7 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
     check_kernel_cache()
     if cfg.sim.threads > 0:
         numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
-    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    scenario = scenario_of(cfg)
     check_memory(cfg, scenario)
     bk = batch_kernel(cfg, scenario)
     steps = max_steps(cfg)

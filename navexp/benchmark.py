@@ -28,7 +28,7 @@ from navexp.config import (
     max_steps,
 )
 from navexp.kernels import records as R
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 
 AREA = 20.0 * 16.0  # m^2 of the default crowd region
 
@@ -52,7 +52,7 @@ def throughput(controller: str, obstacles: int, beams: int, threads: int, episod
                max_time: float = 30.0, repeats: int = 5) -> dict:  # fmt: skip
     """Best-of-``repeats`` kernel throughput on one chunk of ``episodes`` episodes."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
     t0 = time.perf_counter()
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
@@ -80,7 +80,7 @@ def numpy_reference_speed(controller: str, obstacles: int, beams: int, episodes:
                           max_time: float = 10.0) -> dict:  # fmt: skip
     """Robot-steps per second of :func:`navexp.reference.run_episode` (plain NumPy)."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     steps, t0 = 0, time.perf_counter()
     for i in range(episodes):
         sample = scenario.sample(np.random.default_rng(i))
@@ -96,13 +96,13 @@ t0 = time.perf_counter()
 from navexp.benchmark import bench_config
 from navexp import run_batch
 from navexp.batch import batch_kernel
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 out = {"import_s": time.perf_counter() - t0}
 for controller in ("integrated", "vo"):
     t0 = time.perf_counter()
     cfg = bench_config(controller, 10, 90, 2, 1.0)
     run_batch(cfg)
-    stats = batch_kernel(cfg, build_scenario(cfg.scenario)).kernel.stats
+    stats = batch_kernel(cfg, scenario_of(cfg)).kernel.stats
     out[controller] = {"first_call_s": time.perf_counter() - t0,
                        "cache_hits": sum(stats.cache_hits.values()),
                        "cache_misses": sum(stats.cache_misses.values())}

@@ -9,7 +9,7 @@ import numpy as np
 from navexp.batch import _stack, kernel_setup
 from navexp.config import CROWD_MODELS, Config, validate
 from navexp.kernels.crowd_run import crowd_kernel
-from navexp.scenarios import EpisodeSample, Scenario, build_scenario
+from navexp.scenarios import EpisodeSample, Scenario, scenario_of
 
 
 def crowd_positions(cfg: Config, samples: list[EpisodeSample], steps: int,
@@ -39,7 +39,7 @@ def crowd_positions(cfg: Config, samples: list[EpisodeSample], steps: int,
         ``x, y`` (m) of each disc, NaN where absent (``(E, 1, D, 2)`` unless ``record``).
     """
     validate(cfg)
-    scenario = scenario or build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    scenario = scenario or scenario_of(cfg)
     crowd = _stack(samples, cfg, scenario)
     n = len(samples)
     if robot_poses is None:

@@ -29,7 +29,7 @@ from navexp.config import (
 )
 from navexp.crowd_alone import crowd_positions
 from navexp.kernels import records as R
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 
 try:  # test dependencies: the references are optional here
     import pyrvo
@@ -55,7 +55,7 @@ def crossing_config(model: str, agents: int) -> Config:
 def navexp_rate(model: str, agents: int, episodes: int, repeats: int = 3) -> float:
     """Agent-steps per second of navexp's crowd alone (best of ``repeats``, 1 thread)."""
     cfg = crossing_config(model, agents)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     samples = [scenario.sample(np.random.default_rng(i)) for i in range(episodes)]
     crowd_positions(cfg, samples[:1], 2, scenario=scenario, record=False)  # compile or load
     best = np.inf
@@ -78,7 +78,7 @@ def pyrvo_rate(agents: int, episodes: int) -> float | None:
     if pyrvo is None:
         return None
     cfg = crossing_config("orca", agents)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     c, dt, spent = cfg.scenario, cfg.sim.dt, 0.0
     for e in range(episodes):
         a = scenario.sample(np.random.default_rng(e)).agents
@@ -104,7 +104,7 @@ def pysocialforce_rate(agents: int, steps: int) -> float | None:
     if pysocialforce is None:
         return None
     cfg = crossing_config("social_force", agents)
-    a = build_scenario(cfg.scenario).sample(np.random.default_rng(0)).agents
+    a = scenario_of(cfg).sample(np.random.default_rng(0)).agents
     goals = a[:, [R.G_GOAL_X, R.G_GOAL_Y]]
     start = a[:, [R.G_X, R.G_Y]]
     velocity = _preferred(start, goals, cfg.scenario.human_speed, 1e9)
@@ -127,7 +127,7 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
     cfg = replace(crossing_config("orca", humans), controller=ctrl,
                   sim=SimConfig(max_time=25.0, stop_on_collision=False, chunk_size=episodes,
                                 episodes=episodes, progress=False))  # fmt: skip
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     outcome = np.empty(episodes, dtype=np.int64)

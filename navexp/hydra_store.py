@@ -48,7 +48,7 @@ from navexp.batch import episode_seeds
 from navexp.interrupt import terminate_as_interrupt
 from navexp.kernels.jit import check_kernel_cache
 from navexp.memory_plan import check_memory
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 from navexp.store import part_fingerprint, part_key, part_state, traces_complete
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "conf"
@@ -165,7 +165,7 @@ def check_feasible(cfg: C.Config) -> None:
     run needs, a crowd too dense to place (the first episode is sampled)."""
     check_kernel_cache()
     check_writable(cfg.study_dir)
-    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    scenario = scenario_of(cfg)
     check_memory(cfg, scenario)
     scenario.sample(np.random.default_rng(episode_seeds(cfg, np.arange(1))[0]))
 

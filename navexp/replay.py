@@ -21,7 +21,7 @@ from navexp.batch import _trace_frames, batch_kernel, episode_frame, run_chunk, 
 from navexp.config import Config, flatten, max_steps
 from navexp.errors import StudyError
 from navexp.kernels import records as R
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 from navexp.store import METRIC_COLUMNS, part_config, part_key, read_part, stale_reason
 
 REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
@@ -127,7 +127,7 @@ def resimulate(cfg: Config, stored: pd.DataFrame):
         A re-simulated row differs from its stored one (the message names the columns).
     """
     episodes = stored["episode"].to_numpy(np.int64)
-    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
+    scenario = scenario_of(cfg)
     chunk = sample_chunk(cfg, scenario, episodes)
     steps = max_steps(cfg)
     n = len(episodes)

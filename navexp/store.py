@@ -46,7 +46,7 @@ from navexp.config import (
     validate,
 )
 from navexp.errors import ConfigError, StudyError
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 
 log = logging.getLogger("navexp")
 
@@ -178,7 +178,7 @@ def _file_digest(path: str, mtime_ns: int, size: int) -> str:
 
 def data_files(cfg: Config) -> tuple[str, ...]:
     """The data files a run's episodes depend on (absolute paths; none for synthetic crowds)."""
-    return build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius).data_files
+    return scenario_of(cfg).data_files
 
 
 def part_fingerprint(cfg: Config) -> str:

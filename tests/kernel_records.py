@@ -9,7 +9,7 @@ from navexp.config import ScenarioConfig
 from navexp.kernels import integrated, velocity_obstacle
 from navexp.kernels import records as R
 from navexp.kernels.records import ROBOT, SENSOR, SETUP, SIM, WORLD, Obstacles, record
-from navexp.scenarios import build_scenario
+from navexp.scenarios import build_scenario, scenario_of
 
 
 def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_radius=0.5):
@@ -28,7 +28,7 @@ def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_r
             y_max=8.0,
             frame_dt=0.4,
         ),  # fmt: skip
-        crowd=crowd_record(ScenarioConfig(), build_scenario(ScenarioConfig())),
+        crowd=crowd_record(ScenarioConfig(), build_scenario(ScenarioConfig(), 100.0, 0.25)),
     )[0]
 
 
@@ -58,7 +58,7 @@ def obstacles(x, y, vx, vy, radius, group, group_vx, group_vy, wall_discs=None):
 
 def run_kernel(cfg, samples):
     """The numba episode kernel on given samples: outcome codes and metrics."""
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
     seeds = np.arange(1, len(samples) + 1, dtype=np.int64)
     chunk = Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))

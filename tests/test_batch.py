@@ -15,7 +15,7 @@ from navexp import reference, run_batch, run_batch_with_traces
 from navexp.batch import episode_seeds
 from navexp.config import ConfigError
 from navexp.kernels import records as R
-from navexp.scenarios import build_scenario
+from navexp.scenarios import scenario_of
 
 METRICS = ["outcome", "success", "collision", "timeout", "time_to_goal", "path_length",
            "path_efficiency", "min_clearance", "unsafe_time", "mean_abs_turn_rate", "steps"]  # fmt: skip
@@ -58,7 +58,7 @@ def test_no_obstacles_reaches_target_in_time(controller):
 def test_no_obstacles_from_a_bad_heading_turns_round(controller):
     # start facing away: the robot must turn (radius R_m) and still arrive within the bound
     cfg = make_config(controller, density=0.0, episodes=1)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     sample = scenario.sample(np.random.default_rng(0))
     sample.pose[2] = math.pi
     outcome, metrics = run_kernel(cfg, [sample])
@@ -73,14 +73,8 @@ def test_no_obstacles_from_a_bad_heading_turns_round(controller):
 def test_same_crowd_for_both_controllers():
     a = make_config("integrated", episodes=8)
     b = make_config("vo", episodes=8)
-    sa = [
-        build_scenario(a.scenario).sample(np.random.default_rng(s))
-        for s in episode_seeds(a, np.arange(8))
-    ]
-    sb = [
-        build_scenario(b.scenario).sample(np.random.default_rng(s))
-        for s in episode_seeds(b, np.arange(8))
-    ]
+    sa = [scenario_of(a).sample(np.random.default_rng(s)) for s in episode_seeds(a, np.arange(8))]
+    sb = [scenario_of(b).sample(np.random.default_rng(s)) for s in episode_seeds(b, np.arange(8))]
     for x, y in zip(sa, sb, strict=True):
         np.testing.assert_array_equal(x.anchors, y.anchors)
         np.testing.assert_array_equal(x.discs, y.discs)
@@ -115,7 +109,7 @@ def test_orbit_escape_reaches_a_target_inside_the_turning_circle():
     # target 0.9 m to the left, robot turning radius 2 m: pure pursuit orbits it for ever
     cfg = make_config("integrated", density=0.0, episodes=1, max_time=60.0)
     cfg = dataclasses.replace(cfg, robot=dataclasses.replace(cfg.robot, max_turn_rate=0.5))
-    sample = build_scenario(cfg.scenario).sample(np.random.default_rng(0))
+    sample = scenario_of(cfg).sample(np.random.default_rng(0))
     sample.pose[:] = [0.0, 0.0, 0.0, 0.0, 0.9]
     escape, _ = run_kernel(cfg, [sample])
     orbit = dataclasses.replace(
@@ -185,7 +179,7 @@ def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls, 
         cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller,
                                                                       heading_rule=rule))  # fmt: skip
     result = run_batch_with_traces(cfg)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     seeds = episode_seeds(cfg, np.arange(6))
     for e, seq in enumerate(seeds):
         sample = scenario.sample(np.random.default_rng(seq))
@@ -217,7 +211,7 @@ def test_too_dense_crowd_fails_with_reached_density():
 
 def test_groups_are_non_convex_and_deform():
     cfg = make_config("integrated", "groups", episodes=1)
-    sample = build_scenario(cfg.scenario).sample(np.random.default_rng(3))
+    sample = scenario_of(cfg).sample(np.random.default_rng(3))
     sizes = np.bincount(sample.disc_group)
     assert sizes.min() >= 2 and sizes.max() <= 6
     at0 = reference.member_discs(0.0, sample.anchors, sample.discs, sample.disc_group)

@@ -12,7 +12,7 @@ from navexp.batch import episode_seeds
 from navexp.config import ConfigError, PedestrianScenarioConfig
 from navexp.kernels import records as R
 from navexp.kernels.crowd_replay import replay_tracks
-from navexp.scenarios import build_scenario
+from navexp.scenarios import build_scenario, scenario_of
 from navexp.scenarios.pedestrians import (
     DATASET_FILES,
     FRAME_DT,
@@ -95,7 +95,7 @@ def ped_config(controller, dataset="zara2", episodes=20):
 @pytest.mark.parametrize("dataset", ["eth", "hotel", "univ"])
 def test_episodes_cross_the_scene_from_clear_starts(dataset):
     cfg = ped_config("integrated", dataset)
-    scenario = build_scenario(cfg.scenario, horizon=30.0)
+    scenario = build_scenario(cfg.scenario, 30.0, 0.25)
     for seq in episode_seeds(cfg, np.arange(20)):
         s = scenario.sample(np.random.default_rng(seq))
         start, target = s.pose[:2], s.pose[3:]
@@ -112,8 +112,8 @@ def test_episodes_cross_the_scene_from_clear_starts(dataset):
 
 def test_same_seed_same_episode_for_both_controllers():
     a, b = ped_config("integrated"), ped_config("vo")
-    sa = build_scenario(a.scenario).sample(np.random.default_rng(episode_seeds(a, [3])[0]))
-    sb = build_scenario(b.scenario).sample(np.random.default_rng(episode_seeds(b, [3])[0]))
+    sa = scenario_of(a).sample(np.random.default_rng(episode_seeds(a, [3])[0]))
+    sb = scenario_of(b).sample(np.random.default_rng(episode_seeds(b, [3])[0]))
     np.testing.assert_array_equal(sa.pose, sb.pose)
     assert sa.t0 == sb.t0
     np.testing.assert_array_equal(sa.disc_group, sb.disc_group)
@@ -173,7 +173,7 @@ def test_frame_step_gaps_that_are_not_whole_steps_keep_tracks_contiguous(tmp_pat
 def test_episodes_never_outlive_their_recording(tmp_path):
     # past the end the scene is empty and success easy: every episode fits in the recording
     cfg = PedestrianScenarioConfig(dataset="univ")
-    scenario = build_scenario(cfg, horizon=100.0)
+    scenario = build_scenario(cfg, 100.0, 0.25)
     rng = np.random.default_rng(5)
     starts = [scenario.sample(rng).t0 for _ in range(200)]
     assert max(starts) + 100.0 <= scenario.recording.duration
@@ -182,7 +182,7 @@ def test_episodes_never_outlive_their_recording(tmp_path):
     short.write_text("".join(f"{f * 10} {p} {p + f * 0.1:.2f} {p * 2.0:.2f}\n"
                              for f in range(100) for p in range(3)))  # fmt: skip
     with pytest.raises(ConfigError, match=r"^sim.max_time=100.0: episodes would outlive"):
-        build_scenario(PedestrianScenarioConfig(data_file=str(short)), horizon=100.0)
+        build_scenario(PedestrianScenarioConfig(data_file=str(short)), 100.0, 0.25)
 
 
 def test_a_huge_frame_gap_is_refused_before_allocating(tmp_path):
@@ -196,14 +196,14 @@ def test_no_start_blames_the_rule_that_refused_every_draw(tmp_path):
     data = tmp_path / "small.txt"  # a 2 m scene: no start and target 8-15 m apart
     data.write_text("".join(f"{f * 10} {p} {p * 0.5 + f * 0.01:.2f} {p * 0.3:.2f}\n"
                             for f in range(400) for p in range(4)))  # fmt: skip
-    scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), horizon=10.0)
+    scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), 10.0, 0.25)
     with pytest.raises(ConfigError, match=r"^scenario.min_distance=8.0: no start and target "
                        r"8.0-15.0 m apart across the scene .*spans about"):  # fmt: skip
         scenario.sample(np.random.default_rng(0))
     crowded = PedestrianScenarioConfig(data_file=str(data), min_distance=0.1, start_clearance=50)
     with pytest.raises(ConfigError, match=r"^scenario.start_clearance=50.0: found no start .*"
                        r"scenario.data_file='.*small.txt'"):  # fmt: skip
-        build_scenario(crowded, horizon=10.0).sample(np.random.default_rng(0))
+        build_scenario(crowded, 10.0, 0.25).sample(np.random.default_rng(0))
 
 
 def test_reactive_pedestrians_enter_when_recorded_and_walk_to_where_they_left(tmp_path):
@@ -213,7 +213,7 @@ def test_reactive_pedestrians_enter_when_recorded_and_walk_to_where_they_left(tm
         if 500 <= f <= 1500:
             rows.append(f"{f} 2 5.0 {0.02 * (f - 500):.3f}\n")  # frames 500-1500, 0.5 m/s
     cfg = PedestrianScenarioConfig(data_file=write(tmp_path, "".join(rows)), crowd_model="orca")
-    scenario = build_scenario(cfg, horizon=30.0)
+    scenario = build_scenario(cfg, 30.0, 0.25)
     agents = scenario.agents_from(np.array([0, 1]), t0=4.0)
     # pedestrian 1 is recorded at t0 = 4 s (frame 100): starts there at once, as it walked
     assert agents[0, [R.G_X, R.G_Y, R.G_VX, R.G_VY]] == pytest.approx([1.0, 0.0, 0.25, 0.0])

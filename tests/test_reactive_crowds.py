@@ -18,7 +18,7 @@ from navexp.kernels import crowd_orca, crowd_social_force
 from navexp.kernels import records as R
 from navexp.kernels.records import Obstacles
 from navexp.kernels.separation import crowd_separation, group_leads
-from navexp.scenarios import EpisodeSample, build_scenario
+from navexp.scenarios import EpisodeSample, build_scenario, scenario_of
 
 logging.getLogger("root").setLevel(logging.WARNING)  # PySocialForce sets its logger to DEBUG
 RVO_PARAMS = (10.0, 10, 5.0, 5.0)  # neighbor_dist, max_neighbors, time_horizon, time_horizon_obst
@@ -154,7 +154,7 @@ def test_visible_robot_is_a_neighbour_as_in_crowdnav():
 
 def test_invisible_crowd_walks_through_the_robot_as_if_absent():
     cfg = crossing_cfg(humans=5)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     samples = [scenario.sample(np.random.default_rng(i)) for i in range(20)]
     steps = 250
     in_the_way = np.tile([0.0, 0.0, 0.0], (20, steps, 1))  # parked where every path crosses
@@ -178,7 +178,7 @@ def pairwise_min_separation(xy, radius):
 @pytest.mark.parametrize("name", ["circle_crossing", "square_crossing"])
 def test_orca_crossings_reach_every_goal_without_overlaps(name):
     cfg = crossing_cfg(name=name, humans=10)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     samples = [scenario.sample(np.random.default_rng(i)) for i in range(1000)]
     xy = crowd_positions(cfg, samples, 500)  # 50 s; a few of 10,000 need more than 25 s
     radius = cfg.scenario.human_radius * np.ones(10)
@@ -197,7 +197,7 @@ def test_orca_crossings_reach_every_goal_without_overlaps(name):
 
 def test_social_force_crossing_agents_arrive():
     cfg = crossing_cfg("social_force", humans=5)
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     samples = [scenario.sample(np.random.default_rng(i)) for i in range(500)]
     xy = crowd_positions(cfg, samples, 500)
     goals = np.stack([s.agents[:, [R.G_GOAL_X, R.G_GOAL_Y]] for s in samples])
@@ -209,7 +209,7 @@ def test_social_force_crossing_agents_arrive():
 def social_force_record(**keys):
     cfg = config_from_dict({"scenario": {"name": "circle_crossing", "crowd_model": "social_force",
                                          **keys}})  # fmt: skip
-    return crowd_record(cfg.scenario, build_scenario(cfg.scenario))[0]
+    return crowd_record(cfg.scenario, scenario_of(cfg))[0]
 
 
 def psf_config(tmp_path, dt):
@@ -304,7 +304,7 @@ def test_crowd_separation_matches_brute_force():
 
 def test_reactive_crowd_redraws_goals_inside_the_region():
     cfg = validate(config_from_dict({"scenario": {"crowd_model": "orca", "density": 0.02}}))
-    scenario = build_scenario(cfg.scenario)
+    scenario = scenario_of(cfg)
     samples = [scenario.sample(np.random.default_rng(i)) for i in range(10)]
     xy = crowd_positions(cfg, samples, 2000)  # 200 s: every moving agent reaches goals
     first_goal = np.stack([s.agents[:, [R.G_GOAL_X, R.G_GOAL_Y]] for s in samples])
@@ -320,7 +320,7 @@ def test_reactive_crowd_redraws_goals_inside_the_region():
 @pytest.mark.parametrize("name", ["circle_crossing", "square_crossing"])
 def test_crossing_scenarios_follow_crowdnav(name):
     cfg = crossing_cfg(name=name, humans=8)
-    scenario = build_scenario(cfg.scenario, robot_radius=0.3)
+    scenario = build_scenario(cfg.scenario, cfg.sim.max_time, 0.3)
     gap = 2 * 0.3 + 0.2
     for seed in range(200):
         a = scenario.sample(np.random.default_rng(seed)).agents

@@ -1,18 +1,22 @@
 """Scenario samplers: no overlaps, clear start and target, reproducible from the seed."""
 
+import inspect
+
 import numpy as np
 import pytest
 
 from navexp import reference
 from navexp.config import ScenarioConfig
-from navexp.scenarios import build_scenario
+from navexp.crowd_benchmark import crossing_config
+from navexp.scenario_config import SCENARIOS
+from navexp.scenarios import build_scenario, scenario_of
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
 
 
 @pytest.mark.parametrize("name,density", [("crowd", 0.1), ("crowd", 0.5), ("groups", 0.1)])
 def test_sampled_crowds_do_not_overlap_and_keep_start_clear(name, density):
     cfg = ScenarioConfig(name=name, density=density)
-    scenario = build_scenario(cfg)
+    scenario = build_scenario(cfg, 100.0, 0.25)
     for seed in range(10):
         s = scenario.sample(np.random.default_rng(seed))
         discs = reference.member_discs(0.0, s.anchors, s.discs, s.disc_group)
@@ -28,7 +32,7 @@ def test_sampled_crowds_do_not_overlap_and_keep_start_clear(name, density):
 
 
 def test_same_seed_same_crowd():
-    scenario = build_scenario(ScenarioConfig(name="groups"))
+    scenario = build_scenario(ScenarioConfig(name="groups"), 100.0, 0.25)
     a = scenario.sample(np.random.default_rng(7))
     b = scenario.sample(np.random.default_rng(7))
     np.testing.assert_array_equal(a.anchors, b.anchors)
@@ -40,3 +44,15 @@ def test_placement_reports_how_many_fit():
     with pytest.raises(CrowdTooDense) as err:
         place_bodies(np.random.default_rng(0), bodies, (0, 5, 0, 5), np.zeros((0, 2)), 0.0)
     assert 0 < err.value.placed < 50
+
+
+def test_no_default_robot_radius_scenarios_take_the_robots():
+    # the crowd benchmark sampled CrowdNav's crossings around a 0.3 m robot (the samplers'
+    # default) while the robot is 0.25 m: the robot's config is now the one source
+    cfg = crossing_config("orca", 5)
+    assert scenario_of(cfg).robot_radius == cfg.robot.radius == 0.25
+    with pytest.raises(TypeError):
+        build_scenario(cfg.scenario)  # type: ignore[call-arg]
+    for entry in SCENARIOS.values():
+        params = inspect.signature(entry.sampler.__init__).parameters.values()
+        assert all(p.default is inspect.Parameter.empty for p in params), entry.sampler

@@ -9,8 +9,9 @@ once, in :data:`navexp.config.SCENARIOS`.
 from navexp.scenarios.base import EpisodeSample, Scenario
 
 
-def build_scenario(cfg, horizon: float = 100.0, robot_radius: float = 0.3) -> Scenario:
-    """The :class:`Scenario` of a scenario config (its registered sampler).
+def build_scenario(cfg, horizon: float, robot_radius: float) -> Scenario:
+    """The :class:`Scenario` of a scenario config (its registered sampler); most callers
+    have a whole run and use :func:`scenario_of`.
 
     Parameters
     ----------
@@ -26,4 +27,11 @@ def build_scenario(cfg, horizon: float = 100.0, robot_radius: float = 0.3) -> Sc
     return cfg.sampler(cfg, horizon, robot_radius)
 
 
-__all__ = ["EpisodeSample", "Scenario", "build_scenario"]
+def scenario_of(run) -> Scenario:
+    """The :class:`Scenario` of a run (a :class:`navexp.config.Config`): its scenario
+    config with the run's ``sim.max_time`` and ``robot.radius`` (there is no default
+    robot radius: the robot's config is the one source)."""
+    return build_scenario(run.scenario, run.sim.max_time, run.robot.radius)
+
+
+__all__ = ["EpisodeSample", "Scenario", "build_scenario", "scenario_of"]

@@ -42,8 +42,8 @@ class CrossingScenario(Scenario):
 
     goal_mode = GOAL_STOP
 
-    def __init__(self, cfg: CrossingScenarioConfig, horizon: float = 100.0,
-                 robot_radius: float = 0.3) -> None:  # fmt: skip
+    def __init__(self, cfg: CrossingScenarioConfig, horizon: float,
+                 robot_radius: float) -> None:  # fmt: skip
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model

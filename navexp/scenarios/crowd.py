@@ -56,8 +56,8 @@ class CrowdScenario(Scenario):
 
     goal_mode = GOAL_REDRAW
 
-    def __init__(self, cfg: ScenarioConfig, horizon: float = 100.0,
-                 robot_radius: float = 0.3) -> None:  # fmt: skip
+    def __init__(self, cfg: ScenarioConfig, horizon: float,
+                 robot_radius: float) -> None:  # fmt: skip
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model

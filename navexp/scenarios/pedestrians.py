@@ -215,8 +215,8 @@ class PedestrianScenario(Scenario):
     frame_dt = FRAME_DT
     goal_mode = GOAL_LEAVE
 
-    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float = 100.0,
-                 robot_radius: float = 0.3) -> None:  # fmt: skip
+    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float,
+                 robot_radius: float) -> None:  # fmt: skip
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model
