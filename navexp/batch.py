@@ -39,7 +39,7 @@ from navexp.memory_plan import check_memory
 from navexp.outcome import Outcome
 from navexp.scenario_config import CROWD_MODEL_FIELDS
 from navexp.scenarios import EpisodeSample, Scenario, scenario_of
-from navexp.scenarios.walls import wall_discs
+from navexp.scenarios.walls import wall_disc_spacing, wall_discs
 
 METRICS = (
     ("time_to_goal", R.M_TIME_TO_GOAL),
@@ -156,7 +156,7 @@ class Chunk(NamedTuple):
 def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.CrowdInputs:
     """Pad the episodes' variable-size arrays into (E, max, ...) blocks for the kernel."""
     n = len(samples)
-    spacing = getattr(cfg.controller, "wall_disc_radius", 0.25)
+    spacing = wall_disc_spacing(cfg.controller)
     wdiscs = [wall_discs(s.walls, spacing) for s in samples]
     size_a = max([len(s.anchors) for s in samples] + [1])
     size_d = max([len(s.discs) for s in samples] + [1])

@@ -12,6 +12,7 @@ from navexp.errors import ConfigError, memory_limit
 from navexp.kernels import records as R
 from navexp.scenarios import Scenario
 from navexp.scenarios.placement import CANDIDATES as PLACEMENT_CANDIDATES
+from navexp.scenarios.walls import wall_disc_count, wall_disc_spacing
 
 ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy, pandas, Arrow)
 
@@ -29,10 +30,8 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
     chunk = min(sim.chunk_size, sim.episodes)
     threads = min(sim.threads or numba.config.NUMBA_NUM_THREADS, chunk)
     discs = max(scenario.max_discs, 1)
-    spacing = getattr(cfg.controller, "wall_disc_radius", 0.25)
-    walls = getattr(scenario, "walls", np.zeros((0, 4)))
-    lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
-    wall_points = float(np.sum(np.ceil(lengths / spacing) + 1.0)) if len(walls) else 0.0
+    spacing = wall_disc_spacing(cfg.controller)
+    wall_points = wall_disc_count(getattr(scenario, "walls", np.zeros((0, 4))), spacing)
     traced = min(sim.trace_episodes, sim.episodes, sim.chunk_size)
     steps = max_steps(cfg) + 1
     sizes = ", ".join(f"scenario.{k}={getattr(sc, k)!r}" for k in scenario.size_keys)

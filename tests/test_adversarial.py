@@ -25,7 +25,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from test_pipelines import ROOT, run_cli, smoke_sweep
 
-from navexp import run_batch
+from navexp import run_batch, run_batch_with_traces
 from navexp.atomic_files import replace_atomically
 from navexp.config import (
     Config,
@@ -419,16 +419,10 @@ def test_social_force_at_its_extreme_allowed_values_stays_finite():
                           sf_obstacle_sigma=0.5 / 500)  # fmt: skip
     cfg = validate(Config(scenario=keys, sim=SimConfig(episodes=8, max_time=10.0,
                                                        trace_episodes=8, progress=False)))  # fmt: skip
-    result = navexp_traces(cfg)
+    result = run_batch_with_traces(cfg)
     moved = result.obstacle_trace.groupby("obstacle")[["x", "y"]].agg(np.ptp)
     assert np.isfinite(result.obstacle_trace[["x", "y", "vx", "vy"]].dropna().to_numpy()).all()
     assert (moved.max(axis=1) > 0.1).mean() > 0.5  # the crowd moves, it is not frozen
-
-
-def navexp_traces(cfg):
-    from navexp.batch import run_batch_with_traces
-
-    return run_batch_with_traces(cfg)
 
 
 # 16. files that are not navexp parts

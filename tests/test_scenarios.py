@@ -11,6 +11,7 @@ from navexp.crowd_benchmark import crossing_config
 from navexp.scenario_config import SCENARIOS
 from navexp.scenarios import build_scenario, scenario_of
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
+from navexp.scenarios.walls import wall_disc_count, wall_discs, wall_segments
 
 
 @pytest.mark.parametrize("name,density", [("crowd", 0.1), ("crowd", 0.5), ("groups", 0.1)])
@@ -56,3 +57,10 @@ def test_no_default_robot_radius_scenarios_take_the_robots():
     for entry in SCENARIOS.values():
         params = inspect.signature(entry.sampler.__init__).parameters.values()
         assert all(p.default is inspect.Parameter.empty for p in params), entry.sampler
+
+
+@pytest.mark.parametrize("spacing", [0.07, 0.25, 1.0, 50.0])
+def test_the_wall_disc_count_of_the_memory_plan_is_what_sampling_gives(spacing):
+    walls = wall_segments("corridor", 20.0, 16.0, 0.5)
+    walls = np.vstack([walls, [[1.0, 1.0, 1.0, 1.0]]])  # a zero-length wall: one disc pair
+    assert wall_disc_count(walls, spacing) == len(wall_discs(walls, spacing))

@@ -29,6 +29,21 @@ def wall_segments(kind: str, length: float, width: float, clearance: float) -> n
     raise ValueError(f"scenario.walls={kind!r}: must be one of none, corridor")
 
 
+DEFAULT_WALL_DISC_SPACING = 0.25  # m, for controllers without a wall_disc_radius
+
+
+def wall_disc_spacing(controller) -> float:
+    """The spacing of the discs a run's walls are sampled into (:func:`wall_discs`): the
+    controller's ``wall_disc_radius`` where it has one (VO), else 0.25 m."""
+    return getattr(controller, "wall_disc_radius", DEFAULT_WALL_DISC_SPACING)
+
+
+def wall_disc_count(walls: np.ndarray, spacing: float) -> float:
+    """How many discs :func:`wall_discs` samples, without sampling them (for estimates)."""
+    lengths = np.hypot(walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1])
+    return float(np.sum(np.maximum(np.ceil(lengths / spacing), 1.0) + 1.0)) if len(walls) else 0.0
+
+
 def wall_discs(walls: np.ndarray, spacing: float) -> np.ndarray:
     """Centres of discs sampled along each wall every ``spacing`` m (for the VO baseline)."""
     points = []
