@@ -4,7 +4,7 @@ study_dir: outputs/studies/${study}
 by: controller.heading_rule  # one panel column per value
 scenario: crowd      # the scenario whose rows are drawn
 controller_name: integrated  # the controller whose envelope it is (one at a time: never pooled)
-escape_search: 100   # collisions per point searched for an escape (navexp.avoidability); 0: none
+escape_search: 100   # collisions per point searched for an escape (navexp.analysis.avoidability); 0: none
 escape_seed: 0       # seed of the sample of collisions searched
 formats: [png, pdf]
 

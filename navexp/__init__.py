@@ -10,8 +10,9 @@ from navexp.environment import exit_on_bad_environment  # noqa: E402 (before num
 
 exit_on_bad_environment()
 
-from navexp.batch import run_batch, run_batch_with_traces  # noqa: E402
-from navexp.config import Config, ConfigError, config_from_dict, validate  # noqa: E402
+from navexp.errors import ConfigError  # noqa: E402
+from navexp.run_config import Config, config_from_dict, validate  # noqa: E402
+from navexp.sim.batch import run_batch, run_batch_with_traces  # noqa: E402
 
 __all__ = [
     "Config",

@@ -16,8 +16,8 @@ import hydra
 import numba
 from omegaconf import DictConfig
 
-from navexp import benchmark as B
-from navexp import crowd_benchmark as CB
+from navexp.bench import benchmark as B
+from navexp.bench import crowd_benchmark as CB
 
 
 def print_table(rows, keys):
@@ -58,7 +58,7 @@ def main(cfg: DictConfig) -> None:
         write(Path(cfg.out), {"crowd": crowd_table(cfg)})
         return
     with tempfile.TemporaryDirectory() as cache:
-        cold, warm = B.compile_times(cache)
+        cold, warm = B.compile_times(cache, cfg.controllers)
     compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
     print("compile (cold cache) vs load (warm cache), first call in a fresh process:")
     for c in cfg.controllers:

@@ -6,7 +6,7 @@
 
 Writes <study_dir>/_reports/paired.csv and paired.md (paired-<by>.* for another
 `by`), the figure `paired` under
-<study_dir>/_figures/, and prints the table (statistics: navexp.paired).
+<study_dir>/_figures/, and prints the table (statistics: navexp.analysis.paired).
 """
 
 import sys
@@ -15,11 +15,11 @@ import hydra
 from omegaconf import DictConfig
 from tqdm import tqdm
 
-from navexp.arguments import column, figure_formats, study_name
-from navexp.figures import paired_figure, save_figures
-from navexp.hydra_store import one_line_errors, run_cli
-from navexp.paired import markdown, paired_table, point_columns, report_dir
-from navexp.store import read_study
+from navexp.analysis.figures import paired_figure, save_figures
+from navexp.analysis.paired import markdown, paired_table, point_columns, report_dir
+from navexp.cli.arguments import column, figure_formats, study_name
+from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.study.store import read_study
 
 
 @hydra.main(config_path="../conf", config_name="compare", version_base="1.3")

@@ -1,10 +1,10 @@
-"""The safety envelope of an integrated-controller study (navexp.envelope).
+"""The safety envelope of an integrated-controller study (navexp.analysis.envelope).
 
     python pipelines/envelope.py study=law [escape_search=100] [escape_seed=0]
 
 Rows of `controller_name` (integrated) in `scenario` (crowd) with the default orbit escape. Up to `escape_search`
 collisions of each point (a seeded sample; all where there are fewer) are searched
-for an escape (navexp.avoidability; 0: none). Writes <study_dir>/_reports/envelope.csv
+for an escape (navexp.analysis.avoidability; 0: none). Writes <study_dir>/_reports/envelope.csv
 and .md, escapes.csv (one row per searched collision), the figure `envelope` under
 <study_dir>/_figures/, and prints the points inside the envelope.
 """
@@ -14,14 +14,14 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from navexp.arguments import column, figure_formats, study_name, whole_number
-from navexp.avoidability import classify_study
-from navexp.envelope import envelope_figure, envelope_keys, envelope_table, with_axes
+from navexp.analysis.avoidability import classify_study
+from navexp.analysis.envelope import envelope_figure, envelope_keys, envelope_table, with_axes
+from navexp.analysis.figures import save_figures
+from navexp.analysis.paired import markdown_rows, report_dir
+from navexp.cli.arguments import column, figure_formats, study_name, whole_number
+from navexp.cli.hydra_store import one_line_errors, run_cli
 from navexp.errors import ConfigError
-from navexp.figures import save_figures
-from navexp.hydra_store import one_line_errors, run_cli
-from navexp.paired import markdown_rows, report_dir
-from navexp.store import read_study
+from navexp.study.store import read_study
 
 
 @hydra.main(config_path="../conf", config_name="envelope", version_base="1.3")

@@ -11,9 +11,9 @@ import sys
 import hydra
 from omegaconf import DictConfig
 
-from navexp.arguments import figure_formats, study_name
-from navexp.figures import make_figures
-from navexp.hydra_store import one_line_errors, run_cli
+from navexp.analysis.figures import make_figures
+from navexp.cli.arguments import figure_formats, study_name
+from navexp.cli.hydra_store import one_line_errors, run_cli
 
 
 @hydra.main(config_path="../conf", config_name="plot", version_base="1.3")

@@ -17,18 +17,18 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from navexp.animation import animate, formats_available
-from navexp.arguments import (
+from navexp.analysis.animation import animate, formats_available
+from navexp.analysis.replay import REPLAY_DIR, locate, replay
+from navexp.cli.arguments import (
     ANIMATION_FORMATS,
     figure_formats,
     positive_number,
     study_name,
     whole_number,
 )
+from navexp.cli.hydra_store import one_line_errors, run_cli
 from navexp.errors import ConfigError
-from navexp.hydra_store import one_line_errors, run_cli
-from navexp.replay import REPLAY_DIR, locate, replay
-from navexp.store import part_key
+from navexp.study.store import part_key
 
 OWN_KEYS = {"study", "study_dir", "episode", "fps", "formats"}
 

@@ -16,8 +16,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 from tqdm import tqdm
 
-from navexp.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
-from navexp.sweep_point import run_point
+from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
+from navexp.study.sweep_point import run_point
 
 
 def threads_per_job(requested: int) -> int:

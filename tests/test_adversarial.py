@@ -19,31 +19,27 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from conftest import make_config
 from hydra import compose, initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
-from test_pipelines import ROOT, run_cli, smoke_sweep
 
 from navexp import run_batch, run_batch_with_traces
-from navexp.atomic_files import replace_atomically
-from navexp.config import (
-    Config,
-    CrossingScenarioConfig,
-    IntegratedControllerConfig,
-    PedestrianScenarioConfig,
-    ScenarioConfig,
-    SimConfig,
-    VOControllerConfig,
-    validate,
-)
+from navexp.analysis.replay import locate
+from navexp.cli.hydra_store import CONFIG_DIR, CONFIG_ERRORS, check_writable, preflight
+from navexp.config.groups import SimConfig
+from navexp.config.integrated import IntegratedControllerConfig
+from navexp.config.scenarios import CrossingScenarioConfig, PedestrianScenarioConfig, ScenarioConfig
+from navexp.config.vo import VOControllerConfig
 from navexp.errors import ConfigError, StudyError
-from navexp.hydra_store import CONFIG_DIR, CONFIG_ERRORS, check_writable, preflight
+from navexp.kernels import geometry
 from navexp.kernels.jit import kernel_cache_dir, kernel_digest
-from navexp.replay import locate
-from navexp.scenarios import build_scenario
-from navexp.store import part_key, part_path, read_metadata, read_study
-from navexp.sweep_point import run_point
+from navexp.run_config import Config, validate
+from navexp.sim.scenario import build_scenario
+from navexp.study.atomic_files import replace_atomically
+from navexp.study.store import part_key, part_path, read_metadata, read_study
+from navexp.study.sweep_point import run_point
+from tests.helpers.configs import make_config
+from tests.helpers.pipelines import ROOT, run_cli, smoke_sweep
 
 PEDESTRIANS = ROOT / "navexp" / "data" / "pedestrians" / "crowds_zara01.txt"
 
@@ -102,7 +98,8 @@ def test_an_unwritable_cache_folder_is_refused_in_one_line(tmp_path):
 def test_any_cache_root_holds_one_folder_per_kernel_digest(tmp_path, monkeypatch, variable):
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     monkeypatch.setenv(variable, str(tmp_path))
-    assert kernel_cache_dir() == tmp_path / f"numba-{kernel_digest()}"
+    func = geometry.wrap_angle.py_func
+    assert kernel_cache_dir(func) == tmp_path / f"numba-{kernel_digest(func)}"
 
 
 # 3. the envelope is one controller's

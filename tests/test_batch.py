@@ -8,20 +8,21 @@ import numba
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import make_config
-from kernel_records import run_kernel
 
 from navexp import reference, run_batch, run_batch_with_traces
-from navexp.batch import episode_seeds
-from navexp.config import ConfigError
+from navexp.errors import ConfigError
 from navexp.kernels import records as R
-from navexp.scenarios import scenario_of
+from navexp.metrics import METRICS as DECLARED
+from navexp.registry import CONTROLLERS
+from navexp.sim.batch import episode_seeds
+from navexp.sim.scenario import scenario_of
+from tests.helpers.configs import make_config
+from tests.helpers.kernel_records import run_kernel
 
-METRICS = ["outcome", "success", "collision", "timeout", "time_to_goal", "path_length",
-           "path_efficiency", "min_clearance", "unsafe_time", "mean_abs_turn_rate", "steps"]  # fmt: skip
+METRICS = [m.name for m in DECLARED]  # every declared metric is a column of the frame
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 @pytest.mark.parametrize("scenario", ["crowd", "groups"])
 def test_outcomes_are_exclusive_and_sum_to_batch(controller, scenario):
     df = run_batch(make_config(controller, scenario, density=0.1, episodes=40))
@@ -42,7 +43,7 @@ def test_outcomes_are_exclusive_and_sum_to_batch(controller, scenario):
     assert set(METRICS) <= set(df.columns)
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_no_obstacles_reaches_target_in_time(controller):
     cfg = make_config(controller, density=0.0, episodes=4)
     df = run_batch(cfg)
@@ -54,7 +55,7 @@ def test_no_obstacles_reaches_target_in_time(controller):
     assert (df.min_clearance == np.inf).all()
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_no_obstacles_from_a_bad_heading_turns_round(controller):
     # start facing away: the robot must turn (radius R_m) and still arrive within the bound
     cfg = make_config(controller, density=0.0, episodes=1)
@@ -92,7 +93,7 @@ def test_episode_seed_depends_on_scenario_not_controller_gain():
     assert not (run_batch(a).seed == run_batch(c).seed).any()
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_same_rows_for_one_and_two_threads(controller):
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("one numba thread here: a threads test cannot fail on it")
@@ -119,7 +120,7 @@ def test_orbit_escape_reaches_a_target_inside_the_turning_circle():
     assert escape[0] == R.OUTCOME_SUCCESS and circling[0] == R.OUTCOME_TIMEOUT
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_noise_changes_episodes_reproducibly(controller):
     cfg = make_config(controller, density=0.1, episodes=30, max_time=30.0)
     if controller == "integrated":

@@ -4,15 +4,10 @@ import dataclasses
 
 import pytest
 
-from navexp.config import (
-    Config,
-    ConfigError,
-    PedestrianScenarioConfig,
-    VOControllerConfig,
-    config_from_dict,
-    flatten,
-    validate,
-)
+from navexp.config.scenarios import PedestrianScenarioConfig
+from navexp.config.vo import VOControllerConfig
+from navexp.errors import ConfigError
+from navexp.run_config import Config, config_from_dict, flatten, validate
 
 BASE = Config()
 VO = dataclasses.replace(BASE, controller=VOControllerConfig())

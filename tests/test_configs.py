@@ -8,9 +8,11 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from navexp.config import ConfigError, IntegratedControllerConfig, VOControllerConfig
-from navexp.hydra_store import CONFIG_DIR, preflight, to_config
-from navexp.store import part_key
+from navexp.cli.hydra_store import CONFIG_DIR, preflight, to_config
+from navexp.config.integrated import IntegratedControllerConfig
+from navexp.config.vo import VOControllerConfig
+from navexp.errors import ConfigError
+from navexp.study.store import part_key
 
 GROUPS = {g: sorted(p.stem for p in (CONFIG_DIR / g).glob("*.yaml"))
           for g in ("robot", "controller", "scenario", "sensor", "sim")}  # fmt: skip

@@ -5,11 +5,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-from conftest import make_config
-from kernel_records import run_kernel
 
 from navexp.kernels import records as R
 from navexp.scenarios import EpisodeSample
+from tests.helpers.configs import make_config
+from tests.helpers.kernel_records import run_kernel
 
 
 def one_obstacle(x, y, vx, vy, radius, target=(20.0, 0.0), speed=1.0):

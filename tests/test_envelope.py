@@ -3,10 +3,10 @@
 import numpy as np
 import pandas as pd
 import pytest
-from test_pipelines import run_cli, smoke_sweep
 
-from navexp import paired
-from navexp.envelope import envelope_figure, envelope_table
+from navexp.analysis import paired
+from navexp.analysis.envelope import envelope_figure, envelope_table
+from tests.helpers.pipelines import run_cli, smoke_sweep
 
 
 def rows(rule, speed, collisions, n=10000, obstacle_closed=0):

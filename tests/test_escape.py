@@ -1,4 +1,4 @@
-"""The escape search (navexp.kernels.escape, navexp.avoidability): hand-derived thresholds,
+"""The escape search (navexp.kernels.escape, navexp.analysis.avoidability): hand-derived thresholds,
 a brute-force reference over every control sequence, the exact circle check."""
 
 import math
@@ -8,14 +8,15 @@ import pandas as pd
 import pytest
 
 from navexp import reference, run_batch
-from navexp.avoidability import classify_collisions, search_chunk, search_settings
-from navexp.batch import Chunk, _stack, episode_seeds
-from navexp.config import config_from_dict, validate
+from navexp.analysis.avoidability import classify_collisions, search_chunk, search_settings
+from navexp.analysis.replay import resimulate
 from navexp.errors import ConfigError
 from navexp.kernels import escape as X
 from navexp.kernels import records as R
-from navexp.replay import resimulate
-from navexp.scenarios import EpisodeSample, build_scenario
+from navexp.run_config import config_from_dict, validate
+from navexp.scenarios import EpisodeSample
+from navexp.sim.batch import Chunk, _stack, episode_seeds
+from navexp.sim.scenario import build_scenario
 
 ROBOT_R, DISC_R = 0.25, 0.5  # m: robot.radius default, the disc of the hand-built scenes
 

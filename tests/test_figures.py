@@ -5,11 +5,11 @@ import dataclasses
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import make_config
 
-from navexp.config import PedestrianScenarioConfig
-from navexp.figures import make_figures, rate_summary, swept_parameters, wilson_interval
-from navexp.sweep_point import run_point
+from navexp.analysis.figures import make_figures, rate_summary, swept_parameters, wilson_interval
+from navexp.config.scenarios import PedestrianScenarioConfig
+from navexp.study.sweep_point import run_point
+from tests.helpers.configs import make_config
 
 
 def test_wilson_interval_hand_values():

@@ -5,12 +5,13 @@ import math
 
 import numpy as np
 import pytest
-from kernel_records import integrated_params, obstacles, setup
 
 from navexp import reference
-from navexp.kernels import integrated
+from navexp.kernels.controllers import integrated
 from navexp.kernels.dubins import dubins_step
 from navexp.kernels.sensing import beam_offsets
+from tests.helpers.kernel_records import integrated_params, obstacles, setup
+from tests.helpers.pipelines import run_cli
 
 OFFSETS = beam_offsets(360, 2 * math.pi)  # one heading per degree: -179.5, ..., 179.5 deg
 
@@ -92,7 +93,7 @@ def test_a_wide_obstacle_off_the_heading_step_by_step():
         for step in range(4):
             integrated.observe(p, s, x, y, theta, obs, np.uint64(1), step, ws)
             desired, _, _ = integrated.desired_heading(p, s, x, y, theta, *target, ws)
-            path.append((math.degrees(theta + desired), int(ws[6][0])))
+            path.append((math.degrees(theta + desired), int(ws.side[0])))
             u = integrated.decide(p, s, x, y, theta, *target, np.uint64(1), step, ws)
             x, y, theta = dubins_step(x, y, theta, u, 1.0, 0.1)  # setup(): V = 1 m/s, dt = 0.1 s
         chosen[rule] = path
@@ -108,8 +109,6 @@ def test_a_wide_obstacle_off_the_heading_step_by_step():
 
 
 def test_unknown_heading_rule_exits_2_with_one_line(tmp_path):
-    from test_pipelines import run_cli
-
     proc = run_cli("simulate.py", "debug=smoke", "controller.heading_rule=foo",
                    f"study_dir={tmp_path / 's'}", check=False)  # fmt: skip
     lines = proc.stderr.strip().splitlines()

@@ -5,16 +5,17 @@ import math
 
 import numpy as np
 import pytest
-from kernel_records import integrated_params, setup
 
 from navexp import reference
-from navexp.kernels.integrated import (
+from navexp.kernels.controllers import integrated
+from navexp.kernels.controllers.integrated import (
     blocked_half_width,
     blocked_headings,
     choose_free_heading,
     decide,
 )
 from navexp.kernels.sensing import beam_offsets
+from tests.helpers.kernel_records import integrated_params, setup
 
 
 def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe):
@@ -34,8 +35,8 @@ def random_ranges(rng, beams, max_range=5.0, p_return=0.3):
 def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **params):
     """The kernel's turn rate on a given scan (records and workspace built here)."""
     beams = len(offsets)
-    ws = (ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_), offsets,
-          np.cos(offsets), np.sin(offsets), np.zeros(1, np.int64))  # fmt: skip
+    ws = integrated.Workspace(ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_),
+                              offsets, np.cos(offsets), np.sin(offsets), np.zeros(1, np.int64))  # fmt: skip
     return decide(integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty,
                   1, 0, ws)  # fmt: skip
 

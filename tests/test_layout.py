@@ -1,5 +1,6 @@
-"""The package's shape: every module imports on its own, no imports hide inside
-functions (they hid import circles), and modules stay small."""
+"""The package's shape: every module imports on its own, no import circle (also not
+behind ``TYPE_CHECKING`` or inside a function), configurations import no kernel or
+sampler, no code branches on a controller's name, and modules stay small."""
 
 import ast
 import subprocess
@@ -8,24 +9,97 @@ from pathlib import Path
 
 import pytest
 
-from navexp.store import FORENSIC_KERNELS, ROW_SOURCES
+from navexp import registry
+from navexp.code_digest import imports_of, module_file
+from navexp.metrics import BY_NAME, METRICS
+from navexp.study.fingerprint import part_modules
+from tests.helpers.configs import make_config
 
-PACKAGE = Path(__file__).resolve().parent.parent / "navexp"
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "navexp"
 MODULES = sorted(
-    ".".join(p.relative_to(PACKAGE.parent).with_suffix("").parts).removesuffix(".__init__")
+    ".".join(p.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
     for p in PACKAGE.rglob("*.py")
 )
 
 
 def test_every_module_imports_in_a_fresh_process():
     # one process per module: an import circle shows only when its module is imported first
-    code = "import importlib, sys; importlib.import_module(sys.argv[1])"
-    failed = {}
-    for name in MODULES:
-        proc = subprocess.run([sys.executable, "-c", code, name], capture_output=True, text=True)
-        if proc.returncode != 0:
-            failed[name] = proc.stderr.strip().splitlines()[-1]
-    assert not failed
+    code = "import importlib, sys\nfor m in sys.argv[1:]: importlib.import_module(m)"
+    procs = {
+        name: subprocess.Popen([sys.executable, "-c", code, name], stderr=subprocess.PIPE, text=True)
+        for name in MODULES
+    }
+    failed = {n: p.communicate()[1].strip().splitlines()[-1:] for n, p in procs.items()}
+    assert {n: e for n, e in failed.items() if procs[n].returncode} == {}
+
+
+def import_circles(modules) -> list[list[str]]:
+    """Strongly connected components of more than one module in the import graph."""
+    index, low, stack, on, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in imports_of(v):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for m in modules:
+        if m not in index:
+            visit(m)
+    return found
+
+
+def test_no_import_circle_anywhere():
+    # every import statement counts, TYPE_CHECKING blocks and function bodies included
+    assert import_circles(MODULES) == []
+
+
+def test_the_circle_check_finds_a_circle(tmp_path, monkeypatch):
+    graph = {"a": ("b",), "b": ("c",), "c": ("a",), "d": ("a",)}
+    monkeypatch.setattr(sys.modules[__name__], "imports_of", graph.__getitem__)
+    assert import_circles(["d"]) == [["a", "b", "c"]]
+
+
+def test_configurations_import_no_kernel_sampler_or_registry():
+    config_modules = [m for m in MODULES if m.startswith("navexp.config")]
+    assert len(config_modules) >= 5
+    for name in config_modules:
+        assert set(imports_of(name)) <= {"navexp.errors", *config_modules}, name
+
+
+def test_following_a_config_from_an_entry_point_only_goes_down():
+    # layers, lowest first: a module imports only from its own layer or lower ones
+    layers = ["errors environment data code_digest metrics config contracts", "kernels", "scenarios", "registry",
+              "run_config sim reference", "study", "analysis bench", "cli", "__init__"]  # fmt: skip
+    rank = {role: i for i, roles in enumerate(layers) for role in roles.split()}
+
+    def role(module: str) -> str:
+        parts = module.split(".")
+        return parts[1] if len(parts) > 1 else "__init__"
+
+    wrong = {
+        (m, i)
+        for m in MODULES
+        for i in imports_of(m)
+        if role(i) != "__init__" and rank[role(i)] > rank[role(m)]
+    }
+    assert wrong == set()
 
 
 def _function_imports(tree: ast.AST) -> list[int]:
@@ -49,32 +123,52 @@ def test_the_layout_check_finds_an_inner_import():
     assert _function_imports(ast.parse("def f():\n    import os\n")) == [2]
 
 
-def _imported_modules(path: Path) -> set[str]:
-    names = set()
+def name_branches(path: Path, names) -> list[int]:
+    """Lines of ``path`` that compare with, or key a dict by, one of ``names``."""
+    lines = []
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.Import):
-            names.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module)
-            names.update(f"{node.module}.{alias.name}" for alias in node.names)
-    return names
+        if isinstance(node, ast.Compare):
+            values = [node.left, *node.comparators]
+            values += [e for v in values if isinstance(v, ast.Tuple | ast.List | ast.Set)
+                       for e in v.elts]  # fmt: skip
+        elif isinstance(node, ast.Dict):
+            values = [k for k in node.keys if k is not None]
+        else:
+            continue
+        if any(isinstance(v, ast.Constant) and v.value in names for v in values):
+            lines.append(node.lineno)
+    return lines
 
 
-def test_no_row_source_imports_a_forensic_kernel():
-    # the forensic kernels are left out of the parts' fingerprint: were a row source to
-    # use one, rows would depend on code the fingerprint does not see
-    forensic = {"navexp." + k.removesuffix(".py").replace("/", ".") for k in FORENSIC_KERNELS}
-    sources = [p for item in ROW_SOURCES for p in
-               (sorted((PACKAGE / item).rglob("*.py")) if (PACKAGE / item).is_dir() else [PACKAGE / item])]  # fmt: skip
-    offenders = {str(p.relative_to(PACKAGE)): sorted(_imported_modules(p) & forensic)
-                 for p in sources if str(p.relative_to(PACKAGE)) not in FORENSIC_KERNELS}  # fmt: skip
-    assert {k: v for k, v in offenders.items() if v} == {}
-    assert len(sources) > 20 and forensic == {"navexp.kernels.escape"}
+def test_no_code_branches_on_a_controllers_name():
+    # what differs by controller is in its own modules and its registry entry
+    own = {module_file(m) for e in registry.CONTROLLERS.values()
+           for m in (e.config.__module__, e.kernel.__name__)}  # fmt: skip
+    own.add(module_file("navexp.registry"))
+    files = [p for p in [*PACKAGE.rglob("*.py"), *(ROOT / "pipelines").glob("*.py")]
+             if p not in own]  # fmt: skip
+    found = {str(p.relative_to(ROOT)): name_branches(p, set(registry.CONTROLLERS)) for p in files}
+    assert {k: v for k, v in found.items() if v} == {}
 
 
-def test_the_import_check_sees_both_import_forms(tmp_path):
+def test_the_branch_check_finds_branches(tmp_path):
     path = tmp_path / "m.py"
-    path.write_text("from navexp.kernels import escape\nimport navexp.kernels.escape as e\n")
-    assert "navexp.kernels.escape" in _imported_modules(path)
-    path.write_text("import navexp.kernels.escape\n")
-    assert "navexp.kernels.escape" in _imported_modules(path)
+    path.write_text('a = x == "vo"\nb = c in ("integrated", "vo")\nd = {"vo": 1}\ne = "vo"\n')
+    assert name_branches(path, {"vo", "integrated"}) == [1, 2, 3]
+
+
+def test_no_part_runs_forensic_or_analysis_code():
+    # the escape search re-simulates stored episodes: it is in no part's fingerprint, so
+    # no episode may run it
+    for controller in registry.CONTROLLERS:
+        modules = part_modules(make_config(controller))
+        assert "navexp.kernels.escape" not in modules
+        assert not [m for m in modules if m.split(".")[1] in ("analysis", "study", "cli")]
+
+
+def test_the_readme_column_table_is_the_metrics_declaration():
+    text = (ROOT / "README.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| `")]
+    table = [tuple(c.strip().strip("`") for c in line.strip("|").split("|")) for line in rows]
+    declared = [(m.name, m.arrow, m.unit or "-", m.meaning) for m in METRICS]
+    assert [r for r in table if r[0] in BY_NAME] == declared

@@ -1,11 +1,11 @@
-"""Paired comparisons (navexp.paired, pipelines/compare.py) on hand-checked examples."""
+"""Paired comparisons (navexp.analysis.paired, pipelines/compare.py) on hand-checked examples."""
 
 import numpy as np
 import pandas as pd
 import pytest
-from test_pipelines import run_cli, smoke_sweep
 
-from navexp import paired
+from navexp.analysis import paired
+from tests.helpers.pipelines import run_cli, smoke_sweep
 
 
 def study_rows(pattern, controller_names=("integrated", "vo"), **columns):

@@ -5,21 +5,17 @@ import math
 
 import numpy as np
 import pytest
-from conftest import make_config
 
 from navexp import run_batch
-from navexp.batch import episode_seeds
-from navexp.config import ConfigError, PedestrianScenarioConfig
+from navexp.config.scenarios import DATASET_FILES, PedestrianScenarioConfig
+from navexp.errors import ConfigError
 from navexp.kernels import records as R
-from navexp.kernels.crowd_replay import replay_tracks
-from navexp.scenarios import build_scenario, scenario_of
-from navexp.scenarios.pedestrians import (
-    DATASET_FILES,
-    FRAME_DT,
-    PedestrianDataError,
-    dataset_path,
-    load_recording,
-)
+from navexp.kernels.crowds.replay import replay_tracks
+from navexp.registry import CONTROLLERS
+from navexp.scenarios.pedestrians import FRAME_DT, PedestrianDataError, dataset_path, load_recording
+from navexp.sim.batch import episode_seeds
+from navexp.sim.scenario import build_scenario, scenario_of
+from tests.helpers.configs import make_config
 
 
 def write(tmp_path, text, name="scene.txt"):
@@ -119,7 +115,7 @@ def test_same_seed_same_episode_for_both_controllers():
     np.testing.assert_array_equal(sa.disc_group, sb.disc_group)
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 def test_pedestrian_batch_runs(controller):
     df = run_batch(ped_config(controller, episodes=12))
     assert len(df) == 12 and (df[["success", "collision", "timeout"]].sum(axis=1) == 1).all()

@@ -1,38 +1,12 @@
 """Smoke tests of the shell entry points, each in a subprocess on a tmp_path study."""
 
 import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from navexp.store import read_metadata, result_schema
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def run_cli(script, *args, env=None, check=True):
-    """Run ``python pipelines/<script> args...`` from the project root."""
-    proc = subprocess.run(
-        [sys.executable, str(ROOT / "pipelines" / script), *map(str, args)],
-        cwd=ROOT, capture_output=True, text=True, env={**os.environ, **(env or {})}, timeout=600,
-    )  # fmt: skip
-    if check and proc.returncode != 0:
-        raise AssertionError(
-            f"{script} {args} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
-        )
-    return proc
-
-
-def smoke_sweep(tmp_path, *overrides):
-    """``simulate.py -m debug=smoke <overrides>`` into ``tmp_path / "study"``: the study folder
-    and the finished process."""
-    study = tmp_path / "study"
-    proc = run_cli("simulate.py", "-m", "debug=smoke", *overrides, f"study_dir={study}",
-                   f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
-    return study, proc
+from navexp.study.store import read_metadata, result_schema
+from tests.helpers.pipelines import ROOT, run_cli, smoke_sweep
 
 
 @pytest.fixture(scope="module")

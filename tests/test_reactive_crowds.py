@@ -11,14 +11,16 @@ import pyrvo
 import pysocialforce
 import pytest
 
-from navexp.batch import crowd_record, run_batch, run_batch_with_traces
-from navexp.config import config_from_dict, validate
-from navexp.crowd_alone import crowd_positions
-from navexp.kernels import crowd_orca, crowd_social_force
 from navexp.kernels import records as R
+from navexp.kernels.crowds import orca as crowd_orca
+from navexp.kernels.crowds import social_force as crowd_social_force
 from navexp.kernels.records import Obstacles
 from navexp.kernels.separation import crowd_separation, group_leads
-from navexp.scenarios import EpisodeSample, build_scenario, scenario_of
+from navexp.run_config import config_from_dict, validate
+from navexp.scenarios import EpisodeSample
+from navexp.sim.batch import crowd_record, run_batch, run_batch_with_traces
+from navexp.sim.crowd_alone import crowd_positions
+from navexp.sim.scenario import build_scenario, scenario_of
 
 logging.getLogger("root").setLevel(logging.WARNING)  # PySocialForce sets its logger to DEBUG
 RVO_PARAMS = (10.0, 10, 5.0, 5.0)  # neighbor_dist, max_neighbors, time_horizon, time_horizon_obst

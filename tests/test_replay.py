@@ -6,11 +6,12 @@ import glob
 import numpy as np
 import pytest
 from PIL import Image
-from test_pipelines import run_cli, smoke_sweep
 
-from navexp.batch import run_batch
-from navexp.config import config_from_dict, validate
-from navexp.replay import ReplayMismatch, locate, replay
+from navexp.analysis.replay import ReplayMismatch, locate, replay
+from navexp.registry import CONTROLLERS
+from navexp.run_config import config_from_dict, validate
+from navexp.sim.batch import run_batch
+from tests.helpers.pipelines import run_cli, smoke_sweep
 
 SCENARIOS = [
     {"name": "crowd", "density": 0.1},
@@ -24,7 +25,7 @@ SCENARIOS = [
 ]
 
 
-@pytest.mark.parametrize("controller", ["integrated", "vo"])
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda s: "-".join(map(str, s.values())))
 def test_replay_reproduces_stored_rows_exactly(controller, scenario):
     cfg = validate(config_from_dict({"controller": {"name": controller}, "scenario": scenario,

@@ -8,12 +8,12 @@ import time
 
 import pandas as pd
 import pytest
-from conftest import make_config
-from test_pipelines import ROOT, run_cli
 
 from navexp import run_batch
-from navexp.config import ConfigError
-from navexp.hydra_store import run_cli as navexp_cli
+from navexp.cli.hydra_store import run_cli as navexp_cli
+from navexp.errors import ConfigError
+from tests.helpers.configs import make_config
+from tests.helpers.pipelines import ROOT, run_cli
 
 BAD_INPUTS = [
     ("robot.speed=0", "robot.speed=0.0: must be > 0"),
@@ -223,7 +223,7 @@ def test_same_rows_in_a_fresh_process(tmp_path):
     cfg = make_config("vo", "groups", density=0.08, episodes=12)
     here = run_batch(cfg)
     code = (
-        "import sys; sys.path.insert(0, 'tests'); from conftest import make_config; "
+        "from tests.helpers.configs import make_config; "
         "from navexp import run_batch; "
         f"run_batch(make_config('vo', 'groups', density=0.08, episodes=12)).to_parquet(r'{tmp_path / 'x.parquet'}')"
     )

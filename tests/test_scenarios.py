@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from navexp import reference
-from navexp.config import ScenarioConfig
-from navexp.crowd_benchmark import crossing_config
-from navexp.scenario_config import SCENARIOS
-from navexp.scenarios import build_scenario, scenario_of
+from navexp.bench.crowd_benchmark import crossing_config
+from navexp.config.scenarios import ScenarioConfig
+from navexp.registry import SCENARIOS
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
 from navexp.scenarios.walls import wall_disc_count, wall_discs, wall_segments
+from navexp.sim.scenario import build_scenario, scenario_of
 
 
 @pytest.mark.parametrize("name,density", [("crowd", 0.1), ("crowd", 0.5), ("groups", 0.1)])

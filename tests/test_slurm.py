@@ -9,7 +9,8 @@ import time
 
 import pandas as pd
 import pytest
-from test_pipelines import ROOT, run_cli
+
+from tests.helpers.pipelines import ROOT, run_cli
 
 
 def _cluster_problem() -> str | None:

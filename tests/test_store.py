@@ -13,14 +13,16 @@ import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
-from conftest import make_config
 
-from navexp.batch import episode_seeds
-from navexp.config import Config, PedestrianScenarioConfig, SimConfig
+from navexp.config.groups import SimConfig
+from navexp.config.scenarios import PedestrianScenarioConfig
 from navexp.errors import StudyError
+from navexp.run_config import Config
 from navexp.scenarios.pedestrians import dataset_path
-from navexp.store import part_key, part_path, part_state, read_study, trace_paths
-from navexp.sweep_point import run_point
+from navexp.sim.batch import episode_seeds
+from navexp.study.store import part_key, part_path, part_state, read_study, trace_paths
+from navexp.study.sweep_point import run_point
+from tests.helpers.configs import make_config
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -140,7 +142,9 @@ def test_python_and_hydra_values_are_the_same_config():
 
 
 RUN = (
-    "from navexp import run_batch; from navexp.config import *; "
+    "from navexp import run_batch; from navexp.run_config import Config; "
+    "from navexp.config.groups import SensorConfig, SimConfig; "
+    "from navexp.config.scenarios import ScenarioConfig; "
     "df = run_batch(Config(scenario=ScenarioConfig(density=0.1), sensor=SensorConfig(beams=90), "
     "sim=SimConfig(episodes=20, max_time=20.0, progress=False))); print(df.collision.sum(), df.steps.sum())"
 )
@@ -159,7 +163,7 @@ def test_an_edited_kernel_runs_at_once_without_deleting_caches(tmp_path):
                              capture_output=True, text=True)  # fmt: skip
         return out.stdout.split()
 
-    source = package / "kernels" / "integrated.py"
+    source = package / "kernels" / "controllers" / "integrated.py"
     original = source.read_text()
     before = rows()
     edited = original.replace("    if rho <= d_safe:\n        return 0.5 * math.pi\n",

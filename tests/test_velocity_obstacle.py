@@ -4,31 +4,32 @@ import math
 
 import numpy as np
 import pytest
-from kernel_records import obstacles, setup, vo_params
 
 from navexp import reference
-from navexp.kernels.velocity_obstacle import (
+from navexp.kernels.controllers.velocity_obstacle import (
+    Workspace,
     decide,
     enclosing_circle,
     observe,
     time_to_collision,
 )
+from tests.helpers.kernel_records import obstacles, setup, vo_params
 
 
 def vo_control(theta, target_x, target_y, discs, params=None):
     """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r)."""
     n = len(discs)
-    ws = (np.zeros((max(n, 1), 5)), np.empty((max(n, 1), 5)), np.empty(21),
-          np.empty(21, dtype=np.bool_), np.array([n]))  # fmt: skip
-    ws[0][:n] = discs
+    ws = Workspace(np.zeros((max(n, 1), 5)), np.empty((max(n, 1), 5)), np.empty(21),
+                   np.empty(21, dtype=np.bool_), np.array([n]))  # fmt: skip
+    ws.discs[:n] = discs
     return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
 
 
 def vo_discs(obs, shape):
     """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
-    ws = (np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64))
+    ws = Workspace(np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64))
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
-    return ws[0][: ws[4][0]]
+    return ws.discs[: ws.count[0]]
 
 
 def test_time_to_collision_matches_dense_sampling(rng):

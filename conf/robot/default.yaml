@@ -1,4 +1,4 @@
-# Keys, units and defaults: navexp.config.RobotConfig.
+# Keys, units and defaults: navexp.config.groups.RobotConfig.
 defaults:
   - /schema/robot/default@_here_
   - _self_

@@ -2,7 +2,7 @@
 # 4 m (+-0.5 m noise) and walk to the opposite point while the robot crosses from
 # (0, -4) to (0, 4). ORCA humans by default (crowd_model: orca | social_force), blind to
 # the robot unless robot_visible. Keys, units and defaults:
-# navexp.scenario_config.CrossingScenarioConfig.
+# navexp.config.scenarios.CrossingScenarioConfig.
 defaults:
   - /schema/scenario/circle_crossing@_here_
   - _self_

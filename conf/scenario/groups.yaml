@@ -1,5 +1,5 @@
 # Groups of 2-6 discs moving together, jittering: non-convex, deforming obstacles.
-# Keys, units and defaults: navexp.scenario_config.ScenarioConfig (group_size_min/max, group_spread,
+# Keys, units and defaults: navexp.config.scenarios.ScenarioConfig (group_size_min/max, group_spread,
 # jitter_amplitude, jitter_frequency, and the crowd keys).
 defaults:
   - /schema/scenario/groups@_here_

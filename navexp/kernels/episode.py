@@ -214,10 +214,10 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     ----------
     controller : module
         A controller kernel module (``workspace``, ``observe``, ``decide``; see
-        :mod:`navexp.kernels.integrated`).
+        :mod:`navexp.kernels.controllers.integrated`).
     crowd_model : module
         A crowd-model kernel module (``start``, ``place``, ``advance``; see
-        :mod:`navexp.kernels.crowd_linear`).
+        :mod:`navexp.kernels.crowds.linear`).
 
     Returns
     -------

@@ -24,7 +24,7 @@ touches nothing can circle for ever (:func:`circle_clear`, exact).
 
 ``escape_kernel(crowd_model)`` binds the crowd model and its exact-contact kernels
 (:func:`navexp.kernels.episode.contact_kernels`, the episode loop's own). It is not part
-of the episode loop: no row depends on it (``navexp.store.FORENSIC_KERNELS``).
+of the episode loop: no row depends on it (``navexp.study.store.FORENSIC_KERNELS``).
 """
 
 import functools

@@ -1,40 +1,49 @@
 """The project's numba decorators: ``njit`` with on-disk caching and fast math off.
 
 numba's own cache notices only edits to the file of the function it compiled
-(an episode kernel lives in ``episode.py`` but calls every other kernel). So the
-cache folder is named by a digest of all jitted source (``navexp/kernels`` and
-``navexp/scenarios``) and the numba version: after any edit the next run
-compiles afresh, with no cache to delete by hand. It lies under
-``$NAVEXP_CACHE_DIR`` (default ``~/.cache/navexp``); a ``NUMBA_CACHE_DIR`` set
-by the user is the root instead, and the digest's folder lies inside it. Old
-folders are not removed (each is a few MB).
+(an episode kernel lives in ``episode.py`` but calls every other kernel). So each
+function is cached in a folder named by the digest of the code it really uses
+(:func:`kernel_digest`): its module and every navexp module that imports,
+transitively, plus the modules of the kernels bound into it (an episode kernel's
+controller and crowd model), and the numba version. After an edit only the
+kernels whose code changed compile again, with no cache to delete by hand. The
+folders lie under ``$NAVEXP_CACHE_DIR`` (default ``~/.cache/navexp``); a
+``NUMBA_CACHE_DIR`` set by the user is the root instead. Old folders are not
+removed (each is a few MB at most).
 
-A cache folder that cannot be written is never silently replaced: numba would
+A cache root that cannot be written is never silently replaced: numba would
 fall back to ``__pycache__`` beside the source, whose entries outlive an edit of
 another file. The kernels are then compiled without a cache, and
 :func:`check_kernel_cache` (called before any run) refuses with one line.
 """
 
-import hashlib
 import os
 import tempfile
 from pathlib import Path
 
 import numba
 
+from navexp.code_digest import code_digest
 from navexp.errors import ConfigError
 
-JITTED_SOURCES = ("kernels", "scenarios")  # folders of navexp/ that hold @jit code
+
+def bound_modules(func, seen: set | None = None) -> set[str]:
+    """The module of ``func`` and of every numba kernel its code names through its
+    globals, transitively (the controller and crowd model bound into an episode kernel)."""
+    seen = set() if seen is None else seen
+    modules = {func.__globals__.get("__name__", func.__module__)}
+    for name in func.__code__.co_names:
+        value = func.__globals__.get(name)
+        py_func = getattr(value, "py_func", None)
+        if py_func is not None and id(py_func) not in seen:
+            seen.add(id(py_func))
+            modules |= bound_modules(py_func, seen)
+    return modules
 
 
-def kernel_digest() -> str:
-    """A digest of every jitted source file and the numba version."""
-    package = Path(__file__).resolve().parent.parent
-    digest = hashlib.sha256(numba.__version__.encode())
-    for folder in JITTED_SOURCES:
-        for file in sorted((package / folder).rglob("*.py")):
-            digest.update(str(file.relative_to(package)).encode() + b"\0" + file.read_bytes())
-    return digest.hexdigest()[:16]
+def kernel_digest(func) -> str:
+    """A digest of the code ``func`` runs (see the module docstring) and the numba version."""
+    return code_digest(sorted(bound_modules(func)), f"numba {numba.__version__}")
 
 
 def cache_root() -> tuple[str, Path]:
@@ -46,9 +55,9 @@ def cache_root() -> tuple[str, Path]:
     return "NAVEXP_CACHE_DIR", default
 
 
-def kernel_cache_dir() -> Path:
-    """The numba cache folder of this version of the kernels."""
-    return cache_root()[1] / f"numba-{kernel_digest()}"
+def kernel_cache_dir(func) -> Path:
+    """The numba cache folder of ``func`` as its code is now."""
+    return cache_root()[1] / f"numba-{kernel_digest(func)}"
 
 
 def cache_problem(folder: Path) -> str | None:
@@ -67,9 +76,7 @@ def cache_problem(folder: Path) -> str | None:
     return None
 
 
-CACHE_DIR = kernel_cache_dir()
-CACHE_PROBLEM = cache_problem(CACHE_DIR)
-numba.config.CACHE_DIR = str(CACHE_DIR)  # read when each function is decorated
+CACHE_PROBLEM = cache_problem(cache_root()[1])
 CACHE = CACHE_PROBLEM is None
 
 
@@ -79,10 +86,17 @@ def check_kernel_cache() -> None:
         raise ConfigError(CACHE_PROBLEM)
 
 
-jit = numba.njit(cache=CACHE, nogil=True)
-"""Decorator for serial kernels."""
+def _compile(func, **options):
+    if CACHE:
+        numba.config.CACHE_DIR = str(kernel_cache_dir(func))  # read as it is decorated
+    return numba.njit(cache=CACHE, nogil=True, **options)(func)
+
+
+def jit(func):
+    """Compile ``func`` as a serial kernel, cached by the code it uses."""
+    return _compile(func)
 
 
 def jit_parallel(func):
     """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes)."""
-    return numba.njit(cache=CACHE, nogil=True, parallel=True)(func)
+    return _compile(func, parallel=True)

@@ -20,6 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.kernels.jit import jit
+from navexp.metrics import KERNEL_METRICS
 
 ROBOT = np.dtype(
     [
@@ -165,25 +166,25 @@ class Obstacles(NamedTuple):
     n_wall_discs: int
 
 
-# outcome codes (navexp.outcome.Outcome mirrors them)
+# outcome codes (navexp.sim.outcome.Outcome mirrors them)
 OUTCOME_SUCCESS = 0
 OUTCOME_COLLISION = 1
 OUTCOME_TIMEOUT = 2
 
-# metric columns of the per-episode output array (E, N_METRICS)
-M_TIME_TO_GOAL = 0  # s, NaN unless success
-M_PATH_LENGTH = 1  # m
-M_PATH_EFFICIENCY = 2  # straight-line distance to the target boundary / path length
-M_MIN_CLEARANCE = 3  # m, min over time of d(t)
-M_UNSAFE_TIME = 4  # s with d(t) < d_safe
-M_MEAN_ABS_TURN_RATE = 5  # rad/s
-M_STEPS = 6  # control periods executed
-M_CROWD_MIN_SEPARATION = 7  # m, min over samples of |c_i - c_j| - r_i - r_j, NaN with < 2
-M_CROWD_COLLISIONS = 8  # member-member contacts begun (pairs that came to touch)
-M_CONTACT_BEARING = 9  # rad, obstacle's direction at the collision relative to the heading
-M_OBSTACLE_CLOSING_SPEED = 10  # m/s, obstacle's velocity component towards the robot then
-M_ROBOT_CLOSING_SPEED = 11  # m/s, robot's velocity component towards the obstacle then
-N_METRICS = 12
+# metric columns of the per-episode output array (E, N_METRICS): navexp.metrics declares them
+M_TIME_TO_GOAL = KERNEL_METRICS.index("time_to_goal")
+M_PATH_LENGTH = KERNEL_METRICS.index("path_length")
+M_PATH_EFFICIENCY = KERNEL_METRICS.index("path_efficiency")
+M_MIN_CLEARANCE = KERNEL_METRICS.index("min_clearance")
+M_UNSAFE_TIME = KERNEL_METRICS.index("unsafe_time")
+M_MEAN_ABS_TURN_RATE = KERNEL_METRICS.index("mean_abs_turn_rate")
+M_STEPS = KERNEL_METRICS.index("steps")
+M_CROWD_MIN_SEPARATION = KERNEL_METRICS.index("crowd_min_separation")
+M_CROWD_COLLISIONS = KERNEL_METRICS.index("crowd_collisions")
+M_CONTACT_BEARING = KERNEL_METRICS.index("contact_bearing")
+M_OBSTACLE_CLOSING_SPEED = KERNEL_METRICS.index("obstacle_closing_speed")
+M_ROBOT_CLOSING_SPEED = KERNEL_METRICS.index("robot_closing_speed")
+N_METRICS = len(KERNEL_METRICS)
 
 # trace columns of the per-step robot trace (E, steps + 1, N_TRACE)
 T_X = 0

@@ -53,7 +53,7 @@ class Scenario:
     ----------
     motion : str
         The crowd model that moves its obstacles (a key of
-        :data:`navexp.config.CROWD_MODELS`: the config's ``crowd_model``).
+        :data:`navexp.registry.CROWD_MODELS`: the config's ``crowd_model``).
     goal_mode : int
         What a reactive agent does at its goal (``GOAL_*`` of
         :mod:`navexp.kernels.records`).

@@ -12,10 +12,10 @@ goals.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from navexp.config.scenarios import CrossingScenarioConfig
 from navexp.errors import ConfigError
 from navexp.kernels.records import (
     D_RADIUS,
@@ -30,9 +30,6 @@ from navexp.kernels.records import (
     N_DISC,
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
-
-if TYPE_CHECKING:  # type hints only: navexp.config imports this module
-    from navexp.scenario_config import CrossingScenarioConfig
 
 MAX_TRIES = 10_000  # draws of one human before the scene is called too crowded
 

@@ -8,10 +8,10 @@ The robot starts at the origin heading at the target ``(L, 0)``; obstacles fill
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from navexp.config.scenarios import ScenarioConfig
 from navexp.errors import ConfigError
 from navexp.kernels.records import (
     D_AMP,
@@ -38,8 +38,6 @@ from navexp.scenarios.walls import wall_segments
 
 PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the plane
 
-if TYPE_CHECKING:  # type hints only: navexp.config imports this module
-    from navexp.scenario_config import ScenarioConfig
 
 
 def initial_offsets(discs: np.ndarray) -> np.ndarray:

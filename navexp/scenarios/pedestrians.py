@@ -13,12 +13,12 @@ import functools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from navexp.config.scenarios import DATASET_FILES, PedestrianScenarioConfig
 from navexp.errors import ConfigError, memory_limit
-from navexp.kernels.crowd_replay import replay_tracks, track_at
+from navexp.kernels.crowds.replay import replay_tracks, track_at
 from navexp.kernels.records import (
     D_RADIUS,
     G_ENTER,
@@ -36,17 +36,7 @@ from navexp.kernels.records import (
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
 
-if TYPE_CHECKING:  # type hints only: navexp.config imports this module
-    from navexp.scenario_config import PedestrianScenarioConfig
-
 FRAME_DT = 0.4  # s between consecutive annotated frames, in every file
-DATASET_FILES = {
-    "eth": "biwi_eth.txt",
-    "hotel": "biwi_hotel.txt",
-    "zara1": "crowds_zara01.txt",
-    "zara2": "crowds_zara02.txt",
-    "univ": "students001.txt",
-}
 SIDE_BAND = 0.15  # start and target lie in the outer 15% of the extent across the flow
 EXTENT_QUANTILES = (0.02, 0.98)  # walkable extent: robust to a few stray annotations
 MAX_TRIES = 10_000

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-WALL_LAYOUTS = ("none", "corridor")
-
 
 def wall_segments(kind: str, length: float, width: float, clearance: float) -> np.ndarray:
     """Wall segments ``(x0, y0, x1, y1)`` of a layout, m.

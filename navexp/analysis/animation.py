@@ -1,0 +1,173 @@
+"""Animations of replayed episodes (:mod:`navexp.analysis.replay`): one frame per saved period.
+
+Each panel shows the robot (disc, heading, past path), the obstacles or
+pedestrians (discs, velocity arrows), walls, the target, a clock and the
+outcome, the scan's return points, and what the controller's registry entry
+adds as its ``overlay`` (:mod:`navexp.analysis.overlays`: the integrated
+controller's blocked and chosen headings, VO's candidates), recomputed from the
+traced state with its own kernels (for groups drawn as one enclosing circle the
+VO view uses the members' mean velocity as the group's). Episodes of every
+controller on the same crowd go side by side, each in its registered style.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.patches import Circle
+
+from navexp.analysis.styles import controller_style
+from navexp.kernels import records as R
+from navexp.kernels.records import Obstacles
+from navexp.kernels.sensing import scan_exact
+from navexp.registry import CONTROLLERS, resolve
+from navexp.sim.batch import batch_kernel
+from navexp.sim.scenario import scenario_of
+from navexp.study.atomic_files import replace_atomically
+
+
+class View:
+    """What one controller makes of a replayed episode, step by step."""
+
+    def __init__(self, rep) -> None:
+        self.rep = rep
+        cfg = rep.cfg
+        self.cfg = cfg
+        self.name = cfg.controller.name
+        entry = CONTROLLERS[self.name]
+        self.kernel = entry.kernel
+        self.overlay = resolve(entry.overlay) if entry.overlay else None
+        scenario = scenario_of(cfg)
+        bk = batch_kernel(cfg, scenario)
+        self.setup, self.params, self.offsets = bk.setup[0], bk.params[0], bk.offsets
+        crowd = rep.chunk.crowd
+        n = int(crowd.counts[0, R.C_DISCS])
+        self.radius = crowd.discs[0, :n, R.D_RADIUS]
+        self.group = crowd.disc_group[0, :n].astype(np.int64)
+        self.walls = crowd.walls[0, : crowd.counts[0, R.C_WALLS]]
+        self.wall_discs = crowd.wall_discs[0, : crowd.counts[0, R.C_WALL_DISCS]]
+        self.seed = np.uint64(rep.chunk.seeds[0])
+        self.steps = rep.robot["step"].to_numpy()
+        self.robot_at = {int(s): row for s, row in rep.robot.set_index("step").iterrows()}
+        self.by_step = {s: f.sort_values("obstacle") for s, f in rep.obstacles.groupby("step")}
+        self.beam_cos, self.beam_sin = np.cos(self.offsets), np.sin(self.offsets)
+        beams = (self.offsets, self.beam_cos, self.beam_sin)
+        self.ws = self.kernel.workspace(self.params, self.setup, beams, self.obstacles(0))
+
+    def obstacles(self, step: int) -> Obstacles:
+        """The traced obstacles at ``step`` as the kernels take them (absent: radius 0)."""
+        f = self.by_step[step]
+        x, y, vx, vy = (f[c].to_numpy(float) for c in ("x", "y", "vx", "vy"))
+        present = ~np.isnan(x)
+        radius = np.where(present, self.radius, 0.0)
+        x, y, vx, vy = (np.nan_to_num(a) for a in (x, y, vx, vy))
+        size = int(self.group.max()) + 1 if len(self.group) else 1
+        gvx, gvy, count = np.zeros(size), np.zeros(size), np.zeros(size)
+        np.add.at(count, self.group, present)
+        np.add.at(gvx, self.group, vx * present)
+        np.add.at(gvy, self.group, vy * present)
+        gvx, gvy = gvx / np.maximum(count, 1), gvy / np.maximum(count, 1)
+        return Obstacles(x, y, vx, vy, radius, self.group, len(x), gvx, gvy, self.walls,
+                         len(self.walls), self.wall_discs, len(self.wall_discs))  # fmt: skip
+
+    def pose(self, step: int) -> tuple[float, float, float, float, float]:
+        """The robot's ``x, y, theta`` and the target's ``x, y`` at ``step``."""
+        r = self.robot_at[step]
+        return float(r.x), float(r.y), float(r.theta), float(r.target_x), float(r.target_y)
+
+    def observe(self, step: int) -> np.ndarray:
+        """Run the controller's ``observe`` for ``step`` (into ``ws``); return the exact
+        scan at that instant (ranges of every beam, m)."""
+        x, y, theta, _, _ = self.pose(step)
+        obs = self.obstacles(step)
+        self.kernel.observe(self.params, self.setup, x, y, theta, obs, self.seed, step, self.ws)
+        s = self.cfg.sensor
+        ranges = np.empty(len(self.offsets))
+        scan_exact(x, y, theta, self.beam_cos, self.beam_sin, s.fov, s.range, obs.x, obs.y,
+                   obs.radius, obs.count, obs.walls, obs.n_walls, ranges)  # fmt: skip
+        return ranges
+
+
+def extent(views: list[View]) -> tuple[float, float, float, float]:
+    """Axis limits that hold every robot path and target, and the scan range around them."""
+    robots = [v.rep.robot for v in views]
+    xs = np.concatenate([np.r_[r.x, r.target_x] for r in robots])
+    ys = np.concatenate([np.r_[r.y, r.target_y] for r in robots])
+    pad = max(v.rep.cfg.sensor.range for v in views)
+    return np.nanmin(xs) - pad, np.nanmax(xs) + pad, np.nanmin(ys) - pad, np.nanmax(ys) + pad
+
+
+def _draw(ax, view: View, step: int, k: int, limits) -> None:
+    rep, cfg = view.rep, view.rep.cfg
+    robot = rep.robot[rep.robot.step <= step]
+    r = robot.iloc[-1]
+    ax.clear()
+    ax.set_aspect("equal")
+    ax.add_patch(Circle((r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green",
+                        alpha=0.4))  # fmt: skip
+    for w in view.walls:
+        ax.plot([w[0], w[2]], [w[1], w[3]], color="k", lw=2)
+    f = view.by_step[step]
+    present = f.x.notna().to_numpy()
+    for (ox, oy), rad in zip(f[["x", "y"]].to_numpy()[present], view.radius[present], strict=True):
+        ax.add_patch(Circle((ox, oy), rad, color="0.45", alpha=0.6))
+    ax.quiver(f.x[present], f.y[present], f.vx[present], f.vy[present], angles="xy",
+              scale_units="xy", scale=1.0, color="0.2", width=0.004)  # fmt: skip
+    color = controller_style(view.name).color
+    ax.plot(robot.x, robot.y, color=color, lw=1.5)
+    ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color))
+    ranges = view.observe(step)
+    hit = ranges < cfg.sensor.range
+    angles = r.theta + view.offsets[hit]
+    ax.scatter(r.x + ranges[hit] * np.cos(angles), r.y + ranges[hit] * np.sin(angles), s=3,
+               color="k")  # fmt: skip
+    if view.overlay is not None:
+        view.overlay(ax, view, step, view.pose(step))
+    ax.arrow(r.x, r.y, 0.6 * math.cos(r.theta), 0.6 * math.sin(r.theta), color="k",
+             width=0.03, length_includes_head=True)  # fmt: skip
+    ax.set_xlim(limits[0], limits[1])
+    ax.set_ylim(limits[2], limits[3])
+    done = k >= len(view.steps) - 1
+    ax.set_title(f"{controller_style(view.name).label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
+                 + (f", {rep.row.outcome}" if done else ""), fontsize=9)  # fmt: skip
+
+
+def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path:
+    """Write the animation of ``replays`` (one panel each, side by side) to ``path``
+    (``.gif`` with Pillow, ``.mp4`` with ffmpeg); one frame per saved step of the
+    longest. ``progress`` is called with 1 per frame written."""
+    views = [View(r) for r in sorted(replays, key=lambda r: r.cfg.controller.name)]
+    frames = max(len(v.steps) for v in views)
+    limits = extent(views)
+    aspect = (limits[3] - limits[2]) / (limits[1] - limits[0])
+    width = 6.0
+    fig, axes = plt.subplots(1, len(views), squeeze=False,
+                             figsize=(width * len(views), min(max(width * aspect, 3.0), 9.0) + 0.6))  # fmt: skip
+
+    def frame(k):
+        for ax, view in zip(axes[0], views, strict=True):
+            i = min(k, len(view.steps) - 1)
+            _draw(ax, view, int(view.steps[i]), i, limits)
+        fig.tight_layout()
+
+    anim = FuncAnimation(fig, frame, frames=frames)
+    writer = FFMpegWriter(fps=fps) if path.suffix == ".mp4" else PillowWriter(fps=fps)
+    callback = (lambda i, n: progress(1)) if progress is not None else None
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")  # the writer reads it
+    try:
+        replace_atomically(path, lambda t: anim.save(t, writer=writer, progress_callback=callback),
+                           tmp)  # fmt: skip
+    finally:
+        plt.close(fig)
+    return path
+
+
+def formats_available(formats) -> list[str]:
+    """The requested formats this machine can write (mp4 needs ffmpeg)."""
+    return [f for f in formats if f != "mp4" or shutil.which("ffmpeg")]

@@ -1,0 +1,1 @@
+"""The benchmarks behind ``pipelines/benchmark.py``."""

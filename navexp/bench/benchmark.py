@@ -1,0 +1,145 @@
+"""Throughput measurements behind ``pipelines/benchmark.py`` (numbers, never asserted).
+
+Robot-steps per second of the episode kernel (scenario sampling excluded and
+timed apart), compile time of a cold numba cache against load time of a warm
+one, the plain-NumPy reference's speed, and a whole study point with its peak memory.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numba
+import numpy as np
+
+from navexp import reference, registry
+from navexp.config.groups import SensorConfig, SimConfig
+from navexp.config.scenarios import ScenarioConfig
+from navexp.kernels import records as R
+from navexp.run_config import Config, max_steps
+from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
+from navexp.sim.scenario import scenario_of
+
+AREA = 20.0 * 16.0  # m^2 of the default crowd region
+
+
+def bench_config(
+    controller: str, obstacles: int, beams: int, episodes: int, max_time: float
+) -> Config:
+    """A ``crowd`` run with ``obstacles`` discs; episodes run on through collisions
+    (``stop_on_collision=false``) so every episode exercises the step loop."""
+    ctrl = registry.controller(controller).config()  # an unknown name is refused
+    return Config(
+        controller=ctrl,
+        scenario=ScenarioConfig(density=obstacles / AREA),
+        sensor=SensorConfig(beams=beams),
+        sim=SimConfig(episodes=episodes, max_time=max_time, stop_on_collision=False,
+                      chunk_size=episodes, progress=False),
+    )  # fmt: skip
+
+
+def throughput(controller: str, obstacles: int, beams: int, threads: int, episodes: int,
+               max_time: float = 30.0, repeats: int = 5) -> dict:  # fmt: skip
+    """Best-of-``repeats`` kernel throughput on one chunk of ``episodes`` episodes."""
+    cfg = bench_config(controller, obstacles, beams, episodes, max_time)
+    scenario = scenario_of(cfg)
+    bk = batch_kernel(cfg, scenario)
+    t0 = time.perf_counter()
+    chunk = sample_chunk(cfg, scenario, np.arange(episodes))
+    sample_s = time.perf_counter() - t0
+    outcome = np.empty(episodes, dtype=np.int64)
+    metrics = np.empty((episodes, R.N_METRICS))
+    no_trace_r = np.empty((0, max_steps(cfg) + 1, R.N_TRACE))
+    no_trace_o = np.empty((0, max_steps(cfg) + 1, chunk.crowd.discs.shape[1], 2))
+    numba.set_num_threads(threads)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run_chunk(bk, chunk, outcome, metrics, no_trace_r, no_trace_o)
+        best = min(best, time.perf_counter() - t0)
+    steps = float(metrics[:, R.M_STEPS].sum())
+    return {
+        "controller": controller, "obstacles": obstacles, "beams": beams, "threads": threads,
+        "episodes": episodes, "steps": steps, "run_s": best,
+        "steps_per_s": steps / best, "steps_per_s_per_thread": steps / best / threads,
+        "episodes_per_s": episodes / best, "sample_s": sample_s,
+    }  # fmt: skip
+
+
+def numpy_reference_speed(controller: str, obstacles: int, beams: int, episodes: int = 2,
+                          max_time: float = 10.0) -> dict:  # fmt: skip
+    """Robot-steps per second of :func:`navexp.reference.run_episode` (plain NumPy)."""
+    cfg = bench_config(controller, obstacles, beams, episodes, max_time)
+    scenario = scenario_of(cfg)
+    steps, t0 = 0, time.perf_counter()
+    for i in range(episodes):
+        sample = scenario.sample(np.random.default_rng(i))
+        steps += reference.run_episode(cfg, sample, scenario.bounds)["steps"]
+    elapsed = time.perf_counter() - t0
+    return {"controller": controller, "obstacles": obstacles, "beams": beams,
+            "steps": steps, "steps_per_s": steps / elapsed}  # fmt: skip
+
+
+_COMPILE_PROBE = """
+import json, sys, time
+t0 = time.perf_counter()
+from navexp.bench.benchmark import bench_config
+from navexp import run_batch
+from navexp.sim.batch import batch_kernel
+from navexp.sim.scenario import scenario_of
+out = {"import_s": time.perf_counter() - t0}
+for controller in sys.argv[1:]:
+    t0 = time.perf_counter()
+    cfg = bench_config(controller, 10, 90, 2, 1.0)
+    run_batch(cfg)
+    stats = batch_kernel(cfg, scenario_of(cfg)).kernel.stats
+    out[controller] = {"first_call_s": time.perf_counter() - t0,
+                       "cache_hits": sum(stats.cache_hits.values()),
+                       "cache_misses": sum(stats.cache_misses.values())}
+print(json.dumps(out))
+"""
+
+
+def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
+    """First-call times of ``controllers`` in a fresh process with an empty numba cache,
+    then with it warm."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    runs = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c", _COMPILE_PROBE, *controllers], env=env, capture_output=True,
+                             text=True, check=True)  # fmt: skip
+        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    return runs[0], runs[1]
+
+
+_STUDY_PROBE = """
+import json, resource, sys, time
+from navexp import run_batch
+from navexp.bench.benchmark import study_config
+cfg = study_config(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]))
+run_batch(study_config(sys.argv[1], int(sys.argv[2]), 2))  # compile or load outside the timing
+t0 = time.perf_counter()
+df = run_batch(cfg)
+print(json.dumps({"wall_s": time.perf_counter() - t0, "episodes": len(df),
+                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "success": float(df.success.mean())}))
+"""
+
+
+def study_config(controller: str, obstacles: int, episodes: int) -> Config:
+    """A study point as users run it: default crowd settings, 100 s max time."""
+    ctrl = registry.controller(controller).config()  # an unknown name is refused
+    return Config(controller=ctrl, scenario=ScenarioConfig(density=obstacles / AREA),
+                  sim=SimConfig(episodes=episodes, progress=False))  # fmt: skip
+
+
+def study_point(controller: str, obstacles: int, episodes: int) -> dict:
+    """Wall time and peak memory of ``run_batch`` on one study point, in a fresh process."""
+    out = subprocess.run([sys.executable, "-c", _STUDY_PROBE, controller, str(obstacles), str(episodes)],
+                         capture_output=True, text=True, check=True)  # fmt: skip
+    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    return {"controller": controller, "obstacles": obstacles, **rec}

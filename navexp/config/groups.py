@@ -1,0 +1,69 @@
+"""The config groups every run has whatever its plugins: robot, sensor, sim."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from navexp.config.rules import ConfigGroup, bounds, require
+
+MAX_STEPS = 10**9
+"""The most periods an episode may have (``sim.max_time / sim.dt``): 3 years at 0.1 s."""
+
+
+@dataclass(frozen=True)
+class RobotConfig(ConfigGroup):
+    """Dubins car: ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``."""
+
+    speed: float = 1.0  # V, m/s, constant forward speed
+    max_turn_rate: float = 1.0  # U_max, rad/s, bound on |u|
+    radius: float = 0.25  # m, body radius: d(t) <= radius is a collision
+
+    def check(self, run: Any) -> None:
+        bounds("robot", self, speed="> 0", max_turn_rate="> 0", radius=">= 0")
+
+
+@dataclass(frozen=True)
+class SensorConfig(ConfigGroup):
+    """2-D range scanner: ``beams`` rays evenly spread over ``fov``, exact ranges up to ``range``."""
+
+    beams: int = 360  # K, beams evenly spread over the field of view
+    range: float = 5.0  # R_s, m, maximum range
+    fov: float = 2.0 * math.pi  # rad, field of view centred on the heading
+    noise_std: float = 0.0  # m, Gaussian range noise
+    dropout: float = 0.0  # probability that a beam returns nothing (range R_s)
+
+    def check(self, run: Any) -> None:
+        bounds("sensor", self, beams=">= 1", range="> 0", noise_std=">= 0")
+        require(0 < self.fov <= 2 * math.pi + 1e-12, "sensor.fov", self.fov, "in (0, 2 pi]")
+        require(0 <= self.dropout < 1, "sensor.dropout", self.dropout, "in [0, 1)")
+
+
+@dataclass(frozen=True)
+class SimConfig(ConfigGroup):
+    """Episodes, time and execution."""
+
+    dt: float = 0.1  # delta, s, sampling period
+    max_time: float = 100.0  # s
+    episodes: int = 100  # episodes of this sweep point
+    seed: int = 0  # root seed; episode i uses a seed derived from (seed, i)
+    stop_on_collision: bool = True
+    trace_episodes: int = 0  # per-step traces of the first N episodes
+    chunk_size: int = 256  # episodes per kernel call (bounds memory)
+    threads: int = 0  # numba threads; 0 means all cores / jobs
+    overwrite: bool = False  # recompute parts that exist
+    progress: bool = True  # show a progress bar
+
+    def check(self, run: Any) -> None:
+        bounds("sim", self, dt="> 0", episodes=">= 1", trace_episodes=">= 0", chunk_size=">= 1")
+        require(self.max_time >= self.dt, "sim.max_time", self.max_time, f">= sim.dt ({self.dt})")
+        periods = self.max_time / self.dt
+        require(
+            periods <= MAX_STEPS,
+            "sim.max_time",
+            self.max_time,
+            f"<= {MAX_STEPS:.0e} periods of sim.dt ({self.dt}): {periods:.3g} asked",
+        )
+        require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
+        bounds("sim", self, threads=">= 0")

@@ -1,0 +1,1 @@
+"""Controller kernels (plugins, :data:`navexp.contracts.CONTROLLER`): one module each."""

@@ -1,0 +1,121 @@
+"""Step 3 of the integrated controller: which free grid heading it steers for when the
+target heading is blocked (``controller.heading_rule``).
+
+``nearest``: the free heading nearest the target (ties: nearer the current heading,
+then the left one). ``keep_side``: when the target becomes blocked, the nearest free
+heading (the nearer boundary of the blocked interval that holds the target) fixes a
+side, left or right of the target; while the target stays blocked, the free heading
+nearest the target on that side. ``reachable``: only the free headings the turn law
+reaches from the current heading without turning across a blocked one; ``nearest``
+when the current heading is blocked. Headings are indices of the grid ``offsets``
+(rad, relative to the current heading, increasing).
+"""
+
+import math
+
+from navexp.config.integrated import HEADING_RULES as RULE_NAMES
+from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.jit import jit
+
+HEADING_RULES = {name: code for code, name in enumerate(RULE_NAMES)}
+RULE_NEAREST = HEADING_RULES["nearest"]
+RULE_KEEP_SIDE = HEADING_RULES["keep_side"]
+RULE_REACHABLE = HEADING_RULES["reachable"]
+TIE_EPS = 1e-9  # rad: headings this close in distance to the target count as tied
+
+
+@jit
+def _better(d, turn, signed, best_d, best_turn, best_side):
+    """Whether a heading ``d`` from the target (``signed``: left positive), ``turn`` from
+    the current heading, beats the best so far: nearer the target, then nearer the
+    current heading, then the left one."""
+    if d < best_d - TIE_EPS:
+        return True
+    if d <= best_d + TIE_EPS:
+        if turn < best_turn - TIE_EPS:
+            return True
+        if turn <= best_turn + TIE_EPS:
+            return signed > best_side
+    return False
+
+
+@jit
+def choose_free_heading(target_rel, offsets, blocked):
+    """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
+
+    Ties go to the heading nearer the current one, then to the left (larger angle).
+    """
+    return nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], 0)
+
+
+@jit
+def nearest_free(target_rel, offsets, blocked, start, length, side):
+    """As :func:`choose_free_heading` among the grid headings ``start``, ...,
+    ``start + length - 1`` that lie on ``side`` of the target (+1 left, -1 right, 0
+    either); -1 if none."""
+    best = -1
+    best_d = math.inf
+    best_turn = math.inf
+    best_side = -math.inf
+    for k in range(start, start + length):
+        if blocked[k]:
+            continue
+        signed = wrap_angle(offsets[k] - target_rel)
+        if side != 0 and signed * side <= 0.0:
+            continue
+        d = abs(signed)
+        turn = abs(offsets[k])
+        if _better(d, turn, signed, best_d, best_turn, best_side):
+            best, best_d, best_turn, best_side = k, d, turn, signed
+    return best
+
+
+@jit
+def current_free_arc(offsets, blocked):
+    """The free headings the turn law reaches from the current heading without turning
+    across a blocked one: the run of free grid headings around the one nearest the
+    current heading (ties: the left one), as ``(start, length)`` in grid indices. The
+    law turns the shorter way (``wrap``), so the run never passes behind the robot
+    (offset +-pi). ``(-1, 0)`` when the current heading is blocked."""
+    n = offsets.shape[0]
+    k0 = 0
+    for k in range(1, n):
+        if abs(offsets[k]) <= abs(offsets[k0]) + TIE_EPS:
+            k0 = k
+    if blocked[k0]:
+        return -1, 0
+    start = k0
+    while start > 0 and not blocked[start - 1]:  # rightwards (decreasing offsets)
+        start -= 1
+    stop = k0
+    while stop < n - 1 and not blocked[stop + 1]:  # leftwards
+        stop += 1
+    return start, stop - start + 1
+
+
+@jit
+def rule_heading(p, setup, target_rel, offsets, blocked, side):
+    """Step 3 under ``p.heading_rule``: the chosen free grid heading's index, -1 if none.
+
+    ``nearest``: the free heading nearest the target. ``keep_side``: on first use
+    after the target was free, the nearest (the nearer boundary of the blocked
+    interval that holds the target) and its side is kept in ``side[0]``; while kept,
+    the nearest free heading on that side (the nearest of all if that side has none).
+    ``reachable``: the nearest among the free headings the turn reaches without crossing
+    a blocked one (:func:`current_free_arc`); the nearest of all when the current
+    heading is blocked.
+    """
+    rule = p.heading_rule
+    if rule == RULE_KEEP_SIDE and side[0] != 0:
+        k = nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], side[0])
+        if k >= 0:
+            return k
+    elif rule == RULE_REACHABLE:
+        start, length = current_free_arc(offsets, blocked)
+        if length > 0:
+            return nearest_free(target_rel, offsets, blocked, start, length, 0)
+    k = choose_free_heading(target_rel, offsets, blocked)
+    if rule == RULE_KEEP_SIDE and side[0] == 0 and k >= 0:
+        signed = wrap_angle(offsets[k] - target_rel)
+        side[0] = 1 if signed > 0.0 else (-1 if signed < 0.0 else 0)
+    return k

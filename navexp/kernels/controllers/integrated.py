@@ -1,0 +1,339 @@
+"""The integrated-representation controller (Savkin & Wang 2014), from the current scan only.
+
+Let the scan return points ``q_k = rho_k (cos a_k, sin a_k)`` in the robot frame
+(beams with ``rho_k < R_s``). A heading ``psi`` is *blocked* when the straight
+look-ahead segment ``{s (cos psi, sin psi) : 0 <= s <= C}`` passes within
+``d_safe`` of some ``q_k``, or some ``q_k`` with ``rho_k <= d_safe`` lies less than
+90 degrees off ``psi``. Return point ``k`` blocks the interval ``|psi - a_k| <
+h(rho_k)`` with
+
+    h(rho) = pi / 2                                   rho <= d_safe
+           = asin(d_safe / rho)                       rho^2 <= C^2 + d_safe^2
+           = acos((rho^2 + C^2 - d_safe^2) / (2 rho C))  rho < C + d_safe
+           = 0                                        otherwise,
+
+and the blocked set is the union of these intervals over the heading grid (one
+heading per beam, by a difference array). The controller:
+
+1. heads for the target when its direction is inside the field of view and free
+   for a segment of length ``min(C, distance to target)``;
+2. else for a free grid heading chosen by ``heading_rule``
+   (:mod:`navexp.kernels.controllers.heading_rules`; default ``reachable``: the nearest to the
+   target among those the turn reaches without crossing a blocked heading);
+3. else falls back (``longest_range``: the longest beam; ``turn``: full rate
+   towards the side with the larger mean range);
+4. turns with the saturated law ``u = clip(k * wrap(psi* - theta), -U_max, U_max)``.
+
+With ``orbit_escape`` the robot goes straight for a period when it heads for a
+free target that lies inside the full-rate turning circle (radius ``V / U_max``),
+which it would otherwise orbit for ever.
+
+Reference: A. V. Savkin and C. Wang, "Seeking a path through the crowd: robot
+navigation in unknown dynamic environments with moving obstacles based on an
+integrated environment representation", Robotics and Autonomous Systems 62(10),
+2014.
+
+Controller interface (every controller kernel module has these): a ``PARAMS``
+record dtype with at least ``d_safe``; ``workspace(params, setup, beams,
+obstacles)`` -> the tuple of scratch arrays of one episode (``beams``: the beam
+directions relative to the heading (rad), their cosines and sines); ``observe(params, setup, x, y, theta, obstacles, seed, step,
+workspace)``: what the controller is given of the obstacles, into its workspace
+(here: the scan); ``decide(params, setup, x, y, theta, target_x, target_y,
+seed, step, workspace)`` -> the turn rate u (rad/s) for one period. Two hooks
+rather than one, so that the episode loop calls each directly (a wrapper
+around both costs about 6% of the VO baseline's speed).
+"""
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from navexp.config.integrated import FALLBACKS as FALLBACK_NAMES
+from navexp.kernels.controllers.heading_rules import (
+    HEADING_RULES,
+    TIE_EPS,
+    choose_free_heading,
+    rule_heading,
+)
+from navexp.kernels.geometry import TWO_PI, wrap_angle
+from navexp.kernels.jit import jit
+from navexp.kernels.records import record
+from navexp.kernels.sensing import corrupt_scan, scan_exact
+
+FALLBACKS = {name: code for code, name in enumerate(FALLBACK_NAMES)}
+FALLBACK_LONGEST_RANGE = FALLBACKS["longest_range"]
+FALLBACK_TURN = FALLBACKS["turn"]
+
+
+PARAMS = np.dtype(
+    [
+        ("d_safe", np.float64),  # m, safety distance
+        ("look_ahead", np.float64),  # C, m
+        ("gain", np.float64),  # k, 1/s (the gain in effect)
+        ("fallback", np.int64),  # FALLBACK_LONGEST_RANGE | FALLBACK_TURN
+        ("orbit_escape", np.bool_),
+        ("heading_rule", np.int64),  # RULE_NEAREST | RULE_KEEP_SIDE | RULE_REACHABLE
+    ],
+    align=True,
+)
+"""The integrated controller's parameter record (:func:`navexp.kernels.records.record`)."""
+
+
+class Workspace(NamedTuple):
+    """One episode's scratch arrays (K beams)."""
+
+    ranges: np.ndarray  # (K,) m, the scan
+    diff: np.ndarray  # (K + 1,) int64, difference array of the blocked intervals
+    blocked: np.ndarray  # (K,) bool, blocked grid headings
+    offsets: np.ndarray  # (K,) rad, beam directions relative to the heading
+    beam_cos: np.ndarray  # (K,) their cosines
+    beam_sin: np.ndarray  # (K,) their sines
+    side: np.ndarray  # (1,) int64, the side keep_side holds: +1 left, -1 right, 0 none
+
+
+def params(run) -> np.ndarray:
+    """The kernel's record of a validated run (the gain in effect, enums as their codes)."""
+    c = run.controller
+    return record(
+        PARAMS,
+        d_safe=c.d_safe,
+        look_ahead=c.look_ahead,
+        gain=c.gain_in_effect(run),
+        fallback=FALLBACKS[c.fallback],
+        orbit_escape=c.orbit_escape,
+        heading_rule=HEADING_RULES[c.heading_rule],
+    )
+
+
+GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
+
+
+@jit
+def blocked_half_width(rho, look_ahead, d_safe):
+    """Half-width (rad) of the heading interval a return point at range ``rho`` blocks.
+
+    Zero when the point blocks nothing (it is at ``look_ahead + d_safe`` or beyond).
+    """
+    if rho <= d_safe:
+        return 0.5 * math.pi
+    if rho * rho <= look_ahead * look_ahead + d_safe * d_safe:
+        return math.asin(d_safe / rho)
+    if rho < look_ahead + d_safe:
+        c = (rho * rho + look_ahead * look_ahead - d_safe * d_safe) / (2.0 * rho * look_ahead)
+        return math.acos(min(1.0, c))
+    return 0.0
+
+
+@jit
+def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked):
+    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
+
+    Parameters
+    ----------
+    ranges : ndarray, shape (K,)
+        Scan, m; ``max_range`` means no return.
+    max_range, fov, look_ahead, d_safe : float
+        R_s (m), field of view (rad), C (m), d_safe (m).
+    diff : ndarray of int64, shape (K + 1,)
+        Scratch for the difference array.
+    blocked : ndarray of bool, shape (K,)
+        Output: heading ``k`` (offset of beam ``k``) is blocked.
+    """
+    beams = ranges.shape[0]
+    step = fov / beams
+    full_circle = fov >= 2.0 * math.pi - 1e-12
+    diff[:] = 0
+    for k in range(beams):
+        if ranges[k] >= max_range:
+            continue
+        half = blocked_half_width(ranges[k], look_ahead, d_safe)
+        if half <= 0.0:
+            continue
+        # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
+        m = int(math.ceil(half / step - GRID_EPS)) - 1
+        lo = k - m
+        hi = k + m
+        if full_circle:
+            if 2 * m + 1 >= beams:
+                diff[0] += 1
+                diff[beams] -= 1
+            elif lo < 0:
+                diff[lo + beams] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi + 1] -= 1
+            elif hi >= beams:
+                diff[lo] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi - beams + 1] -= 1
+            else:
+                diff[lo] += 1
+                diff[hi + 1] -= 1
+        else:
+            diff[max(lo, 0)] += 1
+            diff[min(hi, beams - 1) + 1] -= 1
+            # behind the robot the view's two edges are 2 pi - fov apart: an interval
+            # reaching past one edge by more than that continues at the other one
+            wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
+            if wrapped_hi >= 0:
+                diff[0] += 1
+                diff[min(wrapped_hi, beams - 1) + 1] -= 1
+            wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
+            if wrapped_lo <= beams - 1:
+                diff[max(wrapped_lo, 0)] += 1
+                diff[beams] -= 1
+    count = 0
+    for k in range(beams):
+        count += diff[k]
+        blocked[k] = count > 0
+
+
+@jit
+def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe):
+    """Whether the heading ``rel`` (rad, relative to the robot's heading) is clear for a
+    look-ahead segment of ``length`` m: no return point within ``d_safe`` of the segment,
+    and none within ``d_safe`` of the robot less than 90 degrees off it."""
+    hx = math.cos(rel)
+    hy = math.sin(rel)
+    d2 = d_safe * d_safe
+    for k in range(ranges.shape[0]):
+        rho = ranges[k]
+        if rho >= max_range or rho >= length + d_safe:
+            continue
+        s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
+        if rho <= d_safe:
+            if s > 0.0:
+                return False
+        elif s > 0.0:
+            if s <= length:
+                if rho * rho - s * s < d2:
+                    return False
+            elif rho * rho + length * length - 2.0 * s * length < d2:
+                return False
+    return True
+
+
+@jit
+def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, target_radius):
+    """Whether turning at full rate toward ``turn_sign`` circles without entering the target.
+
+    The full-rate circle has centre ``c`` at ``turn_radius`` to that side; the robot
+    on it enters the target only if ``|target - c| >= turn_radius - target_radius``.
+    """
+    cx = x - turn_sign * turn_radius * math.sin(theta)
+    cy = y + turn_sign * turn_radius * math.cos(theta)
+    return math.hypot(target_x - cx, target_y - cy) < turn_radius - target_radius
+
+
+@jit
+def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
+    """Steps 1-3 of the law: ``(desired, target, turn)``, the heading to steer for and the
+    target's direction (rad, relative to ``theta``), or ``turn = +-U_max`` when the
+    ``turn`` fallback decides (then ``desired`` is NaN). When the target is not free,
+    ``ws``'s ``blocked`` holds the blocked set on return."""
+    ranges, diff, blocked, offsets = ws.ranges, ws.diff, ws.blocked, ws.offsets
+    beam_cos, beam_sin, side = ws.beam_cos, ws.beam_sin, ws.side
+    max_range = setup.sensor.range
+    fov = setup.sensor.fov
+    look_ahead = p.look_ahead
+    d_safe = p.d_safe
+    u_max = setup.robot.max_turn_rate
+    dist = math.hypot(target_x - x, target_y - y)
+    target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
+    in_view = abs(target_rel) <= 0.5 * fov
+    length = min(look_ahead, dist)
+    if in_view and heading_is_free(
+        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
+    ):
+        side[0] = 0  # keep_side: the target is free, the side is released
+        return target_rel, target_rel, 0.0
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked)
+    k = rule_heading(p, setup, target_rel, offsets, blocked, side)
+    if k >= 0:
+        return offsets[k], target_rel, 0.0
+    if p.fallback == FALLBACK_TURN:
+        left = 0.0
+        n_left = 0
+        right = 0.0
+        n_right = 0
+        for j in range(offsets.shape[0]):
+            if offsets[j] > 0.0:
+                left += ranges[j]
+                n_left += 1
+            elif offsets[j] < 0.0:
+                right += ranges[j]
+                n_right += 1
+        mean_left = left / max(n_left, 1)
+        mean_right = right / max(n_right, 1)
+        return math.nan, target_rel, u_max if mean_left >= mean_right else -u_max
+    best = 0
+    for j in range(ranges.shape[0]):
+        if ranges[j] > ranges[best]:
+            best = j
+    return offsets[best], target_rel, 0.0
+
+
+@jit
+def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
+    """Turn rate u (rad/s) of the integrated-representation controller.
+
+    Parameters
+    ----------
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
+    x, y, theta : float
+        Robot pose (m, m, rad).
+    target_x, target_y : float
+        Target centre, m.
+    seed, step : int
+        Unused (the scan's noise is drawn in :func:`observe`).
+    ws : tuple
+        The episode's :func:`workspace`: the scan ``ranges`` (m, ``R_s`` where
+        nothing is hit), scratch ``diff`` (K + 1,) and ``blocked`` (K,), the beam
+        ``offsets`` relative to the heading (rad) and their cosines and sines.
+    """
+    desired_rel, target_rel, turn = desired_heading(p, setup, x, y, theta, target_x, target_y,
+                                                    ws)  # fmt: skip
+    if turn != 0.0:
+        return turn
+    u_max = setup.robot.max_turn_rate
+    u = min(max(p.gain * wrap_angle(desired_rel), -u_max), u_max)
+    if (
+        p.orbit_escape
+        and desired_rel == target_rel
+        and abs(u) == u_max
+        and target_inside_turn(x, y, theta, target_x, target_y, math.copysign(1.0, u),
+                               setup.robot.speed / u_max, setup.world.target_radius)
+    ):  # fmt: skip
+        return 0.0  # the target is inside the turning circle: straighten out to reach it
+    return u
+
+
+@jit
+def workspace(p, setup, beams, obs):
+    """Scratch of one episode (:class:`Workspace`)."""
+    offsets, beam_cos, beam_sin = beams
+    k = offsets.shape[0]
+    return Workspace(
+        np.empty(k),
+        np.zeros(k + 1, dtype=np.int64),
+        np.zeros(k, dtype=np.bool_),
+        offsets,
+        beam_cos,
+        beam_sin,
+        np.zeros(1, dtype=np.int64),
+    )
+
+
+@jit
+def observe(p, setup, x, y, theta, obs, seed, step, ws):
+    """Scan the obstacles into ``ws.ranges``: exact ranges, then noise and dropout."""
+    sensor = setup.sensor
+    scan_exact(x, y, theta, ws.beam_cos, ws.beam_sin, sensor.fov, sensor.range, obs.x, obs.y,
+               obs.radius, obs.count, obs.walls, obs.n_walls, ws.ranges)  # fmt: skip
+    corrupt_scan(ws.ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
+
+
+__all__ = ["HEADING_RULES", "TIE_EPS", "choose_free_heading", "rule_heading"]

@@ -1,0 +1,375 @@
+"""The velocity-obstacle baseline (Fiorini & Shiller, IJRR 17(7), 1998).
+
+Unlike the integrated controller it is given each obstacle as a disc with known
+centre ``c_i``, radius ``r_i`` and velocity ``v_i``. The candidates are the
+``M`` turn rates ``u_j = -U_max + 2 U_max j / (M - 1)``, each giving the heading
+``psi_j = theta + u_j dt`` and velocity ``w_j = V (cos psi_j, sin psi_j)``. With
+``p = c_i - x`` and relative velocity ``w = w_j - v_i``, candidate ``j`` collides
+with disc ``i`` at the first ``t`` in ``[0, tau]`` with ``|p - w t| < r_i + d_safe``:
+
+    t = (p.w - sqrt((p.w)^2 - |w|^2 (|p|^2 - (r_i + d_safe)^2))) / |w|^2.
+
+Inside the inflated disc a candidate collides at ``t = 0`` only if it closes the
+distance (``p.w > 0``). The controller takes the free candidate whose heading
+is nearest the target direction; if none is free, the one that collides latest
+(ties: nearer the target direction). Groups are given as their minimal enclosing
+circle moving with the group (or as their member discs), walls as discs of
+``wall_disc_radius`` along them (:func:`observe`). Interface as in
+:mod:`navexp.kernels.controllers.integrated`.
+"""
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from navexp.config.vo import SHAPES as SHAPE_NAMES
+from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.jit import jit
+from navexp.kernels.records import record
+from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
+
+SHAPES = {name: code for code, name in enumerate(SHAPE_NAMES)}
+SHAPE_ENCLOSING = SHAPES["enclosing"]
+SHAPE_MEMBERS = SHAPES["members"]
+
+
+PARAMS = np.dtype(
+    [
+        ("d_safe", np.float64),  # m, added to each obstacle radius
+        ("horizon", np.float64),  # tau, s
+        ("candidates", np.int64),  # M
+        ("shape", np.int64),  # SHAPE_ENCLOSING | SHAPE_MEMBERS
+        ("velocity_noise_std", np.float64),  # m/s, Gaussian noise on the given velocities
+        ("wall_disc_radius", np.float64),  # m
+    ],
+    align=True,
+)
+"""The VO baseline's parameter record (:func:`navexp.kernels.records.record`)."""
+
+
+class Workspace(NamedTuple):
+    """One episode's scratch arrays (D discs and wall discs, M candidates)."""
+
+    discs: np.ndarray  # (D, 5) the discs observe gives: x, y, vx, vy, r (m, m/s)
+    work: np.ndarray  # (D, 5) those within reach: relative x, y, vx, vy, r + d_safe
+    cand_d: np.ndarray  # (M,) candidates' angular distances to the target direction, rad
+    cand_done: np.ndarray  # (M,) bool, candidates tried
+    count: np.ndarray  # (1,) int64, the number of rows of discs in use
+
+
+def params(run) -> np.ndarray:
+    """The kernel's record of a validated run (enums as their codes)."""
+    c = run.controller
+    return record(
+        PARAMS,
+        d_safe=c.d_safe,
+        horizon=c.horizon,
+        candidates=c.candidates,
+        shape=SHAPES[c.shape],
+        velocity_noise_std=c.velocity_noise_std,
+        wall_disc_radius=c.wall_disc_radius,
+    )
+
+
+@jit
+def time_to_collision(px, py, wx, wy, reach, horizon):
+    """First time in [0, horizon] at which ``|p - w t| < reach``; ``inf`` if none.
+
+    Parameters
+    ----------
+    px, py : float
+        Obstacle centre relative to the robot, m.
+    wx, wy : float
+        Robot velocity relative to the obstacle, m/s.
+    reach : float
+        r_i + d_safe, m.
+    horizon : float
+        tau, s.
+
+    Notes
+    -----
+    Already inside the inflated disc, a candidate collides at ``t = 0`` only if it
+    closes the distance (``p . w > 0``); moving away is allowed, as in the
+    integrated controller's rule for points within ``d_safe``.
+    """
+    p2 = px * px + py * py
+    b = px * wx + py * wy
+    c = p2 - reach * reach
+    if c < 0.0:
+        return 0.0 if b > 0.0 else math.inf
+    if b <= 0.0:
+        return math.inf
+    a = wx * wx + wy * wy
+    disc = b * b - a * c
+    if disc < 0.0:
+        return math.inf
+    t = (b - math.sqrt(disc)) / a
+    return t if t <= horizon else math.inf
+
+
+@jit
+def _encloses(xs, ys, rs, start, stop, cx, cy, r):
+    for m in range(start, stop):
+        if math.hypot(xs[m] - cx, ys[m] - cy) + rs[m] > r * (1.0 + 1e-12) + 1e-12:
+            return False
+    return True
+
+
+@jit
+def _circle_touching_three(xs, ys, rs, i, j, k):
+    """Circle internally tangent to discs i, j, k (Apollonius): ``(cx, cy, r)`` or r = inf."""
+    # 2 (c_n - c_i) . x - 2 (r_n - r_i) R = |c_n|^2 - |c_i|^2 - r_n^2 + r_i^2, n = j, k
+    a1, b1, e1 = 2 * (xs[j] - xs[i]), 2 * (ys[j] - ys[i]), -2 * (rs[j] - rs[i])
+    a2, b2, e2 = 2 * (xs[k] - xs[i]), 2 * (ys[k] - ys[i]), -2 * (rs[k] - rs[i])
+    n_i = xs[i] ** 2 + ys[i] ** 2 - rs[i] ** 2
+    f1 = xs[j] ** 2 + ys[j] ** 2 - rs[j] ** 2 - n_i
+    f2 = xs[k] ** 2 + ys[k] ** 2 - rs[k] ** 2 - n_i
+    det = a1 * b2 - a2 * b1
+    if abs(det) < 1e-12:
+        return 0.0, 0.0, math.inf
+    # x = px + qx R, y = py + qy R
+    px = (f1 * b2 - f2 * b1) / det
+    py = (a1 * f2 - a2 * f1) / det
+    qx = (-e1 * b2 + e2 * b1) / det
+    qy = (-a1 * e2 + a2 * e1) / det
+    # |x - c_i|^2 = (R - r_i)^2
+    dx, dy = px - xs[i], py - ys[i]
+    qa = qx * qx + qy * qy - 1.0
+    qb = 2.0 * (dx * qx + dy * qy + rs[i])
+    qc = dx * dx + dy * dy - rs[i] * rs[i]
+    best = math.inf
+    if abs(qa) < 1e-12:
+        if abs(qb) > 1e-12:
+            best = -qc / qb
+    else:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            for root in ((-qb - math.sqrt(disc)) / (2 * qa), (-qb + math.sqrt(disc)) / (2 * qa)):
+                if root >= max(rs[i], rs[j], rs[k]) and root < best:
+                    best = root
+    if best == math.inf or best < max(rs[i], rs[j], rs[k]):
+        return 0.0, 0.0, math.inf
+    return px + qx * best, py + qy * best, best
+
+
+@jit
+def enclosing_circle(xs, ys, rs, start, stop):
+    """Minimal circle containing the discs ``start:stop``, ``(cx, cy, r)``.
+
+    Exhaustive over the circles that touch one, two or three of the discs from
+    inside (the minimal one is among them); groups are small (2-6 discs).
+    """
+    best_x, best_y, best_r = 0.0, 0.0, math.inf
+    for i in range(start, stop):
+        if rs[i] < best_r and _encloses(xs, ys, rs, start, stop, xs[i], ys[i], rs[i]):
+            best_x, best_y, best_r = xs[i], ys[i], rs[i]
+        for j in range(i + 1, stop):
+            dist = math.hypot(xs[j] - xs[i], ys[j] - ys[i])
+            r = 0.5 * (dist + rs[i] + rs[j])
+            if dist > 0.0 and r < best_r:
+                cx = xs[i] + (r - rs[i]) * (xs[j] - xs[i]) / dist
+                cy = ys[i] + (r - rs[i]) * (ys[j] - ys[i]) / dist
+                if _encloses(xs, ys, rs, start, stop, cx, cy, r):
+                    best_x, best_y, best_r = cx, cy, r
+            for k in range(j + 1, stop):
+                cx, cy, r = _circle_touching_three(xs, ys, rs, i, j, k)
+                if r < best_r and _encloses(xs, ys, rs, start, stop, cx, cy, r):
+                    best_x, best_y, best_r = cx, cy, r
+    if best_r == math.inf:  # degenerate input: fall back to the circle around the centroid
+        n = stop - start
+        best_x = sum(xs[start:stop]) / n
+        best_y = sum(ys[start:stop]) / n
+        best_r = 0.0
+        for m in range(start, stop):
+            best_r = max(best_r, math.hypot(xs[m] - best_x, ys[m] - best_y) + rs[m])
+    return best_x, best_y, best_r
+
+
+@jit
+def observe(p, setup, x, y, theta, obs, seed, step, ws):
+    """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
+    ``ws.discs``, their number in ``ws.count[0]``.
+
+    Discs of one group are consecutive and share ``obs.group[i]``; with
+    ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
+    enclosing circle moving with the group's velocity. Walls come as discs of
+    ``wall_disc_radius``.
+    """
+    out = ws.discs
+    shape = p.shape
+    wall_radius = p.wall_disc_radius
+    ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
+    n_obs = obs.count
+    n = 0
+    i = 0
+    while i < n_obs:
+        j = i + 1
+        while j < n_obs and group[j] == group[i]:
+            j += 1
+        if orad[i] <= 0.0:
+            i = j
+            continue
+        if shape == SHAPE_MEMBERS or j - i == 1:
+            for m in range(i, j):
+                out[n, 0] = ox[m]
+                out[n, 1] = oy[m]
+                out[n, 2] = ovx[m]
+                out[n, 3] = ovy[m]
+                out[n, 4] = orad[m]
+                n += 1
+        else:
+            cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
+            out[n, 0] = cx
+            out[n, 1] = cy
+            out[n, 2] = obs.group_vx[group[i]]
+            out[n, 3] = obs.group_vy[group[i]]
+            out[n, 4] = r
+            n += 1
+        i = j
+    for w in range(obs.n_wall_discs):
+        out[n, 0] = obs.wall_discs[w, 0]
+        out[n, 1] = obs.wall_discs[w, 1]
+        out[n, 2] = 0.0
+        out[n, 3] = 0.0
+        out[n, 4] = wall_radius
+        n += 1
+    ws.count[0] = n
+
+
+@jit
+def _candidate_rate(j, m, u_max):
+    """Turn rate of candidate ``j`` of ``m``, evenly spaced in [-U_max, U_max] (rad/s)."""
+    return -u_max + 2.0 * u_max * j / (m - 1)
+
+
+@jit
+def reachable(p, setup, x, y, seed, step, ws):
+    """The observed discs that could come within reach inside the horizon (distance
+    culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
+    ``work`` (``x, y, vx, vy, r + d_safe``); their number."""
+    discs, work, count = ws.discs, ws.work, ws.count
+    speed = setup.robot.speed
+    horizon = p.horizon
+    noise = p.velocity_noise_std
+    n = 0
+    for i in range(count[0]):
+        px = discs[i, 0] - x
+        py = discs[i, 1] - y
+        ovx = discs[i, 2]
+        ovy = discs[i, 3]
+        if noise > 0.0:
+            ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
+            ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
+        reach = discs[i, 4] + p.d_safe
+        if (
+            math.sqrt(px * px + py * py) - reach
+            > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
+        ):
+            continue  # cannot come within reach inside the horizon
+        work[n, 0] = px
+        work[n, 1] = py
+        work[n, 2] = ovx
+        work[n, 3] = ovy
+        work[n, 4] = reach
+        n += 1
+    return n
+
+
+@jit
+def first_collision(work, n, vx, vy, horizon):
+    """The first time (s) the robot moving at ``(vx, vy)`` collides with one of the ``n``
+    reachable discs of ``work`` within the horizon; inf if none."""
+    t_min = math.inf
+    for i in range(n):
+        t_min = min(t_min, time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2],
+                                             vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
+    return t_min
+
+
+@jit
+def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
+    """Every candidate's first time to collision within the horizon into ``out`` (s, inf
+    when free): what :func:`decide` weighs, for replays (after :func:`observe`)."""
+    work = ws.work
+    n = reachable(p, setup, x, y, seed, step, ws)
+    m = p.candidates
+    for j in range(m):
+        u = _candidate_rate(j, m, setup.robot.max_turn_rate)
+        vx = setup.robot.speed * math.cos(theta + u * setup.sim.dt)
+        vy = setup.robot.speed * math.sin(theta + u * setup.sim.dt)
+        out[j] = first_collision(work, n, vx, vy, p.horizon)
+
+
+@jit
+def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
+    """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
+
+    Candidates are tried from the one nearest the target direction outwards; the
+    first that collides with nothing within the horizon is taken (ties: lower
+    ``u``). Only if all collide are all times to collision computed, and the one
+    colliding latest is taken (ties: nearer the target direction).
+
+    Parameters
+    ----------
+    p : PARAMS record
+    setup : navexp.kernels.records.SETUP record
+    x, y, theta : float
+        Robot pose (m, m, rad).
+    target_x, target_y : float
+        Target centre, m.
+    seed, step : int
+        Keys of the velocity noise.
+    ws : Workspace
+        The episode's :func:`workspace`: the discs given by :func:`observe`
+        (``x, y, vx, vy, r``, ground truth) and scratch; ``work`` holds the
+        obstacles that can be reached within the horizon, relative to the robot.
+    """
+    work, cand_d, cand_done = ws.work, ws.cand_d, ws.cand_done
+    speed = setup.robot.speed
+    u_max = setup.robot.max_turn_rate
+    dt = setup.sim.dt
+    horizon = p.horizon
+    m = p.candidates
+    n = reachable(p, setup, x, y, seed, step, ws)
+    target = math.atan2(target_y - y, target_x - x)
+    for j in range(m):
+        cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
+        cand_done[j] = False
+    for _ in range(m):
+        j = -1
+        for k in range(m):
+            if not cand_done[k] and (j < 0 or cand_d[k] < cand_d[j]):
+                j = k
+        cand_done[j] = True
+        u = _candidate_rate(j, m, u_max)
+        vx = speed * math.cos(theta + u * dt)
+        vy = speed * math.sin(theta + u * dt)
+        free = True
+        for i in range(n):
+            w = time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3],
+                                  work[i, 4], horizon)  # fmt: skip
+            if w < math.inf:
+                free = False
+                break
+        if free:
+            return u
+    best = 0
+    best_t = -1.0
+    for j in range(m):
+        u = _candidate_rate(j, m, u_max)
+        vx = speed * math.cos(theta + u * dt)
+        vy = speed * math.sin(theta + u * dt)
+        t_min = first_collision(work, n, vx, vy, horizon)
+        if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
+            best, best_t = j, t_min
+    return _candidate_rate(best, m, u_max)
+
+
+@jit
+def workspace(p, setup, beams, obs):
+    """Scratch of one episode (:class:`Workspace`)."""
+    discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
+    cand_d = np.empty(max(p.candidates, 1))
+    done = np.empty(cand_d.shape[0], dtype=np.bool_)
+    return Workspace(discs, np.empty_like(discs), cand_d, done, np.zeros(1, dtype=np.int64))

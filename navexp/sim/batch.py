@@ -1,0 +1,359 @@
+"""Run all episodes of one sweep point: seeds, chunking, the numba kernel, the result frame.
+
+``run_batch(cfg)`` is the library's entry point; it validates the config,
+samples each episode's scenario from a seed derived only from ``sim.seed``, the
+episode index and the scenario parameters (common random numbers across
+controllers), runs the episodes in chunks of ``sim.chunk_size`` in parallel and
+returns one row per episode.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass
+from typing import Any, NamedTuple
+
+import numba
+import numpy as np
+import pandas as pd
+
+from navexp.config.rules import field_types
+from navexp.config.scenarios import CROWD_MODEL_FIELDS
+from navexp.kernels import records as R
+from navexp.kernels.episode import episode_kernel
+from navexp.kernels.jit import check_kernel_cache
+from navexp.kernels.sensing import beam_offsets
+from navexp.metrics import BY_NAME, KERNEL_METRICS
+from navexp.registry import CONTROLLERS, CROWD_MODELS
+from navexp.run_config import (
+    EXECUTION_FIELDS,
+    GROUP_CLASSES,
+    Config,
+    flatten,
+    max_steps,
+    validate,
+)
+from navexp.scenarios import EpisodeSample, Scenario
+from navexp.scenarios.walls import wall_disc_spacing, wall_discs
+from navexp.sim.interrupt import abort_flag, call_abortable
+from navexp.sim.memory_plan import check_memory
+from navexp.sim.outcome import Outcome
+from navexp.sim.scenario import scenario_of
+
+
+@dataclass
+class BatchResult:
+    """Rows of a batch and the optional traces of its first episodes.
+
+    Attributes
+    ----------
+    episodes : pandas.DataFrame
+        One row per episode (outcome and metrics, README "Results").
+    robot_trace : pandas.DataFrame
+        ``episode, step, t, x, y, theta, u, clearance`` of traced episodes.
+    obstacle_trace : pandas.DataFrame
+        ``episode, step, t, obstacle, x, y, vx, vy, radius`` of traced episodes.
+    """
+
+    episodes: pd.DataFrame
+    robot_trace: pd.DataFrame
+    obstacle_trace: pd.DataFrame
+
+
+def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
+    """The fixed records of a batch (robot, sensor, sim, world): a one-element SETUP array."""
+    r, sen = cfg.robot, cfg.sensor
+    x_min, x_max, y_min, y_max = scenario.bounds
+    return R.record(
+        R.SETUP,
+        robot=R.record(R.ROBOT, speed=r.speed, max_turn_rate=r.max_turn_rate, radius=r.radius),
+        sensor=R.record(
+            R.SENSOR, range=sen.range, fov=sen.fov, noise_std=sen.noise_std, dropout=sen.dropout
+        ),  # fmt: skip
+        sim=R.record(
+            R.SIM,
+            dt=cfg.sim.dt,
+            max_steps=max_steps(cfg),
+            stop_on_collision=cfg.sim.stop_on_collision,
+        ),  # fmt: skip
+        world=R.record(
+            R.WORLD,
+            target_radius=cfg.scenario.target_radius,
+            x_min=x_min,
+            x_max=x_max,
+            y_min=y_min,
+            y_max=y_max,
+            frame_dt=scenario.frame_dt,
+        ),  # fmt: skip
+        crowd=crowd_record(cfg.scenario, scenario),
+    )
+
+
+def crowd_record(keys, scenario: Scenario) -> np.ndarray:
+    """The crowd-model record of a scenario config (every ``CrowdModelKeys`` field) and its
+    sampler's goal rule."""
+    values = {name: getattr(keys, name) for name in R.CROWD.names if name != "goal_mode"}
+    return R.record(R.CROWD, goal_mode=scenario.goal_mode, **values)
+
+
+class BatchKernel(NamedTuple):
+    """The compiled episode kernel of a run and its fixed inputs."""
+
+    kernel: Any
+    setup: np.ndarray  # one-element SETUP record array
+    params: np.ndarray  # one-element array of the controller's PARAMS record
+    offsets: np.ndarray  # (K,) beam directions relative to the heading, rad
+
+
+def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
+    """The compiled episode kernel of a run (per controller and crowd model) and its inputs."""
+    kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel, CROWD_MODELS[scenario.motion].kernel)
+    offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
+    return BatchKernel(
+        kernel, kernel_setup(cfg, scenario), CONTROLLERS[cfg.controller.name].kernel.params(cfg), offsets
+    )
+
+
+def scenario_key(cfg: Config) -> int:
+    """A stable 63-bit number from the scenario parameters (part of every episode seed).
+
+    The crowd-model keys are left out: every crowd model of a scenario starts from the
+    same states (common random numbers across crowd models too)."""
+    keys = {k: v for k, v in asdict(cfg.scenario).items() if k not in CROWD_MODEL_FIELDS}
+    text = json.dumps(keys, sort_keys=True)
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
+
+
+def episode_seeds(cfg: Config, episodes: np.ndarray) -> list[np.random.SeedSequence]:
+    """One ``SeedSequence`` per episode from ``(sim.seed, scenario, episode)`` only."""
+    key = scenario_key(cfg)
+    return [np.random.SeedSequence([cfg.sim.seed, key], spawn_key=(int(i),)) for i in episodes]
+
+
+def kernel_seed(seq: np.random.SeedSequence) -> int:
+    """The episode's 63-bit seed for in-kernel noise (also the ``seed`` column)."""
+    return int(seq.generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+class Chunk(NamedTuple):
+    """The kernel inputs of a chunk of episodes."""
+
+    seeds: np.ndarray  # (E,) int64, the episodes' kernel seeds
+    poses: np.ndarray  # (E, N_POSE) start and target
+    crowd: R.CrowdInputs
+
+
+def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.CrowdInputs:
+    """Pad the episodes' variable-size arrays into (E, max, ...) blocks for the kernel."""
+    n = len(samples)
+    spacing = wall_disc_spacing(cfg.controller)
+    wdiscs = [wall_discs(s.walls, spacing) for s in samples]
+    size_a = max([len(s.anchors) for s in samples] + [1])
+    size_d = max([len(s.discs) for s in samples] + [1])
+    size_w = max([len(s.walls) for s in samples] + [1])
+    size_wd = max([len(w) for w in wdiscs] + [1])
+    crowd = R.CrowdInputs(
+        anchors=np.zeros((n, size_a, R.N_ANCHOR)),
+        discs=np.zeros((n, size_d, R.N_DISC)),
+        disc_group=np.zeros((n, size_d), dtype=np.int64),
+        walls=np.zeros((n, size_w, 4)),
+        wall_discs=np.zeros((n, size_wd, 2)),
+        counts=np.zeros((n, R.N_COUNTS), dtype=np.int64),
+        track_x=scenario.track_x,
+        track_y=scenario.track_y,
+        t0=np.array([s.t0 for s in samples], dtype=np.float64),
+        agents=np.zeros((n, size_d, R.N_AGENT)),
+    )
+    for e, (s, wd) in enumerate(zip(samples, wdiscs, strict=True)):
+        crowd.counts[e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
+        crowd.anchors[e, : len(s.anchors)] = s.anchors
+        crowd.discs[e, : len(s.discs)] = s.discs
+        crowd.disc_group[e, : len(s.discs)] = s.disc_group
+        crowd.walls[e, : len(s.walls)] = s.walls
+        crowd.wall_discs[e, : len(wd)] = wd
+        crowd.agents[e, : len(s.agents)] = s.agents
+    return crowd
+
+
+def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
+    """Seeds and padded kernel inputs of the episodes ``idx``."""
+    seqs = episode_seeds(cfg, idx)
+    samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
+    seeds = np.array([kernel_seed(s) for s in seqs], dtype=np.int64)
+    return Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
+
+
+def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trace_obstacles):
+    """Call the episode kernel on one chunk; outputs go into the given arrays.
+
+    Ctrl-C stops it within a period (:func:`navexp.sim.interrupt.call_abortable`).
+    """
+    abort = abort_flag()
+    call_abortable(bk.kernel, bk.setup, bk.params, bk.offsets, *chunk.crowd, chunk.poses,
+                   chunk.seeds.astype(np.uint64), outcome, metrics, trace_robot,
+                   trace_obstacles, abort, abort=abort)  # fmt: skip
+
+
+def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchResult:
+    """Run the episodes ``first, ..., sim.episodes - 1`` of ``cfg``: their rows (as
+    :func:`run_batch`) and, from episode 0, the traces of the first ``sim.trace_episodes``.
+
+    Parameters
+    ----------
+    cfg : Config
+    progress : callable, optional
+        Called with the number of episodes finished after each chunk.
+    first : int
+        The first episode to run: a row never depends on which others ran with it.
+
+    Returns
+    -------
+    BatchResult
+    """
+    validate(cfg)
+    check_kernel_cache()
+    if cfg.sim.threads > 0:
+        numba.set_num_threads(min(cfg.sim.threads, numba.config.NUMBA_NUM_THREADS))
+    scenario = scenario_of(cfg)
+    check_memory(cfg, scenario)
+    bk = batch_kernel(cfg, scenario)
+    steps = max_steps(cfg)
+    episodes = np.arange(first, cfg.sim.episodes, dtype=np.int64)
+    n_traced = (
+        min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size) if first == 0 else 0
+    )
+    outcomes = np.empty(len(episodes), dtype=np.int64)
+    metrics = np.empty((len(episodes), R.N_METRICS))
+    seeds = np.empty(len(episodes), dtype=np.int64)
+    robot_trace = obstacle_trace = pd.DataFrame()
+    for start in range(0, len(episodes), cfg.sim.chunk_size):
+        stop = min(start + cfg.sim.chunk_size, len(episodes))
+        chunk = sample_chunk(cfg, scenario, episodes[start:stop])
+        seeds[start:stop] = chunk.seeds
+        traced = n_traced if start == 0 else 0
+        trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
+        trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
+        run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
+        if traced:
+            robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
+        if progress is not None:
+            progress(stop - start)
+    rows = episode_frame(cfg, outcomes, metrics, seeds, episodes)
+    return BatchResult(rows, robot_trace, obstacle_trace)
+
+
+def run_batch(cfg: Config, progress=None) -> pd.DataFrame:
+    """Run every episode of one sweep point and return one row per episode.
+
+    Parameters
+    ----------
+    cfg : Config
+        The run (validated here; a bad value raises :class:`navexp.errors.ConfigError`).
+    progress : callable, optional
+        Called with the number of episodes finished after each chunk.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns: ``study, controller, scenario, episode, seed``, every parameter as
+        a dotted column (``scenario.density``, ...), and the metrics ``outcome,
+        success, collision, timeout, time_to_goal, path_length, path_efficiency,
+        min_clearance, unsafe_time, mean_abs_turn_rate, steps``.
+    """
+    return run_batch_with_traces(cfg, progress).episodes
+
+
+def parameter_types() -> dict[str, type]:
+    """Dotted parameter column -> Python type, over every registered group dataclass, in
+    registry order; ``name`` and execution fields excluded."""
+    cols: dict[str, type] = {}
+    for group, classes in GROUP_CLASSES.items():
+        for cls in classes:
+            for name, kind in field_types(cls).items():
+                key = f"{group}.{name}"
+                if name != "name" and key not in EXECUTION_FIELDS:
+                    cols.setdefault(key, kind)
+    return cols
+
+
+def parameter_values(cfg: Config) -> dict[str, object]:
+    """The parameter columns' values for one run (None where a field does not apply).
+
+    A value with a default in effect is recorded as the value in effect (each group's
+    ``in_effect``: ``controller.gain`` as ``1 / sim.dt`` when unset).
+    """
+    flat = flatten(cfg)
+    values = {key: flat.get(key) for key in parameter_types()}
+    for group in GROUP_CLASSES:
+        for key, value in getattr(cfg, group).in_effect(cfg).items():
+            values[f"{group}.{key}"] = value
+    return values
+
+
+def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFrame:
+    """Assemble the per-episode rows (identity, parameters, metrics)."""
+    n = len(outcomes)
+    names = np.array([o.value for o in Outcome])
+    data: dict[str, object] = {
+        "study": cfg.study,
+        "controller": cfg.controller.name,
+        "scenario": cfg.scenario.name,
+        "episode": episodes,
+        "seed": seeds,
+    }
+    for key, value in parameter_values(cfg).items():
+        data[key] = value
+    data["outcome"] = names[outcomes]
+    for code, outcome in enumerate(Outcome):  # success, collision, timeout
+        data[outcome.value] = outcomes == code
+    for col, name in enumerate(KERNEL_METRICS):  # NaN where a metric does not apply
+        values = metrics[:, col]
+        data[name] = values.astype(np.int64) if BY_NAME[name].arrow == "int64" else values
+    return pd.DataFrame(data, index=pd.RangeIndex(n))
+
+
+def _trace_frames(trace_r, trace_o, chunk, dt):
+    """Long-format trace frames of the traced episodes (rows up to each episode's end)."""
+    robot_rows = []
+    obstacle_rows = []
+    for e in range(trace_r.shape[0]):
+        valid = ~np.isnan(trace_r[e, :, R.T_X])
+        steps = np.flatnonzero(valid)
+        robot_rows.append(
+            pd.DataFrame(
+                {
+                    "episode": e,
+                    "step": steps,
+                    "t": steps * dt,
+                    "x": trace_r[e, steps, R.T_X],
+                    "y": trace_r[e, steps, R.T_Y],
+                    "theta": trace_r[e, steps, R.T_THETA],
+                    "u": trace_r[e, steps, R.T_U],
+                    "clearance": trace_r[e, steps, R.T_CLEARANCE],
+                    "target_x": chunk.poses[e, R.S_TARGET_X],
+                    "target_y": chunk.poses[e, R.S_TARGET_Y],
+                }
+            )
+        )
+        n_discs = chunk.crowd.counts[e, R.C_DISCS]
+        xy = trace_o[e][steps][:, :n_discs]
+        s_idx, o_idx = np.meshgrid(steps, np.arange(n_discs), indexing="ij")
+        obstacle_rows.append(
+            pd.DataFrame(
+                {
+                    "episode": e,
+                    "step": s_idx.ravel(),
+                    "t": s_idx.ravel() * dt,
+                    "obstacle": o_idx.ravel(),
+                    "x": xy[:, :, 0].ravel(),
+                    "y": xy[:, :, 1].ravel(),
+                    "vx": xy[:, :, 2].ravel(),
+                    "vy": xy[:, :, 3].ravel(),
+                    "radius": np.broadcast_to(
+                        chunk.crowd.discs[e, :n_discs, R.D_RADIUS], s_idx.shape
+                    ).ravel(),
+                }
+            )
+        )
+    return pd.concat(robot_rows, ignore_index=True), pd.concat(obstacle_rows, ignore_index=True)

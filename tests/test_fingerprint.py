@@ -1,0 +1,110 @@
+"""A part's fingerprint covers exactly the code that can change its rows (and numba's
+cache the code each kernel runs): tested on copies of the package, edited."""
+
+import json
+
+import pytest
+
+from tests.helpers.package_copy import add_readme_controller, copy_project, edit, run_python
+
+POINTS = {
+    "integrated-crowd": {"controller": {"name": "integrated"}},
+    "integrated-orca": {"controller": {"name": "integrated"},
+                        "scenario": {"name": "circle_crossing", "crowd_model": "orca"}},
+    "vo-crowd": {"controller": {"name": "vo"}},
+    "vo-pedestrians": {"controller": {"name": "vo"},
+                       "scenario": {"name": "pedestrians", "dataset": "zara1"}},
+    "vo-groups": {"controller": {"name": "vo"}, "scenario": {"name": "groups"}},
+}  # fmt: skip
+PROBE = """
+import json, sys
+from navexp.kernels.episode import episode_kernel
+from navexp.registry import CONTROLLERS, CROWD_MODELS
+from navexp.run_config import config_from_dict, validate
+from navexp.kernels.jit import kernel_digest
+from navexp.study.fingerprint import part_fingerprint
+points = json.loads(sys.argv[1])
+out = {}
+for name, point in points.items():
+    cfg = validate(config_from_dict(point))
+    kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel,
+                            CROWD_MODELS[cfg.scenario.crowd_model].kernel)
+    out[name] = {"part": part_fingerprint(cfg), "kernel": kernel_digest(kernel.py_func)}
+print(json.dumps(out))
+"""
+
+
+def fingerprints(root, points=POINTS) -> dict:
+    """Part fingerprint and episode-kernel cache digest of each point, as the copy says."""
+    proc = run_python(root, "-c", PROBE, json.dumps(points))
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def original(tmp_path_factory):
+    root = copy_project(tmp_path_factory.mktemp("original"))
+    return fingerprints(root)
+
+
+def changed(before: dict, after: dict, what: str) -> set[str]:
+    return {name for name in before if before[name][what] != after[name][what]}
+
+
+def test_adding_a_controller_leaves_every_existing_part_and_kernel_current(tmp_path, original):
+    root = copy_project(tmp_path)
+    add_readme_controller(root)
+    after = fingerprints(root, {**POINTS, "straight": {"controller": {"name": "straight"}}})
+    assert changed(original, after, "part") == set()
+    assert changed(original, after, "kernel") == set()
+    assert after["straight"]["part"] not in {v["part"] for v in original.values()}
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("kernels/episode.py", '"""The episode loop:', '"""The loop over episodes:'),
+    ("kernels/controllers/integrated.py", "    sensor = setup.sensor\n",
+     "    sensor = setup.sensor  # the scanner's record\n"),
+    ("run_config.py", "def max_steps(cfg: Config) -> int:\n",
+     "def max_steps(cfg: Config) -> int:\n    # periods before a timeout\n"),
+    ("scenarios/crowd.py", "from __future__ import annotations\n",
+     "from __future__ import annotations  # postponed annotations\n\n\n"),
+])  # fmt: skip
+def test_a_docstring_comment_or_layout_edit_leaves_every_part_current(tmp_path, original,
+                                                                      module, old, new):  # fmt: skip
+    root = copy_project(tmp_path)
+    edit(root / "navexp" / module, old, new)
+    after = fingerprints(root)
+    assert changed(original, after, "part") == set()
+    assert changed(original, after, "kernel") == set()
+
+
+def test_changing_one_controllers_law_makes_only_its_parts_stale(tmp_path, original):
+    root = copy_project(tmp_path)
+    edit(root / "navexp" / "kernels" / "controllers" / "integrated.py",
+         "GRID_EPS = 1e-9", "GRID_EPS = 1e-8")  # fmt: skip
+    after = fingerprints(root)
+    assert changed(original, after, "part") == {"integrated-crowd", "integrated-orca"}
+    assert changed(original, after, "kernel") == {"integrated-crowd", "integrated-orca"}
+
+
+def test_changing_one_crowd_model_makes_only_its_parts_stale(tmp_path, original):
+    root = copy_project(tmp_path)
+    edit(root / "navexp" / "kernels" / "crowds" / "orca.py",
+         "RVO_EPSILON = 1e-5", "RVO_EPSILON = 1e-6")  # fmt: skip
+    after = fingerprints(root)
+    assert changed(original, after, "part") == {"integrated-orca"}
+    assert changed(original, after, "kernel") == {"integrated-orca"}
+
+
+@pytest.mark.parametrize("module, old, new", [
+    ("kernels/sensing.py", "import math\n", "import math\n\nSENSING_VERSION = 2\n"),
+    ("kernels/contact.py", "import math\n", "import math\n\nCONTACT_VERSION = 2\n"),
+    ("kernels/episode.py", "import math\n", "import math\n\nLOOP_VERSION = 2\n"),
+    ("sim/batch.py", "import json\n", "import json\n\nBATCH_VERSION = 2\n"),
+])  # fmt: skip
+def test_changing_shared_machinery_makes_every_part_stale(tmp_path, original, module, old, new):
+    root = copy_project(tmp_path)
+    edit(root / "navexp" / module, old, new)
+    after = fingerprints(root)
+    assert changed(original, after, "part") == set(POINTS)
+    if module.startswith("kernels/"):
+        assert changed(original, after, "kernel") == set(POINTS)
