@@ -48,19 +48,45 @@ class Contract(NamedTuple):
 CONTROLLER = Contract(
     "controller",
     hooks=(
-        Hook("params", ("run",), "ndarray",
-             "Python: the one-element PARAMS record of a validated run", jitted=False),
-        Hook("workspace", ("params", "setup", "beams", "obstacles"), "a NamedTuple of arrays",
-             "one episode's scratch arrays; beams: (offsets, cos, sin) of the beam directions "
-             "relative to the heading, rad; obstacles: navexp.kernels.records.Obstacles"),
-        Hook("observe", ("params", "setup", "x", "y", "theta", "obstacles", "seed", "step",
-                         "workspace"), "None",
-             "what the controller is given of the obstacles, into its workspace (a scan, "
-             "discs); x, y in m, theta in rad; seed, step key its randomness"),
-        Hook("decide", ("params", "setup", "x", "y", "theta", "target_x", "target_y", "seed",
-                        "step", "workspace"), "float",
-             "the turn rate u (rad/s) for the coming period; the loop clips it to "
-             "|u| <= robot.max_turn_rate"),
+        Hook(
+            "params",
+            ("run",),
+            "ndarray",
+            "Python: the one-element PARAMS record of a validated run",
+            jitted=False,
+        ),
+        Hook(
+            "workspace",
+            ("params", "setup", "beams", "obstacles"),
+            "a NamedTuple of arrays",
+            "one episode's scratch arrays; beams: (offsets, cos, sin) of the beam directions "
+            "relative to the heading, rad; obstacles: navexp.kernels.records.Obstacles",
+        ),
+        Hook(
+            "observe",
+            ("params", "setup", "x", "y", "theta", "obstacles", "seed", "step", "workspace"),
+            "None",
+            "what the controller is given of the obstacles, into its workspace (a scan, "
+            "discs); x, y in m, theta in rad; seed, step key its randomness",
+        ),
+        Hook(
+            "decide",
+            (
+                "params",
+                "setup",
+                "x",
+                "y",
+                "theta",
+                "target_x",
+                "target_y",
+                "seed",
+                "step",
+                "workspace",
+            ),
+            "float",
+            "the turn rate u (rad/s) for the coming period; the loop clips it to "
+            "|u| <= robot.max_turn_rate",
+        ),
     ),
     constants=(("PARAMS", "numpy record dtype of its parameters, with a float64 d_safe (m)"),),
     config_fields=("name", "d_safe"),
@@ -73,36 +99,65 @@ methods ``check(run)`` (one-line :class:`ConfigError`) and ``memory_terms(run)``
 CROWD_MODEL = Contract(
     "crowd model",
     hooks=(
-        Hook("start", ("crowd", "setup", "e", "seed"), "(obstacles, state)",
-             "episode e's obstacle arrays (Obstacles) and whatever the model keeps"),
+        Hook(
+            "start",
+            ("crowd", "setup", "e", "seed"),
+            "(obstacles, state)",
+            "episode e's obstacle arrays (Obstacles) and whatever the model keeps",
+        ),
         Hook("place", ("state", "obstacles", "t"), "None", "the obstacles at time t, s"),
-        Hook("react", ("state", "obstacles", "setup", "x", "y", "theta"), "None",
-             "a reactive crowd's choice for the coming period, seeing the robot's pose"),
+        Hook(
+            "react",
+            ("state", "obstacles", "setup", "x", "y", "theta"),
+            "None",
+            "a reactive crowd's choice for the coming period, seeing the robot's pose",
+        ),
         Hook("advance", ("state", "dt"), "None", "one period of dt seconds on"),
-        Hook("disc_at", ("state", "obstacles", "i", "t"), "(x, y, r)",
-             "disc i at time t within the period begun at the last place"),
-        Hook("speed_bound", ("state", "obstacles", "i", "t", "dt"), "float",
-             "a bound on disc i's speed during the period, m/s"),
-        Hook("max_speed", ("state", "obstacles"), "float",
-             "a bound on every disc's speed for the whole episode, m/s"),
+        Hook(
+            "disc_at",
+            ("state", "obstacles", "i", "t"),
+            "(x, y, r)",
+            "disc i at time t within the period begun at the last place",
+        ),
+        Hook(
+            "speed_bound",
+            ("state", "obstacles", "i", "t", "dt"),
+            "float",
+            "a bound on disc i's speed during the period, m/s",
+        ),
+        Hook(
+            "max_speed",
+            ("state", "obstacles"),
+            "float",
+            "a bound on every disc's speed for the whole episode, m/s",
+        ),
     ),
-    constants=(("SEPARATION_TRACKED", "bool: record crowd_min_separation and "
-                "crowd_collisions"),),
+    constants=(("SEPARATION_TRACKED", "bool: record crowd_min_separation and crowd_collisions"),),
 )
 """A crowd model: a kernel module with these hooks."""
 
 SCENARIO_SAMPLER = Contract(
     "scenario sampler",
     hooks=(
-        Hook("__init__", ("self", "cfg", "horizon", "robot_radius"), "None",
-             "the scenario's fixed data from its config, sim.max_time (s) and robot.radius (m)",
-             jitted=False),
-        Hook("sample", ("self", "rng"), "EpisodeSample",
-             "one episode's initial state from a numpy Generator seeded per episode",
-             jitted=False),
+        Hook(
+            "__init__",
+            ("self", "cfg", "horizon", "robot_radius"),
+            "None",
+            "the scenario's fixed data from its config, sim.max_time (s) and robot.radius (m)",
+            jitted=False,
+        ),
+        Hook(
+            "sample",
+            ("self", "rng"),
+            "EpisodeSample",
+            "one episode's initial state from a numpy Generator seeded per episode",
+            jitted=False,
+        ),
     ),
-    constants=(("motion", "the crowd model that moves it"),
-               ("data_files", "files its episodes depend on (fingerprinted)")),
+    constants=(
+        ("motion", "the crowd model that moves it"),
+        ("data_files", "files its episodes depend on (fingerprinted)"),
+    ),
     config_fields=("name", "target_radius", "crowd_model"),
 )
 """A scenario: a subclass of :class:`navexp.scenarios.Scenario` (its attributes, e.g.

@@ -53,8 +53,14 @@ class Config:
     study_dir: str = "outputs/studies/default"
 
 
-EXECUTION_FIELDS = ("sim.episodes", "sim.trace_episodes", "sim.chunk_size", "sim.threads",
-                    "sim.overwrite", "sim.progress")  # fmt: skip
+EXECUTION_FIELDS = (
+    "sim.episodes",
+    "sim.trace_episodes",
+    "sim.chunk_size",
+    "sim.threads",
+    "sim.overwrite",
+    "sim.progress",
+)
 """Config fields that say how much runs and how, not what a row holds: no columns, and
 not in the part key (a grown ``sim.episodes`` extends the same part)."""
 
@@ -116,26 +122,41 @@ def validate(cfg: Config) -> Config:
         for name, kind in field_types(type(obj)).items():
             value, key = getattr(obj, name), f"{group}.{name}"
             if kind is float and value is not None:
-                require(isinstance(value, int | float) and not isinstance(value, bool)
-                        and math.isfinite(value), key, value, "a finite number")  # fmt: skip
+                require(
+                    isinstance(value, int | float)
+                    and not isinstance(value, bool)
+                    and math.isfinite(value),
+                    key,
+                    value,
+                    "a finite number",
+                )
             elif kind is int:
-                require(isinstance(value, int) and not isinstance(value, bool), key, value,
-                         "an integer")  # fmt: skip
+                require(
+                    isinstance(value, int) and not isinstance(value, bool), key, value, "an integer"
+                )
             elif kind is bool:
                 require(isinstance(value, bool), key, value, "true or false")
             elif kind is str and value is not None:
                 require(isinstance(value, str), key, value, "a string")
     cfg.robot.check(cfg)
     c = cfg.controller
-    require(c.d_safe > cfg.robot.radius, "controller.d_safe", c.d_safe,
-             f"> robot.radius ({cfg.robot.radius})")  # fmt: skip
+    require(
+        c.d_safe > cfg.robot.radius,
+        "controller.d_safe",
+        c.d_safe,
+        f"> robot.radius ({cfg.robot.radius})",
+    )
     c.check(cfg)
     cfg.scenario.check(cfg)
     cfg.sensor.check(cfg)
     cfg.sim.check(cfg)
     reach = cfg.sensor.range / cfg.sim.dt
-    require(cfg.robot.speed <= reach, "robot.speed", cfg.robot.speed,
-             f"<= sensor.range / sim.dt ({reach:g}): the robot may not outrun its scan")  # fmt: skip
+    require(
+        cfg.robot.speed <= reach,
+        "robot.speed",
+        cfg.robot.speed,
+        f"<= sensor.range / sim.dt ({reach:g}): the robot may not outrun its scan",
+    )
     return cfg
 
 

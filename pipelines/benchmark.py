@@ -39,8 +39,10 @@ def crowd_table(cfg: DictConfig) -> list[dict]:
     for r in models:
         ref = r["reference_agent_steps_per_s"]
         r["speedup"] = r["navexp_agent_steps_per_s"] / ref if ref else float("nan")
-    print_table(models, ["model", "agents", "reference", "navexp_agent_steps_per_s",
-                         "reference_agent_steps_per_s"])  # fmt: skip
+    print_table(
+        models,
+        ["model", "agents", "reference", "navexp_agent_steps_per_s", "reference_agent_steps_per_s"],
+    )
     print("\nrobot-steps/s among 5 ORCA humans (circle crossing), 1 thread:")
     print_table([r for r in records if "controller" in r], ["controller", "robot_steps_per_s"])
     return records
@@ -62,8 +64,10 @@ def main(cfg: DictConfig) -> None:
     compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
     print("compile (cold cache) vs load (warm cache), first call in a fresh process:")
     for c in cfg.controllers:
-        print(f"  {c}: cold {cold[c]['first_call_s']:.1f} s, warm {warm[c]['first_call_s']:.2f} s, "
-              f"warm cache hits {warm[c]['cache_hits']}, compiled {warm[c]['cache_misses']}")  # fmt: skip
+        print(
+            f"  {c}: cold {cold[c]['first_call_s']:.1f} s, warm {warm[c]['first_call_s']:.2f} s, "
+            f"warm cache hits {warm[c]['cache_hits']}, compiled {warm[c]['cache_misses']}"
+        )
     all_threads = numba.config.NUMBA_NUM_THREADS
     rows = []
     for c in cfg.controllers:
@@ -73,17 +77,34 @@ def main(cfg: DictConfig) -> None:
                     r = B.throughput(c, n, k, t, cfg.episodes, cfg.max_time)
                     rows.append({**r, "compile_s": compile_s[c]})
     print(f"\nkernel throughput ({cfg.episodes} episodes of up to {cfg.max_time:g} s, crowd):")
-    print_table(rows, ["controller", "obstacles", "beams", "threads", "steps_per_s",
-                       "steps_per_s_per_thread", "episodes_per_s"])  # fmt: skip
+    print_table(
+        rows,
+        [
+            "controller",
+            "obstacles",
+            "beams",
+            "threads",
+            "steps_per_s",
+            "steps_per_s_per_thread",
+            "episodes_per_s",
+        ],
+    )
     print("\nplain-NumPy reference vs numba (1 thread):")
     ratios = []
     for c in cfg.controllers:
         ref = B.numpy_reference_speed(c, 50, 360, cfg.numpy_episodes)
         fast = B.throughput(c, 50, 360, 1, cfg.episodes, cfg.max_time)
-        ratios.append({**ref, "numba_steps_per_s": fast["steps_per_s"],
-                       "ratio": fast["steps_per_s"] / ref["steps_per_s"]})  # fmt: skip
-        print(f"  {c}: numpy {ref['steps_per_s']:,.0f} steps/s, numba {fast['steps_per_s']:,.0f}: "
-              f"{ratios[-1]['ratio']:,.0f}x")  # fmt: skip
+        ratios.append(
+            {
+                **ref,
+                "numba_steps_per_s": fast["steps_per_s"],
+                "ratio": fast["steps_per_s"] / ref["steps_per_s"],
+            }
+        )
+        print(
+            f"  {c}: numpy {ref['steps_per_s']:,.0f} steps/s, numba {fast['steps_per_s']:,.0f}: "
+            f"{ratios[-1]['ratio']:,.0f}x"
+        )
     print(
         f"\nstudy point: {cfg.study_episodes} episodes, {cfg.study_obstacles} obstacles, 100 s max, {all_threads} threads:"
     )
@@ -92,8 +113,16 @@ def main(cfg: DictConfig) -> None:
         print(f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB")
     print()
     crowd = crowd_table(cfg)
-    write(Path(cfg.out), {"throughput": rows, "numpy_reference": ratios, "study_point": studies,
-                          "compile": {"cold": cold, "warm": warm}, "crowd": crowd})  # fmt: skip
+    write(
+        Path(cfg.out),
+        {
+            "throughput": rows,
+            "numpy_reference": ratios,
+            "study_point": studies,
+            "compile": {"cold": cold, "warm": warm},
+            "crowd": crowd,
+        },
+    )
 
 
 if __name__ == "__main__":

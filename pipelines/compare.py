@@ -30,8 +30,12 @@ def main(cfg: DictConfig) -> None:
     df = read_study(cfg.study_dir)
     keys = point_columns(df, cfg.by)
     swept = [c for c in keys if c != "scenario"]
-    x = column("x", cfg.x or (swept[0] if swept else "scenario"), keys,
-               "a column that tells the study's sweep points apart")  # fmt: skip
+    x = column(
+        "x",
+        cfg.x or (swept[0] if swept else "scenario"),
+        keys,
+        "a column that tells the study's sweep points apart",
+    )
     points = df.groupby(keys, dropna=False).ngroups
     with tqdm(total=points, desc="paired points", unit="point", delay=2.0) as bar:
         table, unpaired = paired_table(df, cfg.baseline, progress=bar.update, by=cfg.by)

@@ -32,14 +32,20 @@ def main(cfg: DictConfig) -> None:
     whole_number("escape_search", cfg.escape_search)
     whole_number("escape_seed", cfg.escape_seed)
     df = read_study(cfg.study_dir)
-    controller = column("controller_name", cfg.controller_name, df["controller"].unique(),
-                        "a controller of the study")  # fmt: skip
+    controller = column(
+        "controller_name",
+        cfg.controller_name,
+        df["controller"].unique(),
+        "a controller of the study",
+    )
     df = df[(df["scenario"] == cfg.scenario) & (df["controller"] == controller)]
     if "controller.orbit_escape" in df and df["controller.orbit_escape"].nunique() > 1:
         df = df[df["controller.orbit_escape"]]  # the default; the law study sweeps both
     if df.empty:
-        raise ConfigError(f"scenario={cfg.scenario!r}: no rows of it with controller "
-                          f"{controller} in {cfg.study_dir}")  # fmt: skip
+        raise ConfigError(
+            f"scenario={cfg.scenario!r}: no rows of it with controller "
+            f"{controller} in {cfg.study_dir}"
+        )
     out = report_dir(cfg.study_dir)
     escapes = None
     if cfg.escape_search > 0:

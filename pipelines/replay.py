@@ -58,9 +58,11 @@ def main(cfg: DictConfig) -> None:
     replays = []
     for run_cfg, row in runs:
         rep = replay(run_cfg, row)
-        print(f"navexp: {run_cfg.controller.name} episode {int(row.episode)}: {row.outcome}, "
-              f"{int(row.steps)} steps, min clearance {row.min_clearance:.3f} m (re-simulated: "
-              "identical to the stored row)")  # fmt: skip
+        print(
+            f"navexp: {run_cfg.controller.name} episode {int(row.episode)}: {row.outcome}, "
+            f"{int(row.steps)} steps, min clearance {row.min_clearance:.3f} m (re-simulated: "
+            "identical to the stored row)"
+        )
         replays.append(rep)
     names = "-".join(r.cfg.controller.name for r in replays)
     stem = f"episode-{episode}-{names}-{part_key(replays[0].cfg)[:8]}"

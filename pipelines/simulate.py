@@ -39,8 +39,14 @@ def main(cfg: DictConfig) -> str:
     threads = threads_per_job(config.sim.threads)
     config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, threads=threads))
     label = " ".join(HydraConfig.get().overrides.task) or config.study
-    bar = tqdm(total=config.sim.episodes, desc=label, unit="ep", disable=not config.sim.progress,
-               mininterval=1.0, file=sys.stderr)  # fmt: skip
+    bar = tqdm(
+        total=config.sim.episodes,
+        desc=label,
+        unit="ep",
+        disable=not config.sim.progress,
+        mininterval=1.0,
+        file=sys.stderr,
+    )
     try:
         status, path = run_point(config, resolved_dict(cfg), progress=bar.update)
     finally:

@@ -86,8 +86,13 @@ def test_two_parts_of_one_point_are_refused_naming_both(tmp_path):
 def test_an_unwritable_cache_folder_is_refused_in_one_line(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
-    proc = run_cli("simulate.py", "debug=smoke", f"study_dir={tmp_path / 'study'}",
-                   env={"NAVEXP_CACHE_DIR": str(blocker), "NUMBA_CACHE_DIR": ""}, check=False)  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "debug=smoke",
+        f"study_dir={tmp_path / 'study'}",
+        env={"NAVEXP_CACHE_DIR": str(blocker), "NUMBA_CACHE_DIR": ""},
+        check=False,
+    )
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.strip().startswith(f"navexp: error: NAVEXP_CACHE_DIR='{blocker}'")
     assert len(proc.stderr.strip().splitlines()) == 1
@@ -119,8 +124,9 @@ def test_envelope_counts_only_the_controller_it_is_for(tmp_path):
 
 
 def session_processes(sid: int) -> list[str]:
-    out = subprocess.run(["ps", "-o", "pid=,args=", "-s", str(sid)], capture_output=True,
-                         text=True).stdout  # fmt: skip
+    out = subprocess.run(
+        ["ps", "-o", "pid=,args=", "-s", str(sid)], capture_output=True, text=True
+    ).stdout
     return [line for line in out.splitlines() if line.strip()]
 
 
@@ -128,12 +134,23 @@ def session_processes(sid: int) -> list[str]:
 def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
     study = tmp_path / "study"
     proc = subprocess.Popen(
-        [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "-m", "debug=smoke",
-         "sim.episodes=100000", "scenario.density=0.01,0.02,0.03,0.04", f"study_dir={study}",
-         f"hydra.sweep.dir={tmp_path / 'multirun'}"],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-        start_new_session=True, preexec_fn=default_sigint,
-    )  # fmt: skip
+        [
+            sys.executable,
+            str(ROOT / "pipelines" / "simulate.py"),
+            "-m",
+            "debug=smoke",
+            "sim.episodes=100000",
+            "scenario.density=0.01,0.02,0.03,0.04",
+            f"study_dir={study}",
+            f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        preexec_fn=default_sigint,
+    )
     try:
         deadline = time.monotonic() + 120
         while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
@@ -279,8 +296,9 @@ BAD_ARGUMENTS = [
 
 
 @pytest.mark.parametrize("script,overrides,message", BAD_ARGUMENTS)
-def test_entry_points_refuse_bad_arguments_before_writing(replayable, capsys, script, overrides,
-                                                         message):  # fmt: skip
+def test_entry_points_refuse_bad_arguments_before_writing(
+    replayable, capsys, script, overrides, message
+):
     before = sorted(p.relative_to(replayable) for p in replayable.rglob("*"))
     code, err = entry(script, script, [*overrides, f"study_dir={replayable}"], capsys)
     assert code == 2 and err.startswith("navexp: error: ") and message in err, err
@@ -306,9 +324,11 @@ def test_a_failed_write_leaves_the_previous_file(tmp_path):
 
 
 def pedestrian_point(tmp_path, data):
-    cfg = Config(scenario=PedestrianScenarioConfig(data_file=str(data), min_recording_left=5.0),
-                 sim=SimConfig(episodes=4, max_time=10.0, progress=False),
-                 study_dir=str(tmp_path / "study"))  # fmt: skip
+    cfg = Config(
+        scenario=PedestrianScenarioConfig(data_file=str(data), min_recording_left=5.0),
+        sim=SimConfig(episodes=4, max_time=10.0, progress=False),
+        study_dir=str(tmp_path / "study"),
+    )
     return validate(cfg)
 
 
@@ -329,11 +349,21 @@ def test_readers_and_replay_leave_out_a_part_whose_data_changed(tmp_path):
 def test_a_relative_data_file_means_the_launch_folder_with_chdir(tmp_path):
     shutil.copy(PEDESTRIANS, tmp_path / "zara.txt")
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "debug=smoke",
-         "scenario=pedestrians", "scenario.data_file=zara.txt", "hydra.job.chdir=true",
-         "study_dir=study", "hydra.run.dir=run"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+        [
+            sys.executable,
+            str(ROOT / "pipelines" / "simulate.py"),
+            "debug=smoke",
+            "scenario=pedestrians",
+            "scenario.data_file=zara.txt",
+            "hydra.job.chdir=true",
+            "study_dir=study",
+            "hydra.run.dir=run",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     (part,) = (tmp_path / "study").glob("part-*.parquet")
     stored = json.loads(read_metadata(part)["navexp.run_config"])
@@ -343,35 +373,63 @@ def test_a_relative_data_file_means_the_launch_folder_with_chdir(tmp_path):
 # 8, 9, 12, 13, 15, 17. pre-flight: sizes, steps, the key blamed, extremes, names, folders
 
 PREFLIGHT_REFUSALS = [
-    (["scenario.crowd_model=orca", "scenario.orca_max_neighbors=10000000000"],
-     r"^scenario.orca_max_neighbors=10000000000: ORCA's buffers need about"),
-    (["controller=vo", "controller.candidates=100000000000"],
-     r"^controller.candidates=100000000000: the candidate headings need about"),
+    (
+        ["scenario.crowd_model=orca", "scenario.orca_max_neighbors=10000000000"],
+        r"^scenario.orca_max_neighbors=10000000000: ORCA's buffers need about",
+    ),
+    (
+        ["controller=vo", "controller.candidates=100000000000"],
+        r"^controller.candidates=100000000000: the candidate headings need about",
+    ),
     (["sensor.beams=10000000000"], r"^sensor.beams=10000000000: the scans need about"),
-    (["controller=vo", "scenario.walls=corridor", "controller.wall_disc_radius=1e-9"],
-     r"^controller.wall_disc_radius=1e-09: 4.8e\+10 discs along the walls need about"),
-    (["scenario.length=1e7", "sim.trace_episodes=0"], r"^scenario.density=0.05, scenario.length=10000000.0, "
-     r"scenario.width=16.0: crowds of up to 8000000 discs need about"),
+    (
+        ["controller=vo", "scenario.walls=corridor", "controller.wall_disc_radius=1e-9"],
+        r"^controller.wall_disc_radius=1e-09: 4.8e\+10 discs along the walls need about",
+    ),
+    (
+        ["scenario.length=1e7", "sim.trace_episodes=0"],
+        r"^scenario.density=0.05, scenario.length=10000000.0, "
+        r"scenario.width=16.0: crowds of up to 8000000 discs need about",
+    ),
     (["sim.max_time=1e30"], r"^sim.max_time=1e\+30: must be <= 1e\+09 periods of sim.dt"),
     (["sim.dt=1e-20"], r"^sim.max_time=10.0: must be <= 1e\+09 periods of sim.dt \(1e-20\)"),
-    (["scenario=square_crossing", "scenario.square_width=0.01"],  # one human fits, not two
-     r"^scenario.humans=5: no room .* with scenario.square_width=0.01 \(1 fitted"),
-    (["scenario=circle_crossing", "scenario.circle_radius=0.01", "scenario.start_noise=0"],
-     r"^scenario.circle_radius=0.01: no room for one human"),
-    (["scenario=pedestrians", "scenario.min_distance=100", "scenario.max_distance=200"],
-     r"^scenario.min_distance=100.0: no start and target 100.0-200.0 m apart"),
-    (["scenario.radius_min=1e-200", "scenario.density=1e5", "sim.trace_episodes=0"], r"^scenario.density=100000.0, "
-     r"scenario.length=20.0, scenario.width=16.0: crowds of up to 32000000 discs need about"),
+    (
+        ["scenario=square_crossing", "scenario.square_width=0.01"],  # one human fits, not two
+        r"^scenario.humans=5: no room .* with scenario.square_width=0.01 \(1 fitted",
+    ),
+    (
+        ["scenario=circle_crossing", "scenario.circle_radius=0.01", "scenario.start_noise=0"],
+        r"^scenario.circle_radius=0.01: no room for one human",
+    ),
+    (
+        ["scenario=pedestrians", "scenario.min_distance=100", "scenario.max_distance=200"],
+        r"^scenario.min_distance=100.0: no start and target 100.0-200.0 m apart",
+    ),
+    (
+        ["scenario.radius_min=1e-200", "scenario.density=1e5", "sim.trace_episodes=0"],
+        r"^scenario.density=100000.0, "
+        r"scenario.length=20.0, scenario.width=16.0: crowds of up to 32000000 discs need about",
+    ),
     (["hydra.launcher.n_jobs=0"], r"^hydra.launcher.n_jobs=0: must be a whole number of jobs"),
-    (["scenario.crowd_model=social_force", "scenario.sf_relaxation_time=1e-300"],
-     r"^scenario.sf_relaxation_time=1e-300: must be >= 1e-06"),
-    (["scenario.crowd_model=social_force", "scenario.sf_social_factor=1e300"],
-     r"^scenario.sf_social_factor=1e\+300: must be <= 1e\+06"),
-    (["scenario.crowd_model=social_force", "scenario.walls=corridor",
-      "scenario.sf_obstacle_sigma=1e-9"], r"^scenario.sf_obstacle_sigma=1e-09: must be >= "),
+    (
+        ["scenario.crowd_model=social_force", "scenario.sf_relaxation_time=1e-300"],
+        r"^scenario.sf_relaxation_time=1e-300: must be >= 1e-06",
+    ),
+    (
+        ["scenario.crowd_model=social_force", "scenario.sf_social_factor=1e300"],
+        r"^scenario.sf_social_factor=1e\+300: must be <= 1e\+06",
+    ),
+    (
+        [
+            "scenario.crowd_model=social_force",
+            "scenario.walls=corridor",
+            "scenario.sf_obstacle_sigma=1e-9",
+        ],
+        r"^scenario.sf_obstacle_sigma=1e-09: must be >= ",
+    ),
     (["study="], r"^study='': must be a name of letters"),
     (["study=../../escaped"], r"^study='../../escaped': must be a name"),
-]  # fmt: skip
+]
 
 
 @pytest.mark.parametrize("argv,match", PREFLIGHT_REFUSALS, ids=lambda v: str(v)[:60])
@@ -385,8 +443,12 @@ def test_the_memory_estimate_counts_one_chunk_of_the_episodes_asked():
 
 
 def test_extreme_finite_values_run_or_are_refused_without_a_traceback(tmp_path):
-    tiny = validate(Config(scenario=ScenarioConfig(radius_min=1e-200, density=0.01),
-                           sim=SimConfig(episodes=2, max_time=5.0, progress=False)))  # fmt: skip
+    tiny = validate(
+        Config(
+            scenario=ScenarioConfig(radius_min=1e-200, density=0.01),
+            sim=SimConfig(episodes=2, max_time=5.0, progress=False),
+        )
+    )
     assert len(run_batch(tiny)) == 2  # discs of 1e-200 m: ZeroDivisionError before
     far = tmp_path / "far.txt"
     far.write_text("".join(f"{f * 10} 1 {1e155 + f} 2.0\n" for f in range(50)))
@@ -394,9 +456,11 @@ def test_extreme_finite_values_run_or_are_refused_without_a_traceback(tmp_path):
         build_scenario(PedestrianScenarioConfig(data_file=str(far)), 10.0, 0.25)
     proc = run_cli("simulate.py", "--help", env={"NUMBA_NUM_THREADS": "0"}, check=False)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == ("navexp: error: NUMBA_NUM_THREADS='0': must be a positive "
-                                   "integer (numba's thread count; unset it for one thread per "
-                                   "core, or set sim.threads)")  # fmt: skip
+    assert proc.stderr.strip() == (
+        "navexp: error: NUMBA_NUM_THREADS='0': must be a positive "
+        "integer (numba's thread count; unset it for one thread per "
+        "core, or set sim.threads)"
+    )
 
 
 def test_a_study_folder_is_proven_writable(tmp_path):
@@ -410,12 +474,22 @@ def test_a_study_folder_is_proven_writable(tmp_path):
 
 
 def test_social_force_at_its_extreme_allowed_values_stays_finite():
-    keys = ScenarioConfig(crowd_model="social_force", walls="corridor", density=0.1,
-                          sf_relaxation_time=1e-6, sf_social_factor=1e6,
-                          sf_lambda_importance=1e6, sf_obstacle_factor=1e6,
-                          sf_obstacle_sigma=0.5 / 500)  # fmt: skip
-    cfg = validate(Config(scenario=keys, sim=SimConfig(episodes=8, max_time=10.0,
-                                                       trace_episodes=8, progress=False)))  # fmt: skip
+    keys = ScenarioConfig(
+        crowd_model="social_force",
+        walls="corridor",
+        density=0.1,
+        sf_relaxation_time=1e-6,
+        sf_social_factor=1e6,
+        sf_lambda_importance=1e6,
+        sf_obstacle_factor=1e6,
+        sf_obstacle_sigma=0.5 / 500,
+    )
+    cfg = validate(
+        Config(
+            scenario=keys,
+            sim=SimConfig(episodes=8, max_time=10.0, trace_episodes=8, progress=False),
+        )
+    )
     result = run_batch_with_traces(cfg)
     moved = result.obstacle_trace.groupby("obstacle")[["x", "y"]].agg(np.ptp)
     assert np.isfinite(result.obstacle_trace[["x", "y", "vx", "vy"]].dropna().to_numpy()).all()
@@ -440,8 +514,11 @@ def test_foreign_and_junk_part_files_are_named(tmp_path):
     foreign.unlink()
     table = pq.read_table(part_path(cfg))
     pq.write_table(table.drop_columns(["steps"]), part_path(cfg))  # a navexp part, damaged
-    with pytest.raises(StudyError, match=r"damaged \(its columns are not this navexp's schema\); "
-                       "rerun its sweep"):  # fmt: skip
+    with pytest.raises(
+        StudyError,
+        match=r"damaged \(its columns are not this navexp's schema\); "
+        "rerun its sweep",
+    ):
         read_study(study)
 
 
@@ -451,19 +528,29 @@ def test_foreign_and_junk_part_files_are_named(tmp_path):
 @pytest.mark.parametrize(
     "cfg,match",
     [
-        (Config(scenario=CrossingScenarioConfig(name="crowd")),
-         r"^scenario.name='crowd': must be the name of a ScenarioConfig"),
-        (Config(controller=IntegratedControllerConfig(name="vo")),
-         r"^controller.name='vo': must be the name of a VOControllerConfig"),
-        (Config(sim=SimConfig(stop_on_collision="no")),
-         r"^sim.stop_on_collision='no': must be true or false"),
-        (Config(controller=IntegratedControllerConfig(orbit_escape=2)),
-         r"^controller.orbit_escape=2: must be true or false"),
-        (Config(scenario=PedestrianScenarioConfig(data_file="")),
-         r"^scenario.data_file='': must be a file's path"),
+        (
+            Config(scenario=CrossingScenarioConfig(name="crowd")),
+            r"^scenario.name='crowd': must be the name of a ScenarioConfig",
+        ),
+        (
+            Config(controller=IntegratedControllerConfig(name="vo")),
+            r"^controller.name='vo': must be the name of a VOControllerConfig",
+        ),
+        (
+            Config(sim=SimConfig(stop_on_collision="no")),
+            r"^sim.stop_on_collision='no': must be true or false",
+        ),
+        (
+            Config(controller=IntegratedControllerConfig(orbit_escape=2)),
+            r"^controller.orbit_escape=2: must be true or false",
+        ),
+        (
+            Config(scenario=PedestrianScenarioConfig(data_file="")),
+            r"^scenario.data_file='': must be a file's path",
+        ),
         (Config(study="../x"), r"^study='../x': must be a name"),
     ],
-)  # fmt: skip
+)
 def test_the_python_api_refuses_what_the_shell_refuses(cfg, match):
     with pytest.raises(ConfigError, match=match):
         run_batch(cfg)

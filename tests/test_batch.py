@@ -177,8 +177,9 @@ def test_kernel_trajectory_matches_numpy_reference(controller, scenario, walls, 
         cfg, scenario=dataclasses.replace(cfg.scenario, walls=walls, width=8.0)
     )
     if rule is not None:
-        cfg = dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller,
-                                                                      heading_rule=rule))  # fmt: skip
+        cfg = dataclasses.replace(
+            cfg, controller=dataclasses.replace(cfg.controller, heading_rule=rule)
+        )
     result = run_batch_with_traces(cfg)
     scenario = scenario_of(cfg)
     seeds = episode_seeds(cfg, np.arange(6))

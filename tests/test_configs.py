@@ -14,8 +14,10 @@ from navexp.config.vo import VOControllerConfig
 from navexp.errors import ConfigError
 from navexp.study.store import part_key
 
-GROUPS = {g: sorted(p.stem for p in (CONFIG_DIR / g).glob("*.yaml"))
-          for g in ("robot", "controller", "scenario", "sensor", "sim")}  # fmt: skip
+GROUPS = {
+    g: sorted(p.stem for p in (CONFIG_DIR / g).glob("*.yaml"))
+    for g in ("robot", "controller", "scenario", "sensor", "sim")
+}
 EXPERIMENTS = sorted(p.stem for p in (CONFIG_DIR / "experiment").glob("*.yaml"))
 
 

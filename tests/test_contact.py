@@ -82,8 +82,9 @@ def test_a_target_entered_before_a_contact_in_the_same_period_is_a_success():
         (0.0, (0.5, 1.0), (0.0, -2.0), np.arctan(2.0), 4.0 / np.sqrt(5.0), 1.0 / np.sqrt(5.0)),
     ],
 )
-def test_a_collision_says_who_closed_the_gap(robot_x, start, velocity, bearing, obstacle_closing,
-                                             robot_closing):  # fmt: skip
+def test_a_collision_says_who_closed_the_gap(
+    robot_x, start, velocity, bearing, obstacle_closing, robot_closing
+):
     # the robot drives straight along +x at 1 m/s (a 0.3 m scan sees the disc of radius
     # 0.2 only within the period of the contact, too late to turn)
     cfg = dataclasses.replace(config(), sensor=dataclasses.replace(config().sensor, range=0.3))
@@ -100,5 +101,6 @@ def test_a_collision_says_who_closed_the_gap(robot_x, start, velocity, bearing, 
 def test_no_collision_no_attribution():
     outcome, metrics = run_kernel(config(), [one_obstacle(5.0, 5.0, 0.0, 0.0, 0.2)])
     assert outcome[0] != R.OUTCOME_COLLISION
-    assert np.isnan(metrics[0, [R.M_CONTACT_BEARING, R.M_OBSTACLE_CLOSING_SPEED,
-                                R.M_ROBOT_CLOSING_SPEED]]).all()  # fmt: skip
+    assert np.isnan(
+        metrics[0, [R.M_CONTACT_BEARING, R.M_OBSTACLE_CLOSING_SPEED, R.M_ROBOT_CLOSING_SPEED]]
+    ).all()

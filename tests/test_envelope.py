@@ -13,15 +13,25 @@ def rows(rule, speed, collisions, n=10000, obstacle_closed=0):
     hit = np.zeros(n, bool)
     hit[:collisions] = True
     closing = np.where(np.arange(n) < obstacle_closed, 2.0, 0.1)
-    return pd.DataFrame({
-        "controller": "integrated", "scenario": "crowd", "episode": np.arange(n),
-        "seed": np.arange(n), "controller.heading_rule": rule, "robot.speed": 1.0,
-        "robot.max_turn_rate": 1.0, "scenario.obstacle_speed_max": speed,
-        "scenario.density": 0.05, "collision": hit, "success": ~hit,
-        "obstacle_closing_speed": np.where(hit, closing, np.nan),
-        "robot_closing_speed": np.where(hit, 1.0, np.nan),
-        "time_to_goal": np.where(hit, np.nan, 20.0), "path_efficiency": np.where(hit, np.nan, 1.0),
-    })  # fmt: skip
+    return pd.DataFrame(
+        {
+            "controller": "integrated",
+            "scenario": "crowd",
+            "episode": np.arange(n),
+            "seed": np.arange(n),
+            "controller.heading_rule": rule,
+            "robot.speed": 1.0,
+            "robot.max_turn_rate": 1.0,
+            "scenario.obstacle_speed_max": speed,
+            "scenario.density": 0.05,
+            "collision": hit,
+            "success": ~hit,
+            "obstacle_closing_speed": np.where(hit, closing, np.nan),
+            "robot_closing_speed": np.where(hit, 1.0, np.nan),
+            "time_to_goal": np.where(hit, np.nan, 20.0),
+            "path_efficiency": np.where(hit, np.nan, 1.0),
+        }
+    )
 
 
 def test_envelope_bounds_and_split():
@@ -45,8 +55,15 @@ def test_envelope_bounds_and_split():
 def test_collisions_split_by_escape_class():
     df = pd.concat([rows("nearest", 0.0, 4), rows("nearest", 0.5, 30)])
     searched = df[df["collision"]].iloc[:14].copy()  # all 4 of the static point, 10 of 30
-    searched["escape_class"] = ["unavoidable", "avoidable", "avoidable", "avoidable",
-                                *["avoidable"] * 6, *["unavoidable"] * 3, "undecided"]  # fmt: skip
+    searched["escape_class"] = [
+        "unavoidable",
+        "avoidable",
+        "avoidable",
+        "avoidable",
+        *["avoidable"] * 6,
+        *["unavoidable"] * 3,
+        "undecided",
+    ]
     searched["contact_time"], searched["no_return_time"] = 5.0, np.linspace(4.0, 5.0, 14)
     t = envelope_table(df, searched).set_index("speed_ratio")
     assert t.loc[0.0, ["searched", "avoidable", "unavoidable", "undecided"]].tolist() == [
@@ -80,8 +97,9 @@ def test_variants_of_one_controller_pair_up():
 
 
 def test_envelope_cli_writes_table_and_figure(tmp_path):
-    study, _ = smoke_sweep(tmp_path, "controller.heading_rule=nearest,reachable",
-                           "robot.max_turn_rate=1,2")  # fmt: skip
+    study, _ = smoke_sweep(
+        tmp_path, "controller.heading_rule=nearest,reachable", "robot.max_turn_rate=1,2"
+    )
     proc = run_cli("envelope.py", f"study_dir={study}")
     table = pd.read_csv(study / "_reports" / "envelope.csv")
     assert len(table) == 4 and set(table["turning_radius"]) == {1.0, 0.5}

@@ -12,6 +12,7 @@ from navexp.analysis.avoidability import classify_collisions, search_chunk, sear
 from navexp.analysis.replay import resimulate
 from navexp.errors import ConfigError
 from navexp.kernels import escape as X
+from navexp.kernels import escape_geometry as G
 from navexp.kernels import records as R
 from navexp.run_config import config_from_dict, validate
 from navexp.scenarios import EpisodeSample
@@ -22,8 +23,15 @@ ROBOT_R, DISC_R = 0.25, 0.5  # m: robot.radius default, the disc of the hand-bui
 
 
 def run_config(robot=None, sim=None, **scenario):
-    return validate(config_from_dict({"scenario": {"name": "crowd", **scenario},
-                                      "robot": robot or {}, "sim": {"progress": False, **(sim or {})}}))  # fmt: skip
+    return validate(
+        config_from_dict(
+            {
+                "scenario": {"name": "crowd", **scenario},
+                "robot": robot or {},
+                "sim": {"progress": False, **(sim or {})},
+            }
+        )
+    )
 
 
 def disc_ahead_search(cfg, distance, x0=2.0, **settings):
@@ -33,8 +41,12 @@ def disc_ahead_search(cfg, distance, x0=2.0, **settings):
     anchors[0, R.A_X] = x0 + distance
     discs = np.zeros((1, R.N_DISC))
     discs[0, R.D_RADIUS] = DISC_R
-    sample = EpisodeSample(pose=np.array([x0, 0.0, 0.0, 19.0, 7.0]), anchors=anchors, discs=discs,
-                           disc_group=np.zeros(1, dtype=np.int64))  # fmt: skip
+    sample = EpisodeSample(
+        pose=np.array([x0, 0.0, 0.0, 19.0, 7.0]),
+        anchors=anchors,
+        discs=discs,
+        disc_group=np.zeros(1, dtype=np.int64),
+    )
     scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
     chunk = Chunk(np.array([1]), sample.pose[None], _stack([sample], cfg, scenario))
     step = cfg.robot.speed * cfg.sim.dt
@@ -80,20 +92,34 @@ def test_circle_check_against_a_densely_sampled_circle():
         xs, ys = rng.uniform(-3, 3, n), rng.uniform(-3, 3, n)
         radii = rng.uniform(0.1, 0.6, n)
         walls = rng.uniform(-3, 3, (int(rng.integers(0, 2)), 4))
-        obs = R.Obstacles(xs, ys, np.zeros(n), np.zeros(n), radii, np.arange(n), n, np.zeros(n),
-                          np.zeros(n), walls, len(walls), np.zeros((0, 2)), 0)  # fmt: skip
+        obs = R.Obstacles(
+            xs,
+            ys,
+            np.zeros(n),
+            np.zeros(n),
+            radii,
+            np.arange(n),
+            n,
+            np.zeros(n),
+            np.zeros(n),
+            walls,
+            len(walls),
+            np.zeros((0, 2)),
+            0,
+        )
         x, y, theta = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-math.pi, math.pi)
         turn, left = rng.uniform(0.3, 2.0), bool(rng.integers(0, 2))
         sign = 1.0 if left else -1.0
         cx, cy = x - sign * turn * math.sin(theta), y + sign * turn * math.cos(theta)
         px, py = cx + turn * np.cos(angles), cy + turn * np.sin(angles)
         gaps = [np.hypot(px - xs[i], py - ys[i]) - radii[i] for i in range(n)]
-        gaps += [reference.point_segment_distance(np.column_stack([px, py]), w[:2], w[2:])
-                 for w in walls]  # fmt: skip
+        gaps += [
+            reference.point_segment_distance(np.column_stack([px, py]), w[:2], w[2:]) for w in walls
+        ]
         sampled = min((g.min() for g in gaps), default=math.inf) - ROBOT_R
         if abs(sampled) < 1e-3:
             continue  # grazing: sampling cannot tell
-        assert X.circle_clear(obs, x, y, theta, turn, left, ROBOT_R) == (sampled > 0.0)
+        assert G.circle_clear(obs, x, y, theta, turn, left, ROBOT_R) == (sampled > 0.0)
 
 
 def test_merging_keeps_one_state_per_cell():
@@ -101,13 +127,13 @@ def test_merging_keeps_one_state_per_cell():
     ys = np.array([0.0, 0.0, 0.0, 0.0, 0.0])
     ths = np.array([0.0, 0.0, 0.0, 0.02, 0.001])
     out = np.empty((3, 5))
-    kept = X.merge_cells(xs, ys, ths, 5, 0.01, 0.01, *out)
+    kept = G.merge_cells(xs, ys, ths, 5, 0.01, 0.01, *out)
     cells = {
         (math.floor(a / 0.01), math.floor((t + math.pi) / 0.01))
         for a, t in zip(xs, ths, strict=True)
     }
     assert kept == len(cells) == 3
-    assert X.merge_cells(xs, ys, ths, 5, 1e-9, 1e-9, *out) == 5
+    assert G.merge_cells(xs, ys, ths, 5, 1e-9, 1e-9, *out) == 5
 
 
 def reference_escapes(cfg, sample, bounds, pose, k0, k_end, controls, first_u, taus):
@@ -131,8 +157,11 @@ def reference_escapes(cfg, sample, bounds, pose, k0, k_end, controls, first_u, t
             touching = np.flatnonzero(gaps <= 0.0)
             if inside.size and (not touching.size or inside[0] < touching[0]):
                 return True
-            if not touching.size and search(k + 1, reference.dubins_exact(*pose, u, speed, dt),
-                                            reference.advance_anchors(anchors, dt, bounds)):  # fmt: skip
+            if not touching.size and search(
+                k + 1,
+                reference.dubins_exact(*pose, u, speed, dt),
+                reference.advance_anchors(anchors, dt, bounds),
+            ):
                 return True
         return False
 
@@ -164,8 +193,17 @@ def test_search_matches_every_control_sequence_on_collisions_among_moving_obstac
         first_ics = contact + 1
         for k in range(k0, contact + 1):
             pose = tuple(trace[i, k, [R.T_X, R.T_Y, R.T_THETA]])
-            ok = reference_escapes(cfg, sample, scenario.bounds, pose, k, contact + 3,
-                                   (-1.0, 0.0, 1.0), trace[i, k, R.T_U], taus)  # fmt: skip
+            ok = reference_escapes(
+                cfg,
+                sample,
+                scenario.bounds,
+                pose,
+                k,
+                contact + 3,
+                (-1.0, 0.0, 1.0),
+                trace[i, k, R.T_U],
+                taus,
+            )
             if k == k0:
                 assert bool(out[i, X.X_ESCAPED]) == ok
                 escapable_seen.add(ok)
@@ -178,14 +216,26 @@ def test_search_matches_every_control_sequence_on_collisions_among_moving_obstac
 
 
 def test_a_crowd_that_sees_the_robot_is_refused():
-    cfg = validate(config_from_dict({
-        "scenario": {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True}}))  # fmt: skip
+    cfg = validate(
+        config_from_dict(
+            {"scenario": {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True}}
+        )
+    )
     with pytest.raises(ConfigError, match="reacts to the robot"):
         classify_collisions(cfg, pd.DataFrame({"episode": [0], "collision": [True]}))
 
 
-@pytest.mark.parametrize("bad", [dict(controls=(-1.0, 2.0)), dict(controls=()), dict(cell_xy=0.0),
-                                 dict(max_frontier=0), dict(horizon=-1.0), dict(lookback=-0.1)])  # fmt: skip
+@pytest.mark.parametrize(
+    "bad",
+    [
+        dict(controls=(-1.0, 2.0)),
+        dict(controls=()),
+        dict(cell_xy=0.0),
+        dict(max_frontier=0),
+        dict(horizon=-1.0),
+        dict(lookback=-0.1),
+    ],
+)
 def test_bad_search_settings_are_refused_by_name(bad):
     cfg = run_config()
     with pytest.raises(ConfigError, match=next(iter(bad))):

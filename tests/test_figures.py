@@ -29,11 +29,20 @@ def test_wilson_interval_covers_the_true_rate_about_95_percent():
 
 
 def test_swept_parameters_and_summary():
-    df = pd.DataFrame({"controller": ["vo"] * 4, "scenario": ["crowd"] * 4,
-                       "scenario.density": [0.1, 0.1, 0.2, 0.2], "robot.speed": [1.0] * 4,
-                       "success": [True, False, True, True], "collision": [False, True, False, False],
-                       "timeout": [False] * 4, "time_to_goal": [20.0, np.nan, 21.0, 22.0],
-                       "path_efficiency": [0.9, np.nan, 0.8, 0.7], "min_clearance": [0.5, 0.1, 0.6, 0.7]})  # fmt: skip
+    df = pd.DataFrame(
+        {
+            "controller": ["vo"] * 4,
+            "scenario": ["crowd"] * 4,
+            "scenario.density": [0.1, 0.1, 0.2, 0.2],
+            "robot.speed": [1.0] * 4,
+            "success": [True, False, True, True],
+            "collision": [False, True, False, False],
+            "timeout": [False] * 4,
+            "time_to_goal": [20.0, np.nan, 21.0, 22.0],
+            "path_efficiency": [0.9, np.nan, 0.8, 0.7],
+            "min_clearance": [0.5, 0.1, 0.6, 0.7],
+        }
+    )
     assert swept_parameters(df) == ["scenario.density"]
     s = rate_summary(df, ["scenario.density"])
     assert s["success_rate"].tolist() == [0.5, 1.0]
@@ -44,8 +53,11 @@ def test_a_pedestrians_only_study_plots_against_a_parameter_it_has(tmp_path):
     # scenario.density is null in such a study: the figures must not default to it
     for controller in ("integrated", "vo"):
         cfg = make_config(controller, episodes=4, max_time=20.0)
-        cfg = dataclasses.replace(cfg, scenario=PedestrianScenarioConfig(dataset="zara1"),
-                                  study_dir=str(tmp_path / "study"))  # fmt: skip
+        cfg = dataclasses.replace(
+            cfg,
+            scenario=PedestrianScenarioConfig(dataset="zara1"),
+            study_dir=str(tmp_path / "study"),
+        )
         run_point(cfg, {})
     paths = make_figures(tmp_path / "study", formats=("png",))
     assert {p.name for p in paths} >= {"rates.png", "efficiency.png", "clearance.png"}

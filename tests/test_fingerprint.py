@@ -9,13 +9,17 @@ from tests.helpers.package_copy import add_readme_controller, copy_project, edit
 
 POINTS = {
     "integrated-crowd": {"controller": {"name": "integrated"}},
-    "integrated-orca": {"controller": {"name": "integrated"},
-                        "scenario": {"name": "circle_crossing", "crowd_model": "orca"}},
+    "integrated-orca": {
+        "controller": {"name": "integrated"},
+        "scenario": {"name": "circle_crossing", "crowd_model": "orca"},
+    },
     "vo-crowd": {"controller": {"name": "vo"}},
-    "vo-pedestrians": {"controller": {"name": "vo"},
-                       "scenario": {"name": "pedestrians", "dataset": "zara1"}},
+    "vo-pedestrians": {
+        "controller": {"name": "vo"},
+        "scenario": {"name": "pedestrians", "dataset": "zara1"},
+    },
     "vo-groups": {"controller": {"name": "vo"}, "scenario": {"name": "groups"}},
-}  # fmt: skip
+}
 PROBE = """
 import json, sys
 from navexp.kernels.episode import episode_kernel
@@ -59,17 +63,30 @@ def test_adding_a_controller_leaves_every_existing_part_and_kernel_current(tmp_p
     assert after["straight"]["part"] not in {v["part"] for v in original.values()}
 
 
-@pytest.mark.parametrize("module, old, new", [
-    ("kernels/episode.py", '"""The episode loop:', '"""The loop over episodes:'),
-    ("kernels/controllers/integrated.py", "    sensor = setup.sensor\n",
-     "    sensor = setup.sensor  # the scanner's record\n"),
-    ("run_config.py", "def max_steps(cfg: Config) -> int:\n",
-     "def max_steps(cfg: Config) -> int:\n    # periods before a timeout\n"),
-    ("scenarios/crowd.py", "from __future__ import annotations\n",
-     "from __future__ import annotations  # postponed annotations\n\n\n"),
-])  # fmt: skip
-def test_a_docstring_comment_or_layout_edit_leaves_every_part_current(tmp_path, original,
-                                                                      module, old, new):  # fmt: skip
+@pytest.mark.parametrize(
+    "module, old, new",
+    [
+        ("kernels/episode.py", '"""The episode loop:', '"""The loop over episodes:'),
+        (
+            "kernels/controllers/integrated.py",
+            "    sensor = setup.sensor\n",
+            "    sensor = setup.sensor  # the scanner's record\n",
+        ),
+        (
+            "run_config.py",
+            "def max_steps(cfg: Config) -> int:\n",
+            "def max_steps(cfg: Config) -> int:\n    # periods before a timeout\n",
+        ),
+        (
+            "scenarios/crowd.py",
+            "from __future__ import annotations\n",
+            "from __future__ import annotations  # postponed annotations\n\n\n",
+        ),
+    ],
+)
+def test_a_docstring_comment_or_layout_edit_leaves_every_part_current(
+    tmp_path, original, module, old, new
+):
     root = copy_project(tmp_path)
     edit(root / "navexp" / module, old, new)
     after = fingerprints(root)
@@ -79,8 +96,11 @@ def test_a_docstring_comment_or_layout_edit_leaves_every_part_current(tmp_path, 
 
 def test_changing_one_controllers_law_makes_only_its_parts_stale(tmp_path, original):
     root = copy_project(tmp_path)
-    edit(root / "navexp" / "kernels" / "controllers" / "integrated.py",
-         "GRID_EPS = 1e-9", "GRID_EPS = 1e-8")  # fmt: skip
+    edit(
+        root / "navexp" / "kernels" / "controllers" / "integrated.py",
+        "GRID_EPS = 1e-9",
+        "GRID_EPS = 1e-8",
+    )
     after = fingerprints(root)
     assert changed(original, after, "part") == {"integrated-crowd", "integrated-orca"}
     assert changed(original, after, "kernel") == {"integrated-crowd", "integrated-orca"}
@@ -88,19 +108,25 @@ def test_changing_one_controllers_law_makes_only_its_parts_stale(tmp_path, origi
 
 def test_changing_one_crowd_model_makes_only_its_parts_stale(tmp_path, original):
     root = copy_project(tmp_path)
-    edit(root / "navexp" / "kernels" / "crowds" / "orca.py",
-         "RVO_EPSILON = 1e-5", "RVO_EPSILON = 1e-6")  # fmt: skip
+    edit(
+        root / "navexp" / "kernels" / "crowds" / "orca.py",
+        "RVO_EPSILON = 1e-5",
+        "RVO_EPSILON = 1e-6",
+    )
     after = fingerprints(root)
     assert changed(original, after, "part") == {"integrated-orca"}
     assert changed(original, after, "kernel") == {"integrated-orca"}
 
 
-@pytest.mark.parametrize("module, old, new", [
-    ("kernels/sensing.py", "import math\n", "import math\n\nSENSING_VERSION = 2\n"),
-    ("kernels/contact.py", "import math\n", "import math\n\nCONTACT_VERSION = 2\n"),
-    ("kernels/episode.py", "import math\n", "import math\n\nLOOP_VERSION = 2\n"),
-    ("sim/batch.py", "import json\n", "import json\n\nBATCH_VERSION = 2\n"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "module, old, new",
+    [
+        ("kernels/sensing.py", "import math\n", "import math\n\nSENSING_VERSION = 2\n"),
+        ("kernels/contact.py", "import math\n", "import math\n\nCONTACT_VERSION = 2\n"),
+        ("kernels/episode.py", "import math\n", "import math\n\nLOOP_VERSION = 2\n"),
+        ("sim/batch.py", "import json\n", "import json\n\nBATCH_VERSION = 2\n"),
+    ],
+)
 def test_changing_shared_machinery_makes_every_part_stale(tmp_path, original, module, old, new):
     root = copy_project(tmp_path)
     edit(root / "navexp" / module, old, new)

@@ -79,8 +79,9 @@ def test_ray_segment_matches_reference(ox, oy, phi, ax, ay, bx, by):
 @given(finite, finite, finite, finite, finite, finite)
 def test_point_segment_distance_matches_reference(px, py, ax, ay, bx, by):
     got = point_segment_distance(px, py, ax, ay, bx, by)
-    want = float(reference.point_segment_distance(np.array([px, py]), np.array([ax, ay]),
-                                                  np.array([bx, by])))  # fmt: skip
+    want = float(
+        reference.point_segment_distance(np.array([px, py]), np.array([ax, ay]), np.array([bx, by]))
+    )
     assert got == pytest.approx(want, rel=1e-9, abs=1e-9)
     # and never more than the distance to either end
     assert got <= math.hypot(px - ax, py - ay) + 1e-9

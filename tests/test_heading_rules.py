@@ -23,8 +23,14 @@ def blocked_between(*intervals):
 
 
 def choose(rule, target_deg, blocked, side):
-    k = integrated.rule_heading(integrated_params(heading_rule=rule), setup(),
-                                math.radians(target_deg), OFFSETS, blocked, side)  # fmt: skip
+    k = integrated.rule_heading(
+        integrated_params(heading_rule=rule),
+        setup(),
+        math.radians(target_deg),
+        OFFSETS,
+        blocked,
+        side,
+    )
     return round(float(np.degrees(OFFSETS[k])), 6)
 
 
@@ -66,8 +72,9 @@ def test_rules_agree_with_the_reference_on_random_blocked_sets():
             if not len(free):
                 continue
             got = choose(rule, target, blocked, ours)
-            want = np.degrees(OFFSETS[reference.rule_choice(free, OFFSETS, math.radians(target),
-                                                            rule, ref)])  # fmt: skip
+            want = np.degrees(
+                OFFSETS[reference.rule_choice(free, OFFSETS, math.radians(target), rule, ref)]
+            )
             assert got == pytest.approx(want) and ours[0] == ref[0]
 
 
@@ -109,8 +116,13 @@ def test_a_wide_obstacle_off_the_heading_step_by_step():
 
 
 def test_unknown_heading_rule_exits_2_with_one_line(tmp_path):
-    proc = run_cli("simulate.py", "debug=smoke", "controller.heading_rule=foo",
-                   f"study_dir={tmp_path / 's'}", check=False)  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "debug=smoke",
+        "controller.heading_rule=foo",
+        f"study_dir={tmp_path / 's'}",
+        check=False,
+    )
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1
     assert (

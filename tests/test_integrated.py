@@ -35,10 +35,18 @@ def random_ranges(rng, beams, max_range=5.0, p_return=0.3):
 def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **params):
     """The kernel's turn rate on a given scan (records and workspace built here)."""
     beams = len(offsets)
-    ws = integrated.Workspace(ranges, np.zeros(beams + 1, np.int64), np.zeros(beams, np.bool_),
-                              offsets, np.cos(offsets), np.sin(offsets), np.zeros(1, np.int64))  # fmt: skip
-    return decide(integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty,
-                  1, 0, ws)  # fmt: skip
+    ws = integrated.Workspace(
+        ranges,
+        np.zeros(beams + 1, np.int64),
+        np.zeros(beams, np.bool_),
+        offsets,
+        np.cos(offsets),
+        np.sin(offsets),
+        np.zeros(1, np.int64),
+    )
+    return decide(
+        integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty, 1, 0, ws
+    )
 
 
 def test_half_width_cases_agree_where_they_meet():
@@ -111,8 +119,9 @@ def test_blocked_target_goes_to_nearest_free_heading():
     free = offsets[~reference.blocked_headings(ranges, offsets, 5.0, 3.0, 0.5)]
     assert abs(u) == pytest.approx(np.abs(free).min())
     assert u > 0  # tie between left and right: left
-    want = reference.integrated_control(0, 0, 0, (10, 0), ranges, offsets, 2 * math.pi, 5.0, 3.0,
-                                        0.5, 10.0, 1.0)  # fmt: skip
+    want = reference.integrated_control(
+        0, 0, 0, (10, 0), ranges, offsets, 2 * math.pi, 5.0, 3.0, 0.5, 10.0, 1.0
+    )
     assert u == pytest.approx(want)
 
 
@@ -142,8 +151,9 @@ def test_controller_matches_reference_on_random_scans(rng):
         tx, ty = rng.uniform(-10, 10, 2)
         theta = rng.uniform(-math.pi, math.pi)
         got = control(0, 0, theta, tx, ty, ranges, offsets, gain=3.0)
-        want = reference.integrated_control(0, 0, theta, (tx, ty), ranges, offsets, 2 * math.pi,
-                                            5.0, 3.0, 0.5, 1.0, 3.0)  # fmt: skip
+        want = reference.integrated_control(
+            0, 0, theta, (tx, ty), ranges, offsets, 2 * math.pi, 5.0, 3.0, 0.5, 1.0, 3.0
+        )
         assert got == pytest.approx(want, abs=1e-9)
 
 

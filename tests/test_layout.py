@@ -27,7 +27,9 @@ def test_every_module_imports_in_a_fresh_process():
     # one process per module: an import circle shows only when its module is imported first
     code = "import importlib, sys\nfor m in sys.argv[1:]: importlib.import_module(m)"
     procs = {
-        name: subprocess.Popen([sys.executable, "-c", code, name], stderr=subprocess.PIPE, text=True)
+        name: subprocess.Popen(
+            [sys.executable, "-c", code, name], stderr=subprocess.PIPE, text=True
+        )
         for name in MODULES
     }
     failed = {n: p.communicate()[1].strip().splitlines()[-1:] for n, p in procs.items()}
@@ -85,8 +87,17 @@ def test_configurations_import_no_kernel_sampler_or_registry():
 
 def test_following_a_config_from_an_entry_point_only_goes_down():
     # layers, lowest first: a module imports only from its own layer or lower ones
-    layers = ["errors environment data code_digest metrics config contracts", "kernels", "scenarios", "registry",
-              "run_config sim reference", "study", "analysis bench", "cli", "__init__"]  # fmt: skip
+    layers = [
+        "errors environment data code_digest metrics config contracts",
+        "kernels",
+        "scenarios",
+        "registry",
+        "run_config sim reference",
+        "study",
+        "analysis bench",
+        "cli",
+        "__init__",
+    ]
     rank = {role: i for i, roles in enumerate(layers) for role in roles.split()}
 
     def role(module: str) -> str:
@@ -129,8 +140,9 @@ def name_branches(path: Path, names) -> list[int]:
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Compare):
             values = [node.left, *node.comparators]
-            values += [e for v in values if isinstance(v, ast.Tuple | ast.List | ast.Set)
-                       for e in v.elts]  # fmt: skip
+            values += [
+                e for v in values if isinstance(v, ast.Tuple | ast.List | ast.Set) for e in v.elts
+            ]
         elif isinstance(node, ast.Dict):
             values = [k for k in node.keys if k is not None]
         else:
@@ -142,11 +154,15 @@ def name_branches(path: Path, names) -> list[int]:
 
 def test_no_code_branches_on_a_controllers_name():
     # what differs by controller is in its own modules and its registry entry
-    own = {module_file(m) for e in registry.CONTROLLERS.values()
-           for m in (e.config.__module__, e.kernel.__name__)}  # fmt: skip
+    own = {
+        module_file(m)
+        for e in registry.CONTROLLERS.values()
+        for m in (e.config.__module__, e.kernel.__name__)
+    }
     own.add(module_file("navexp.registry"))
-    files = [p for p in [*PACKAGE.rglob("*.py"), *(ROOT / "pipelines").glob("*.py")]
-             if p not in own]  # fmt: skip
+    files = [
+        p for p in [*PACKAGE.rglob("*.py"), *(ROOT / "pipelines").glob("*.py")] if p not in own
+    ]
     found = {str(p.relative_to(ROOT)): name_branches(p, set(registry.CONTROLLERS)) for p in files}
     assert {k: v for k, v in found.items() if v} == {}
 

@@ -19,11 +19,21 @@ def study_rows(pattern, controller_names=("integrated", "vo"), **columns):
     frames = []
     for name, success in zip(controller_names, (other, base), strict=True):
         success = np.array(success)
-        frames.append(pd.DataFrame({
-            "controller": name, "scenario": "crowd", "episode": np.arange(n),
-            "seed": np.arange(n) + 100, "success": success, "collision": ~success,
-            "time_to_goal": np.where(success, 10.0, np.nan),
-            "path_efficiency": np.where(success, 0.9, np.nan), **columns}))  # fmt: skip
+        frames.append(
+            pd.DataFrame(
+                {
+                    "controller": name,
+                    "scenario": "crowd",
+                    "episode": np.arange(n),
+                    "seed": np.arange(n) + 100,
+                    "success": success,
+                    "collision": ~success,
+                    "time_to_goal": np.where(success, 10.0, np.nan),
+                    "path_efficiency": np.where(success, 0.9, np.nan),
+                    **columns,
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)
 
 
@@ -32,8 +42,7 @@ def test_paired_rate_difference_matches_agresti():
     # of the Prime Minister in two surveys of the same 1,600 people (794 approve both
     # times, 150 first only, 86 second only, 570 neither): difference 0.59 - 0.55 = 0.04,
     # 95% interval (0.021, 0.059)
-    df = study_rows([(794, True, True), (150, True, False), (86, False, True),
-                     (570, False, False)])  # fmt: skip
+    df = study_rows([(794, True, True), (150, True, False), (86, False, True), (570, False, False)])
     table, unpaired = paired.paired_table(df, "vo")
     row = table.iloc[0]
     assert row["pairs"] == 1600 and unpaired.empty
@@ -65,8 +74,15 @@ def test_points_without_a_partner_are_listed():
     lone = lone[lone.controller == "integrated"]
     table, unpaired = paired.paired_table(pd.concat([both, lone]), "vo")
     assert list(table["scenario.density"]) == [0.02]
-    assert unpaired.to_dict("records") == [{"scenario": "crowd", "scenario.density": 0.05,
-        "controller": "integrated", "episodes": 4, "reason": "no vo rows at this point"}]  # fmt: skip
+    assert unpaired.to_dict("records") == [
+        {
+            "scenario": "crowd",
+            "scenario.density": 0.05,
+            "controller": "integrated",
+            "episodes": 4,
+            "reason": "no vo rows at this point",
+        }
+    ]
 
 
 def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path):
@@ -76,8 +92,7 @@ def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
-    assert "needs two" in run_cli("compare.py", f"study_dir={tmp_path / 'one'}",
-                                  check=False).stderr  # fmt: skip
+    assert "needs two" in run_cli("compare.py", f"study_dir={tmp_path / 'one'}", check=False).stderr
 
 
 def test_compare_writes_the_report_and_the_figure(tmp_path):

@@ -175,8 +175,11 @@ def test_episodes_never_outlive_their_recording(tmp_path):
     assert max(starts) + 100.0 <= scenario.recording.duration
     assert max(starts) > 0.5 * (scenario.recording.duration - 100.0)  # the window is used
     short = tmp_path / "short.txt"
-    short.write_text("".join(f"{f * 10} {p} {p + f * 0.1:.2f} {p * 2.0:.2f}\n"
-                             for f in range(100) for p in range(3)))  # fmt: skip
+    short.write_text(
+        "".join(
+            f"{f * 10} {p} {p + f * 0.1:.2f} {p * 2.0:.2f}\n" for f in range(100) for p in range(3)
+        )
+    )
     with pytest.raises(ConfigError, match=r"^sim.max_time=100.0: episodes would outlive"):
         build_scenario(PedestrianScenarioConfig(data_file=str(short)), 100.0, 0.25)
 
@@ -190,15 +193,26 @@ def test_a_huge_frame_gap_is_refused_before_allocating(tmp_path):
 
 def test_no_start_blames_the_rule_that_refused_every_draw(tmp_path):
     data = tmp_path / "small.txt"  # a 2 m scene: no start and target 8-15 m apart
-    data.write_text("".join(f"{f * 10} {p} {p * 0.5 + f * 0.01:.2f} {p * 0.3:.2f}\n"
-                            for f in range(400) for p in range(4)))  # fmt: skip
+    data.write_text(
+        "".join(
+            f"{f * 10} {p} {p * 0.5 + f * 0.01:.2f} {p * 0.3:.2f}\n"
+            for f in range(400)
+            for p in range(4)
+        )
+    )
     scenario = build_scenario(PedestrianScenarioConfig(data_file=str(data)), 10.0, 0.25)
-    with pytest.raises(ConfigError, match=r"^scenario.min_distance=8.0: no start and target "
-                       r"8.0-15.0 m apart across the scene .*spans about"):  # fmt: skip
+    with pytest.raises(
+        ConfigError,
+        match=r"^scenario.min_distance=8.0: no start and target "
+        r"8.0-15.0 m apart across the scene .*spans about",
+    ):
         scenario.sample(np.random.default_rng(0))
     crowded = PedestrianScenarioConfig(data_file=str(data), min_distance=0.1, start_clearance=50)
-    with pytest.raises(ConfigError, match=r"^scenario.start_clearance=50.0: found no start .*"
-                       r"scenario.data_file='.*small.txt'"):  # fmt: skip
+    with pytest.raises(
+        ConfigError,
+        match=r"^scenario.start_clearance=50.0: found no start .*"
+        r"scenario.data_file='.*small.txt'",
+    ):
         build_scenario(crowded, 10.0, 0.25).sample(np.random.default_rng(0))
 
 

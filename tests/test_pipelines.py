@@ -27,8 +27,15 @@ def test_smoke_multirun_writes_readable_parts(smoke_study):
     assert sorted(df["scenario.density"].unique()) == [0.02, 0.05, 0.1]
     assert (df.groupby(["controller", "scenario.density"]).size() == 4).all()
     meta = read_metadata(parts[0])
-    assert {"navexp.config", "navexp.version", "navexp.numba_version", "navexp.numpy_version",
-            "navexp.pyarrow_version", "navexp.created", "navexp.git_commit"} <= set(meta)  # fmt: skip
+    assert {
+        "navexp.config",
+        "navexp.version",
+        "navexp.numba_version",
+        "navexp.numpy_version",
+        "navexp.pyarrow_version",
+        "navexp.created",
+        "navexp.git_commit",
+    } <= set(meta)
     assert "6 sweep point(s): 0 complete" in proc.stdout
 
 
@@ -59,8 +66,12 @@ def test_notebook_executes_against_the_study(smoke_study):
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), "strip outputs"
     os.environ["NAVEXP_STUDY_DIR"] = str(study)
     try:
-        nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                                resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()  # fmt: skip
+        nbclient.NotebookClient(
+            nb,
+            timeout=300,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(ROOT / "notebooks")}},
+        ).execute()
     finally:
         del os.environ["NAVEXP_STUDY_DIR"]
     text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
@@ -70,9 +81,16 @@ def test_notebook_executes_against_the_study(smoke_study):
 def test_submitit_local_sweep_writes_parts(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_submitit_launcher")
     study = tmp_path / "study"
-    run_cli("simulate.py", "-m", "hydra/launcher=submitit_local", "debug=smoke",
-            "controller=integrated,vo", f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}",
-            "hydra.launcher.timeout_min=10")  # fmt: skip
+    run_cli(
+        "simulate.py",
+        "-m",
+        "hydra/launcher=submitit_local",
+        "debug=smoke",
+        "controller=integrated,vo",
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        "hydra.launcher.timeout_min=10",
+    )
     df = pd.read_parquet(study)
     assert len(list(study.glob("part-*.parquet"))) == 2
     assert len(df) == 8 and set(df.controller) == {"integrated", "vo"}
@@ -80,8 +98,10 @@ def test_submitit_local_sweep_writes_parts(tmp_path):
 
 def test_plot_errors_are_one_line(smoke_study, tmp_path):
     tmp, study, _ = smoke_study
-    for args, message in (([f"study_dir={tmp_path / 'nosuch'}"], "no such study folder"),
-                          ([f"study_dir={study}", "x=not_a_column"], "x='not_a_column': not a parameter")):  # fmt: skip
+    for args, message in (
+        ([f"study_dir={tmp_path / 'nosuch'}"], "no such study folder"),
+        ([f"study_dir={study}", "x=not_a_column"], "x='not_a_column': not a parameter"),
+    ):
         proc = run_cli("plot.py", *args, f"hydra.run.dir={tmp / 'plotrun'}", check=False)
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 2 and len(lines) == 1 and message in lines[0], proc.stderr

@@ -27,10 +27,14 @@ RVO_PARAMS = (10.0, 10, 5.0, 5.0)  # neighbor_dist, max_neighbors, time_horizon,
 
 
 def crossing_cfg(model="orca", **scenario):
-    return validate(config_from_dict({
-        "scenario": {"name": "circle_crossing", "crowd_model": model, **scenario},
-        "sim": {"max_time": 25.0, "progress": False},
-    }))  # fmt: skip
+    return validate(
+        config_from_dict(
+            {
+                "scenario": {"name": "circle_crossing", "crowd_model": model, **scenario},
+                "sim": {"max_time": 25.0, "progress": False},
+            }
+        )
+    )
 
 
 def agent_sample(pos, vel, goals, radius, speed, walls=None):
@@ -44,9 +48,13 @@ def agent_sample(pos, vel, goals, radius, speed, walls=None):
     agents[:, R.G_SPEED] = speed
     discs = np.zeros((n, R.N_DISC))
     discs[:, R.D_RADIUS] = radius
-    return EpisodeSample(pose=np.array([0.0, -4.0, math.pi / 2, 0.0, 4.0]), discs=discs,
-                         disc_group=np.arange(n), agents=agents,
-                         walls=np.zeros((0, 4)) if walls is None else walls)  # fmt: skip
+    return EpisodeSample(
+        pose=np.array([0.0, -4.0, math.pi / 2, 0.0, 4.0]),
+        discs=discs,
+        disc_group=np.arange(n),
+        agents=agents,
+        walls=np.zeros((0, 4)) if walls is None else walls,
+    )
 
 
 def random_scene(rng, n, half=5.0):
@@ -57,8 +65,13 @@ def random_scene(rng, n, half=5.0):
         if len(pos) == 0 or np.hypot(*(pos - p).T).min() > 0.75:
             pos = np.vstack([pos, p])
     goals = -pos + rng.normal(0.0, 0.5, (n, 2))
-    return pos, rng.uniform(-0.5, 0.5, (n, 2)), goals, rng.uniform(0.2, 0.35, n), \
-        rng.uniform(0.8, 1.5, n)  # fmt: skip
+    return (
+        pos,
+        rng.uniform(-0.5, 0.5, (n, 2)),
+        goals,
+        rng.uniform(0.2, 0.35, n),
+        rng.uniform(0.8, 1.5, n),
+    )
 
 
 def preferred(p, goal, speed, dt):
@@ -70,8 +83,7 @@ def preferred(p, goal, speed, dt):
 def rvo_simulator(pos, vel, radius, speed, dt):
     sim = pyrvo.RVOSimulator(dt, *RVO_PARAMS, 0.3, 1.0)
     for i in range(len(pos)):
-        sim.add_agent(tuple(pos[i]), *RVO_PARAMS, float(radius[i]), float(speed[i]),
-                      tuple(vel[i]))  # fmt: skip
+        sim.add_agent(tuple(pos[i]), *RVO_PARAMS, float(radius[i]), float(speed[i]), tuple(vel[i]))
     return sim
 
 
@@ -136,8 +148,9 @@ def test_visible_robot_is_a_neighbour_as_in_crowdnav():
     steps = 10
     v = cfg.robot.speed
     robot = np.array([[0.0, -3.0 + v * cfg.sim.dt * k, math.pi / 2] for k in range(steps)])
-    ours = crowd_positions(cfg, [agent_sample(pos, vel, goals, radius, speed)], steps,
-                           robot_poses=robot[None])[0]  # fmt: skip
+    ours = crowd_positions(
+        cfg, [agent_sample(pos, vel, goals, radius, speed)], steps, robot_poses=robot[None]
+    )[0]
     sim = rvo_simulator(pos, vel, radius, speed, cfg.sim.dt)
     me = sim.add_agent(tuple(robot[0, :2]), *RVO_PARAMS, cfg.robot.radius, v, (0.0, v))
     for k in range(steps):
@@ -149,8 +162,12 @@ def test_visible_robot_is_a_neighbour_as_in_crowdnav():
         sim.set_agent_pref_velocity(me, (0.0, v))
         sim.do_step()
     assert np.abs(rvo_positions(sim, len(pos)) - ours[steps]).max() < 1e-3
-    blind = crowd_positions(crossing_cfg(), [agent_sample(pos, vel, goals, radius, speed)], steps,
-                            robot_poses=robot[None])[0]  # fmt: skip
+    blind = crowd_positions(
+        crossing_cfg(),
+        [agent_sample(pos, vel, goals, radius, speed)],
+        steps,
+        robot_poses=robot[None],
+    )[0]
     assert np.abs(blind[steps] - ours[steps]).max() > 1e-2  # the robot did matter
 
 
@@ -163,8 +180,9 @@ def test_invisible_crowd_walks_through_the_robot_as_if_absent():
     far = crowd_positions(cfg, samples, steps)
     near = crowd_positions(cfg, samples, steps, robot_poses=in_the_way)
     np.testing.assert_array_equal(far, near)
-    seen = crowd_positions(crossing_cfg(humans=5, robot_visible=True), samples, steps,
-                           robot_poses=in_the_way)  # fmt: skip
+    seen = crowd_positions(
+        crossing_cfg(humans=5, robot_visible=True), samples, steps, robot_poses=in_the_way
+    )
     assert np.abs(seen - far).max() > 0.1
 
 
@@ -190,8 +208,9 @@ def test_orca_crossings_reach_every_goal_without_overlaps(name):
     assert min(worst) > -5e-3
     for e in np.argsort(worst)[:3]:  # the three worst scenes: RVO2's overlap is the same
         a = samples[e].agents
-        ref = rvo_trajectory(a[:, :2], a[:, 2:4], a[:, 4:6], a[:, R.G_RADIUS], a[:, R.G_SPEED],
-                             500, cfg.sim.dt)  # fmt: skip
+        ref = rvo_trajectory(
+            a[:, :2], a[:, 2:4], a[:, 4:6], a[:, R.G_RADIUS], a[:, R.G_SPEED], 500, cfg.sim.dt
+        )
         assert pairwise_min_separation(ref, radius) == pytest.approx(worst[e], abs=2e-4)
     goals = np.stack([s.agents[:, [R.G_GOAL_X, R.G_GOAL_Y]] for s in samples])
     assert np.hypot(*(xy[:, -1] - goals).transpose(2, 0, 1)).max() <= cfg.scenario.human_radius
@@ -209,8 +228,9 @@ def test_social_force_crossing_agents_arrive():
 
 
 def social_force_record(**keys):
-    cfg = config_from_dict({"scenario": {"name": "circle_crossing", "crowd_model": "social_force",
-                                         **keys}})  # fmt: skip
+    cfg = config_from_dict(
+        {"scenario": {"name": "circle_crossing", "crowd_model": "social_force", **keys}}
+    )
     return crowd_record(cfg.scenario, scenario_of(cfg))[0]
 
 
@@ -234,10 +254,12 @@ def test_social_force_terms_match_pysocialforce(tmp_path, wrap):
     checked = wrapped = 0
     for _ in range(40):
         n = int(rng.integers(2, 20))
-        state = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-1, 1, (n, 2)),
-                                 rng.uniform(-5, 5, (n, 2))])  # fmt: skip
-        sim = pysocialforce.Simulator(state.copy(), obstacles=PSF_WALLS,
-                                      config_file=psf_config(tmp_path, 0.1))  # fmt: skip
+        state = np.column_stack(
+            [rng.uniform(-5, 5, (n, 2)), rng.uniform(-1, 1, (n, 2)), rng.uniform(-5, 5, (n, 2))]
+        )
+        sim = pysocialforce.Simulator(
+            state.copy(), obstacles=PSF_WALLS, config_file=psf_config(tmp_path, 0.1)
+        )
         social = sim.forces[1].get_force()  # SocialForce (Moussaid et al. 2009)
         walls = sim.forces[2].get_force()  # ObstacleForce
         for i in range(n):
@@ -261,16 +283,27 @@ def test_social_force_terms_match_pysocialforce(tmp_path, wrap):
 
 def test_social_force_trajectory_matches_pysocialforce(tmp_path):
     # PySocialForce's desired speed and cap are both 1.3 |v(0)|: ours with multiplier 1
-    cfg = validate(config_from_dict({
-        "scenario": {"name": "circle_crossing", "crowd_model": "social_force",
-                     "sf_wrap_angle": False, "sf_max_speed_multiplier": 1.0},
-        "sim": {"dt": 0.1}}))  # fmt: skip
+    cfg = validate(
+        config_from_dict(
+            {
+                "scenario": {
+                    "name": "circle_crossing",
+                    "crowd_model": "social_force",
+                    "sf_wrap_angle": False,
+                    "sf_max_speed_multiplier": 1.0,
+                },
+                "sim": {"dt": 0.1},
+            }
+        )
+    )
     rng = np.random.default_rng(5)
     n, steps = 12, 40
-    state = np.column_stack([rng.uniform(-2.5, 2.5, (n, 2)), rng.uniform(-1, 1, (n, 2)),
-                             rng.uniform(-5, 5, (n, 2))])  # fmt: skip
-    sim = pysocialforce.Simulator(state.copy(), obstacles=PSF_WALLS,
-                                  config_file=psf_config(tmp_path, 0.1))  # fmt: skip
+    state = np.column_stack(
+        [rng.uniform(-2.5, 2.5, (n, 2)), rng.uniform(-1, 1, (n, 2)), rng.uniform(-5, 5, (n, 2))]
+    )
+    sim = pysocialforce.Simulator(
+        state.copy(), obstacles=PSF_WALLS, config_file=psf_config(tmp_path, 0.1)
+    )
     sim.step(steps)
     ref = sim.get_states()[0][:, :, :2]
     speed = 1.3 * np.hypot(*state[:, 2:4].T)
@@ -286,8 +319,21 @@ def test_crowd_separation_matches_brute_force():
         x, y = rng.uniform(0, 4, n), rng.uniform(0, 4, n)
         radius = np.where(rng.random(n) < 0.2, 0.0, rng.uniform(0.2, 0.5, n))  # some absent
         group = np.sort(rng.integers(0, max(n // 2, 1), n))  # consecutive groups
-        obs = Obstacles(x, y, np.zeros(n), np.zeros(n), radius, group, n, np.zeros(1),
-                        np.zeros(1), np.zeros((0, 4)), 0, np.zeros((0, 2)), 0)  # fmt: skip
+        obs = Obstacles(
+            x,
+            y,
+            np.zeros(n),
+            np.zeros(n),
+            radius,
+            group,
+            n,
+            np.zeros(1),
+            np.zeros(1),
+            np.zeros((0, 4)),
+            0,
+            np.zeros((0, 2)),
+            0,
+        )
         last = np.full((n, n), -2, dtype=np.int32)
         order, lead = rng.permutation(n), group_leads(obs)  # any start order
         best, begun = crowd_separation(obs, last, 0, order, lead)
@@ -295,8 +341,11 @@ def test_crowd_separation_matches_brute_force():
         valid = (radius[:, None] > 0) & (radius > 0) & (group[:, None] != group)
         expect = sep[valid].min() if valid.any() else np.inf
         assert best == pytest.approx(expect, abs=1e-12)
-        touching_groups = {(group[i], group[j]) for i, j in zip(*np.nonzero(valid & (sep <= 0)), strict=True)
-                           if i < j}  # fmt: skip
+        touching_groups = {
+            (group[i], group[j])
+            for i, j in zip(*np.nonzero(valid & (sep <= 0)), strict=True)
+            if i < j
+        }
         assert begun == len(touching_groups)
         assert crowd_separation(obs, last, 1, order, lead)[1] == 0  # the same contacts go on
         assert crowd_separation(obs, last, 3, order, lead)[1] == begun  # after a gap: anew
@@ -346,8 +395,12 @@ def test_crossing_scenarios_follow_crowdnav(name):
 
 def test_crossing_rows_are_reproducible_and_every_model_starts_alike():
     one = run_batch(crossing_cfg(**{"humans": 5}))
-    cfg = config_from_dict({"scenario": {"name": "circle_crossing", "crowd_model": "social_force"},
-                            "sim": {"max_time": 25.0, "progress": False}})  # fmt: skip
+    cfg = config_from_dict(
+        {
+            "scenario": {"name": "circle_crossing", "crowd_model": "social_force"},
+            "sim": {"max_time": 25.0, "progress": False},
+        }
+    )
     other = run_batch(cfg)
     assert one.seed.tolist() == other.seed.tolist()  # same starts for every crowd model
     again = run_batch(crossing_cfg(**{"humans": 5}))
@@ -367,8 +420,9 @@ def test_orca_infeasible_case_takes_the_3d_program_as_rvo2():
     cfg = crossing_cfg()
     lines = np.empty((6, 4))
     for m in range(6):
-        crowd_orca.orca_line(0.0, 0.0, 0.3, 0.0, 0.3, *pos[m + 1], *vel[m + 1], 0.3, 1 / 5.0,
-                             cfg.sim.dt, lines, m)  # fmt: skip
+        crowd_orca.orca_line(
+            0.0, 0.0, 0.3, 0.0, 0.3, *pos[m + 1], *vel[m + 1], 0.3, 1 / 5.0, cfg.sim.dt, lines, m
+        )
     fail, _, _ = crowd_orca.linear_program2(lines, 6, 1.0, 1.0, 0.0, False)
     assert fail < 6  # the 2-D program is infeasible: the 3-D one decides
     ours = crowd_positions(cfg, [agent_sample(pos, vel, goals, radius, speed)], 1)[0]
@@ -377,15 +431,24 @@ def test_orca_infeasible_case_takes_the_3d_program_as_rvo2():
     np.testing.assert_allclose(ours, ref, atol=1e-5)
 
 
-@pytest.mark.parametrize("scenario", [
-    {"name": "crowd", "crowd_model": "social_force", "density": 0.08, "robot_visible": True},
-    {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True},
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "scenario",
+    [
+        {"name": "crowd", "crowd_model": "social_force", "density": 0.08, "robot_visible": True},
+        {"name": "circle_crossing", "crowd_model": "orca", "robot_visible": True},
+    ],
+)
 def test_reactive_rows_same_for_one_and_two_threads(scenario):
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("one numba thread here: a threads test cannot fail on it")
-    cfg = validate(config_from_dict({"scenario": scenario, "sim": {
-        "episodes": 40, "chunk_size": 16, "max_time": 40.0, "progress": False}}))  # fmt: skip
+    cfg = validate(
+        config_from_dict(
+            {
+                "scenario": scenario,
+                "sim": {"episodes": 40, "chunk_size": 16, "max_time": 40.0, "progress": False},
+            }
+        )
+    )
     numba.set_num_threads(1)
     one = run_batch(cfg)
     numba.set_num_threads(2)
@@ -396,10 +459,20 @@ def test_reactive_rows_same_for_one_and_two_threads(scenario):
 
 def test_crowd_columns_agree_with_the_traced_positions():
     # the kernel's crowd_min_separation and crowd_collisions against the obstacle trace
-    cfg = validate(config_from_dict({
-        "scenario": {"name": "circle_crossing", "humans": 8, "robot_visible": True},
-        "sim": {"episodes": 30, "trace_episodes": 30, "max_time": 25.0, "progress": False,
-                "stop_on_collision": False}}))  # fmt: skip
+    cfg = validate(
+        config_from_dict(
+            {
+                "scenario": {"name": "circle_crossing", "humans": 8, "robot_visible": True},
+                "sim": {
+                    "episodes": 30,
+                    "trace_episodes": 30,
+                    "max_time": 25.0,
+                    "progress": False,
+                    "stop_on_collision": False,
+                },
+            }
+        )
+    )
     result = run_batch_with_traces(cfg)
     rows = result.episodes.set_index("episode")
     for e, trace in result.obstacle_trace.groupby("episode"):

@@ -28,9 +28,15 @@ SCENARIOS = [
 @pytest.mark.parametrize("controller", list(CONTROLLERS))
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda s: "-".join(map(str, s.values())))
 def test_replay_reproduces_stored_rows_exactly(controller, scenario):
-    cfg = validate(config_from_dict({"controller": {"name": controller}, "scenario": scenario,
-                                     "sim": {"episodes": 24, "max_time": 40.0,
-                                             "progress": False}}))  # fmt: skip
+    cfg = validate(
+        config_from_dict(
+            {
+                "controller": {"name": controller},
+                "scenario": scenario,
+                "sim": {"episodes": 24, "max_time": 40.0, "progress": False},
+            }
+        )
+    )
     rows = run_batch(cfg)
     for e in np.random.default_rng(len(str(scenario))).choice(24, 3, replace=False):
         stored = rows.iloc[int(e)]

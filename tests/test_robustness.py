@@ -77,8 +77,16 @@ BAD_INPUTS = [
 @pytest.mark.parametrize("override,message", BAD_INPUTS)
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, message):
     study = tmp_path / "study"
-    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke", *override.split(),
-                   f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}", check=False)  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        *override.split(),
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        check=False,
+    )
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
@@ -91,8 +99,15 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, 
 def test_hydra_flags_reach_hydra_and_preflight_alike(tmp_path, flag):
     # pre-flight reads the command line with Hydra's own parser, so Hydra's flags work
     study = tmp_path / "study"
-    proc = run_cli("simulate.py", *flag, "-m", "controller=integrated,vo", "debug=smoke",
-                   f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        *flag,
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+    )
     assert "2 sweep point(s): 0 complete, skipped; 2 to run" in proc.stdout
     assert len(list(study.glob("part-*.parquet"))) == 2
 
@@ -110,14 +125,28 @@ def test_only_configuration_errors_become_one_line(capsys):
         navexp_cli(bug)  # a bug is not swallowed: it keeps its traceback
 
 
-@pytest.mark.parametrize("override,message", [
-    ("scenario.data_file=/bin/ls", "ls:1: not a text file"),
-    ("scenario.min_recording_left=nan", "scenario.min_recording_left=nan: must be a finite number"),
-])  # fmt: skip
+@pytest.mark.parametrize(
+    "override,message",
+    [
+        ("scenario.data_file=/bin/ls", "ls:1: not a text file"),
+        (
+            "scenario.min_recording_left=nan",
+            "scenario.min_recording_left=nan: must be a finite number",
+        ),
+    ],
+)
 def test_bad_pedestrian_input_exits_2_with_one_line(tmp_path, override, message):
-    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke",
-                   "scenario=pedestrians", override, f"study_dir={tmp_path / 'study'}",
-                   f"hydra.sweep.dir={tmp_path / 'multirun'}", check=False)  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        "scenario=pedestrians",
+        override,
+        f"study_dir={tmp_path / 'study'}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        check=False,
+    )
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("navexp: error: ") and message in lines[0]
@@ -127,9 +156,15 @@ def test_bad_pedestrian_input_exits_2_with_one_line(tmp_path, override, message)
 def test_a_study_dir_that_cannot_be_written_fails_before_computing(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    proc = run_cli("simulate.py", "-m", "controller=integrated,vo", "debug=smoke",
-                   f"study_dir={blocker / 'study'}", f"hydra.sweep.dir={tmp_path / 'multirun'}",
-                   check=False)  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        f"study_dir={blocker / 'study'}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+        check=False,
+    )
     assert proc.returncode == 2
     assert (
         proc.stderr.strip()
@@ -141,8 +176,14 @@ def test_a_job_in_another_folder_writes_the_same_parts(tmp_path):
     # hydra.job.chdir=true runs each job in its own folder: a relative study_dir still
     # means the folder the command started in, so a rerun resumes
     relative = os.path.relpath(tmp_path / "study", ROOT)  # run_cli starts in ROOT
-    args = ["-m", "controller=integrated,vo", "debug=smoke", "hydra.job.chdir=true",
-            f"study_dir={relative}", f"hydra.sweep.dir={tmp_path / 'multirun'}"]  # fmt: skip
+    args = [
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        "hydra.job.chdir=true",
+        f"study_dir={relative}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+    ]
     run_cli("simulate.py", *args)
     again = run_cli("simulate.py", *args)
     assert "2 sweep point(s): 2 complete, skipped; 0 to run" in again.stdout
@@ -151,11 +192,21 @@ def test_a_job_in_another_folder_writes_the_same_parts(tmp_path):
 
 def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):
     study = tmp_path / "study"
-    args = [sys.executable, str(ROOT / "pipelines" / "simulate.py"), "-m", "controller=integrated,vo",
-            "sim.episodes=12000", "sim.chunk_size=200", "sim.progress=false", "hydra.launcher.n_jobs=1",
-            f"study_dir={study}", f"hydra.sweep.dir={tmp_path / 'multirun'}"]  # fmt: skip
-    proc = subprocess.Popen(args, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)  # fmt: skip
+    args = [
+        sys.executable,
+        str(ROOT / "pipelines" / "simulate.py"),
+        "-m",
+        "controller=integrated,vo",
+        "sim.episodes=12000",
+        "sim.chunk_size=200",
+        "sim.progress=false",
+        "hydra.launcher.n_jobs=1",
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+    ]
+    proc = subprocess.Popen(
+        args, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     deadline = time.time() + 300
     while not list(study.glob("part-*.parquet")) and time.time() < deadline:
         time.sleep(0.2)
@@ -176,8 +227,13 @@ def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):
 
 def test_corrupted_part_is_recomputed(tmp_path):
     study = tmp_path / "study"
-    args = ("-m", "controller=integrated,vo", "debug=smoke", f"study_dir={study}",
-            f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    args = (
+        "-m",
+        "controller=integrated,vo",
+        "debug=smoke",
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+    )
     run_cli("simulate.py", *args)
     good = pd.read_parquet(study).sort_values(["controller", "episode"], ignore_index=True)
     victim = sorted(study.glob("part-*.parquet"))[0]
@@ -202,15 +258,30 @@ def read_sorted(study):
 
 
 def test_same_rows_for_one_and_two_jobs_and_threads(tmp_path):
-    common = ["-m", "controller=integrated,vo", "scenario.density=0.05,0.1", "sim.episodes=30",
-              "sim.max_time=30", "sim.progress=false"]  # fmt: skip
+    common = [
+        "-m",
+        "controller=integrated,vo",
+        "scenario.density=0.05,0.1",
+        "sim.episodes=30",
+        "sim.max_time=30",
+        "sim.progress=false",
+    ]
     frames = []
-    for i, extra in enumerate([["hydra.launcher.n_jobs=1", "sim.threads=1"],
-                               ["hydra.launcher.n_jobs=2", "sim.threads=1"],
-                               ["hydra.launcher.n_jobs=1", "sim.threads=2"]]):  # fmt: skip
+    for i, extra in enumerate(
+        [
+            ["hydra.launcher.n_jobs=1", "sim.threads=1"],
+            ["hydra.launcher.n_jobs=2", "sim.threads=1"],
+            ["hydra.launcher.n_jobs=1", "sim.threads=2"],
+        ]
+    ):
         study = tmp_path / f"study{i}"
-        run_cli("simulate.py", *common, *extra, f"study_dir={study}",
-                f"hydra.sweep.dir={tmp_path / f'multirun{i}'}")  # fmt: skip
+        run_cli(
+            "simulate.py",
+            *common,
+            *extra,
+            f"study_dir={study}",
+            f"hydra.sweep.dir={tmp_path / f'multirun{i}'}",
+        )
         frames.append(read_sorted(study))
         assert sorted(p.name for p in study.glob("part-*")) == sorted(
             p.name for p in (tmp_path / "study0").glob("part-*")

@@ -25,8 +25,10 @@ def test_sampled_crowds_do_not_overlap_and_keep_start_clear(name, density):
         other = s.disc_group[:, None] != s.disc_group[None, :]
         assert (gap[other] >= (discs[:, None, 4] + discs[None, :, 4])[other] - 1e-12).all()
         for point in ((0.0, 0.0), (cfg.length, 0.0)):
-            assert (np.hypot(discs[:, 0] - point[0], discs[:, 1] - point[1]) - discs[:, 4]
-                    >= cfg.start_clearance - 1e-12).all()  # fmt: skip
+            assert (
+                np.hypot(discs[:, 0] - point[0], discs[:, 1] - point[1]) - discs[:, 4]
+                >= cfg.start_clearance - 1e-12
+            ).all()
         assert len(s.anchors) == round(density * cfg.length * cfg.width)
         speed = np.hypot(s.anchors[:, 2], s.anchors[:, 3])
         assert (speed <= cfg.obstacle_speed_max).all()

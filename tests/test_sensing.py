@@ -19,8 +19,22 @@ def random_scene(rng, n_discs=30, n_walls=3):
 
 def kernel_scan(x, y, theta, offsets, fov, max_range, discs, walls):
     out = np.empty(len(offsets))
-    scan_exact(x, y, theta, np.cos(offsets), np.sin(offsets), fov, max_range, discs[:, 0].copy(), discs[:, 1].copy(),
-               discs[:, 2].copy(), len(discs), walls, len(walls), out)  # fmt: skip
+    scan_exact(
+        x,
+        y,
+        theta,
+        np.cos(offsets),
+        np.sin(offsets),
+        fov,
+        max_range,
+        discs[:, 0].copy(),
+        discs[:, 1].copy(),
+        discs[:, 2].copy(),
+        len(discs),
+        walls,
+        len(walls),
+        out,
+    )
     return out
 
 
@@ -47,8 +61,9 @@ def test_scan_hand_case():
 
 def test_scan_inside_disc_is_zero():
     offsets = beam_offsets(36, 2 * math.pi)
-    got = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, np.array([[0.1, 0, 0.5]]),
-                      np.zeros((0, 4)))  # fmt: skip
+    got = kernel_scan(
+        0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, np.array([[0.1, 0, 0.5]]), np.zeros((0, 4))
+    )
     assert (got == 0).all()
 
 
@@ -56,8 +71,16 @@ def test_clearance_matches_reference(rng):
     for _ in range(50):
         discs, walls = random_scene(rng)
         x, y = rng.uniform(-3, 3, 2)
-        got = clearance(x, y, discs[:, 0].copy(), discs[:, 1].copy(), discs[:, 2].copy(),
-                        len(discs), walls, len(walls))  # fmt: skip
+        got = clearance(
+            x,
+            y,
+            discs[:, 0].copy(),
+            discs[:, 1].copy(),
+            discs[:, 2].copy(),
+            len(discs),
+            walls,
+            len(walls),
+        )
         assert got == pytest.approx(reference.clearance(x, y, discs, walls), abs=1e-12)
 
 

@@ -24,17 +24,29 @@ def _cluster_problem() -> str | None:
     return None
 
 
-pytestmark = [pytest.mark.slurm, pytest.mark.skipif(_cluster_problem() is not None,
-                                                    reason=str(_cluster_problem()))]  # fmt: skip
+pytestmark = [
+    pytest.mark.slurm,
+    pytest.mark.skipif(_cluster_problem() is not None, reason=str(_cluster_problem())),
+]
 
-SLURM = ["hydra/launcher=submitit_slurm", "hydra.launcher.partition=compute",
-         "hydra.launcher.cpus_per_task=1", "hydra.launcher.mem_gb=1"]  # fmt: skip
+SLURM = [
+    "hydra/launcher=submitit_slurm",
+    "hydra.launcher.partition=compute",
+    "hydra.launcher.cpus_per_task=1",
+    "hydra.launcher.mem_gb=1",
+]
 
 
 def sweep(tmp_path, study, *extra, launcher=SLURM, minutes=10):
-    args = ["-m", "controller=integrated,vo", "sim.progress=false", *launcher,
-            f"study_dir={tmp_path / study}", f"hydra.sweep.dir={tmp_path / (study + '-runs')}",
-            *extra]  # fmt: skip
+    args = [
+        "-m",
+        "controller=integrated,vo",
+        "sim.progress=false",
+        *launcher,
+        f"study_dir={tmp_path / study}",
+        f"hydra.sweep.dir={tmp_path / (study + '-runs')}",
+        *extra,
+    ]
     if launcher is SLURM:
         args.append(f"hydra.launcher.timeout_min={minutes}")
     return args
@@ -60,8 +72,12 @@ def jobs():
 
 def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
     args = sweep(tmp_path, "study", "sim.episodes=20000")
-    proc = subprocess.Popen([sys.executable, str(ROOT / "pipelines" / "simulate.py"), *args],
-                            cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, str(ROOT / "pipelines" / "simulate.py"), *args],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.time() + 120
     while sum(state == "RUNNING" for _, state in jobs()) < 2 and time.time() < deadline:
         time.sleep(0.5)

@@ -159,15 +159,23 @@ def test_an_edited_kernel_runs_at_once_without_deleting_caches(tmp_path):
     env.pop("NUMBA_CACHE_DIR", None)
 
     def rows():
-        out = subprocess.run([sys.executable, "-c", RUN], env=env, cwd=tmp_path, check=True,
-                             capture_output=True, text=True)  # fmt: skip
+        out = subprocess.run(
+            [sys.executable, "-c", RUN],
+            env=env,
+            cwd=tmp_path,
+            check=True,
+            capture_output=True,
+            text=True,
+        )
         return out.stdout.split()
 
     source = package / "kernels" / "controllers" / "integrated.py"
     original = source.read_text()
     before = rows()
-    edited = original.replace("    if rho <= d_safe:\n        return 0.5 * math.pi\n",
-                              "    return 0.0\n    if rho <= d_safe:\n        return 0.5 * math.pi\n")  # fmt: skip
+    edited = original.replace(
+        "    if rho <= d_safe:\n        return 0.5 * math.pi\n",
+        "    return 0.0\n    if rho <= d_safe:\n        return 0.5 * math.pi\n",
+    )
     assert edited != original
     source.write_text(edited)  # nothing is ever blocked: the robot runs into obstacles
     after_edit = rows()

@@ -19,8 +19,13 @@ from tests.helpers.kernel_records import obstacles, setup, vo_params
 def vo_control(theta, target_x, target_y, discs, params=None):
     """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r)."""
     n = len(discs)
-    ws = Workspace(np.zeros((max(n, 1), 5)), np.empty((max(n, 1), 5)), np.empty(21),
-                   np.empty(21, dtype=np.bool_), np.array([n]))  # fmt: skip
+    ws = Workspace(
+        np.zeros((max(n, 1), 5)),
+        np.empty((max(n, 1), 5)),
+        np.empty(21),
+        np.empty(21, dtype=np.bool_),
+        np.array([n]),
+    )
     ws.discs[:n] = discs
     return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
 
@@ -61,8 +66,15 @@ def test_time_to_collision_inside_moving_away_is_free():
 
 
 def random_discs(rng, n):
-    return np.column_stack([rng.uniform(-6, 6, n), rng.uniform(-6, 6, n), rng.uniform(-0.5, 0.5, n),
-                            rng.uniform(-0.5, 0.5, n), rng.uniform(0.2, 0.5, n)])  # fmt: skip
+    return np.column_stack(
+        [
+            rng.uniform(-6, 6, n),
+            rng.uniform(-6, 6, n),
+            rng.uniform(-0.5, 0.5, n),
+            rng.uniform(-0.5, 0.5, n),
+            rng.uniform(0.2, 0.5, n),
+        ]
+    )
 
 
 def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
@@ -74,11 +86,16 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
         us = np.linspace(-1, 1, 21)
         psi = theta + us * 0.1
         w = np.column_stack([np.cos(psi), np.sin(psi)])
-        collide = np.array([
-            np.isfinite(reference.time_to_collision(discs[:, :2], wj - discs[:, 2:4],
-                                                    discs[:, 4] + 0.5, 5.0)).any()
-            for wj in w
-        ])  # fmt: skip
+        collide = np.array(
+            [
+                np.isfinite(
+                    reference.time_to_collision(
+                        discs[:, :2], wj - discs[:, 2:4], discs[:, 4] + 0.5, 5.0
+                    )
+                ).any()
+                for wj in w
+            ]
+        )
         j = int(np.argmin(np.abs(us - u)))
         if not collide.all():
             found_free += 1

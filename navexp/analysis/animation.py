@@ -73,8 +73,21 @@ class View:
         np.add.at(gvx, self.group, vx * present)
         np.add.at(gvy, self.group, vy * present)
         gvx, gvy = gvx / np.maximum(count, 1), gvy / np.maximum(count, 1)
-        return Obstacles(x, y, vx, vy, radius, self.group, len(x), gvx, gvy, self.walls,
-                         len(self.walls), self.wall_discs, len(self.wall_discs))  # fmt: skip
+        return Obstacles(
+            x,
+            y,
+            vx,
+            vy,
+            radius,
+            self.group,
+            len(x),
+            gvx,
+            gvy,
+            self.walls,
+            len(self.walls),
+            self.wall_discs,
+            len(self.wall_discs),
+        )
 
     def pose(self, step: int) -> tuple[float, float, float, float, float]:
         """The robot's ``x, y, theta`` and the target's ``x, y`` at ``step``."""
@@ -89,8 +102,22 @@ class View:
         self.kernel.observe(self.params, self.setup, x, y, theta, obs, self.seed, step, self.ws)
         s = self.cfg.sensor
         ranges = np.empty(len(self.offsets))
-        scan_exact(x, y, theta, self.beam_cos, self.beam_sin, s.fov, s.range, obs.x, obs.y,
-                   obs.radius, obs.count, obs.walls, obs.n_walls, ranges)  # fmt: skip
+        scan_exact(
+            x,
+            y,
+            theta,
+            self.beam_cos,
+            self.beam_sin,
+            s.fov,
+            s.range,
+            obs.x,
+            obs.y,
+            obs.radius,
+            obs.count,
+            obs.walls,
+            obs.n_walls,
+            ranges,
+        )
         return ranges
 
 
@@ -109,33 +136,54 @@ def _draw(ax, view: View, step: int, k: int, limits) -> None:
     r = robot.iloc[-1]
     ax.clear()
     ax.set_aspect("equal")
-    ax.add_patch(Circle((r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green",
-                        alpha=0.4))  # fmt: skip
+    ax.add_patch(
+        Circle((r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green", alpha=0.4)
+    )
     for w in view.walls:
         ax.plot([w[0], w[2]], [w[1], w[3]], color="k", lw=2)
     f = view.by_step[step]
     present = f.x.notna().to_numpy()
     for (ox, oy), rad in zip(f[["x", "y"]].to_numpy()[present], view.radius[present], strict=True):
         ax.add_patch(Circle((ox, oy), rad, color="0.45", alpha=0.6))
-    ax.quiver(f.x[present], f.y[present], f.vx[present], f.vy[present], angles="xy",
-              scale_units="xy", scale=1.0, color="0.2", width=0.004)  # fmt: skip
+    ax.quiver(
+        f.x[present],
+        f.y[present],
+        f.vx[present],
+        f.vy[present],
+        angles="xy",
+        scale_units="xy",
+        scale=1.0,
+        color="0.2",
+        width=0.004,
+    )
     color = controller_style(view.name).color
     ax.plot(robot.x, robot.y, color=color, lw=1.5)
     ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color))
     ranges = view.observe(step)
     hit = ranges < cfg.sensor.range
     angles = r.theta + view.offsets[hit]
-    ax.scatter(r.x + ranges[hit] * np.cos(angles), r.y + ranges[hit] * np.sin(angles), s=3,
-               color="k")  # fmt: skip
+    ax.scatter(
+        r.x + ranges[hit] * np.cos(angles), r.y + ranges[hit] * np.sin(angles), s=3, color="k"
+    )
     if view.overlay is not None:
         view.overlay(ax, view, step, view.pose(step))
-    ax.arrow(r.x, r.y, 0.6 * math.cos(r.theta), 0.6 * math.sin(r.theta), color="k",
-             width=0.03, length_includes_head=True)  # fmt: skip
+    ax.arrow(
+        r.x,
+        r.y,
+        0.6 * math.cos(r.theta),
+        0.6 * math.sin(r.theta),
+        color="k",
+        width=0.03,
+        length_includes_head=True,
+    )
     ax.set_xlim(limits[0], limits[1])
     ax.set_ylim(limits[2], limits[3])
     done = k >= len(view.steps) - 1
-    ax.set_title(f"{controller_style(view.name).label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
-                 + (f", {rep.row.outcome}" if done else ""), fontsize=9)  # fmt: skip
+    ax.set_title(
+        f"{controller_style(view.name).label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
+        + (f", {rep.row.outcome}" if done else ""),
+        fontsize=9,
+    )
 
 
 def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path:
@@ -147,8 +195,12 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
     limits = extent(views)
     aspect = (limits[3] - limits[2]) / (limits[1] - limits[0])
     width = 6.0
-    fig, axes = plt.subplots(1, len(views), squeeze=False,
-                             figsize=(width * len(views), min(max(width * aspect, 3.0), 9.0) + 0.6))  # fmt: skip
+    fig, axes = plt.subplots(
+        1,
+        len(views),
+        squeeze=False,
+        figsize=(width * len(views), min(max(width * aspect, 3.0), 9.0) + 0.6),
+    )
 
     def frame(k):
         for ax, view in zip(axes[0], views, strict=True):
@@ -161,8 +213,9 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
     callback = (lambda i, n: progress(1)) if progress is not None else None
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")  # the writer reads it
     try:
-        replace_atomically(path, lambda t: anim.save(t, writer=writer, progress_callback=callback),
-                           tmp)  # fmt: skip
+        replace_atomically(
+            path, lambda t: anim.save(t, writer=writer, progress_callback=callback), tmp
+        )
     finally:
         plt.close(fig)
     return path

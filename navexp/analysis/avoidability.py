@@ -51,9 +51,15 @@ CLASSES = ("avoidable", "unavoidable", "undecided")
 CHUNK = 16  # collisions re-simulated at once (the disc traces take steps x discs x 32 B each)
 
 
-def search_settings(cfg: Config, controls=(-1.0, 0.0, 1.0), cell_xy: float = 0.01,
-                    cell_theta: float = math.radians(1.0), max_frontier: int = 20_000,
-                    lookback: float | None = None, horizon: float | None = None) -> dict:  # fmt: skip
+def search_settings(
+    cfg: Config,
+    controls=(-1.0, 0.0, 1.0),
+    cell_xy: float = 0.01,
+    cell_theta: float = math.radians(1.0),
+    max_frontier: int = 20_000,
+    lookback: float | None = None,
+    horizon: float | None = None,
+) -> dict:
     """The search's settings with their defaults filled in: ``lookback`` (s) the time to
     cross the scanner's range at the robot's speed, ``horizon`` (s) a half turn.
 
@@ -62,18 +68,24 @@ def search_settings(cfg: Config, controls=(-1.0, 0.0, 1.0), cell_xy: float = 0.0
     ConfigError
         A setting out of range (named, one line).
     """
-    require(len(controls) > 0 and all(-1.0 <= c <= 1.0 for c in controls), "controls",
-            controls, "fractions of U_max in [-1, 1], at least one")  # fmt: skip
+    require(
+        len(controls) > 0 and all(-1.0 <= c <= 1.0 for c in controls),
+        "controls",
+        controls,
+        "fractions of U_max in [-1, 1], at least one",
+    )
     for key, value in (("cell_xy", cell_xy), ("cell_theta", cell_theta), ("horizon", horizon)):
         require(value is None or value > 0, key, value, "> 0")
     require(max_frontier >= 1, "max_frontier", max_frontier, ">= 1")
     require(lookback is None or lookback >= 0, "lookback", lookback, ">= 0")
     return dict(
-        controls=tuple(float(c) for c in controls), cell_xy=float(cell_xy),
-        cell_theta=float(cell_theta), max_frontier=int(max_frontier),
+        controls=tuple(float(c) for c in controls),
+        cell_xy=float(cell_xy),
+        cell_theta=float(cell_theta),
+        max_frontier=int(max_frontier),
         lookback=cfg.sensor.range / cfg.robot.speed if lookback is None else float(lookback),
         horizon=math.pi / cfg.robot.max_turn_rate if horizon is None else float(horizon),
-    )  # fmt: skip
+    )
 
 
 def check_searchable(cfg: Config) -> None:
@@ -115,13 +127,25 @@ def classify_collisions(cfg: Config, stored: pd.DataFrame, **settings) -> pd.Dat
         chunk, trace_r, _ = resimulate(cfg, part)
         out = search_chunk(cfg, scenario, chunk, trace_r, part["steps"].to_numpy(), **settings)
         frames.append(_frame(part, out, chunk, cfg.sim.dt))
-    columns = ["episode", "escape_class", "escapable", "hit", "sensed_time", "reference_time",
-               "no_return_time", "contact_time", "end_time", "peak_frontier", "coarsened"]  # fmt: skip
+    columns = [
+        "episode",
+        "escape_class",
+        "escapable",
+        "hit",
+        "sensed_time",
+        "reference_time",
+        "no_return_time",
+        "contact_time",
+        "end_time",
+        "peak_frontier",
+        "coarsened",
+    ]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
 
 
-def search_chunk(cfg: Config, scenario, chunk, traces: np.ndarray, steps: np.ndarray,
-                 **settings) -> np.ndarray:  # fmt: skip
+def search_chunk(
+    cfg: Config, scenario, chunk, traces: np.ndarray, steps: np.ndarray, **settings
+) -> np.ndarray:
     """The escape kernel on a chunk of collided episodes: ``traces`` (E, steps + 1,
     N_TRACE) their robot traces, ``steps`` their periods; returns (E, N_ESCAPE)
     (columns ``X_*`` of :mod:`navexp.kernels.escape`)."""
@@ -132,32 +156,44 @@ def search_chunk(cfg: Config, scenario, chunk, traces: np.ndarray, steps: np.nda
     lookback = int(math.ceil(s["lookback"] / dt - 1e-9))
     horizon = int(math.ceil(s["horizon"] / dt - 1e-9))
     out = np.zeros((len(steps), X.N_ESCAPE))
-    kernel(kernel_setup(cfg, scenario), np.array(s["controls"], dtype=float), search,
-           *chunk.crowd, chunk.seeds.astype(np.uint64), chunk.poses,
-           np.ascontiguousarray(traces), np.asarray(steps, dtype=np.int64), lookback, horizon,
-           out)  # fmt: skip
+    kernel(
+        kernel_setup(cfg, scenario),
+        np.array(s["controls"], dtype=float),
+        search,
+        *chunk.crowd,
+        chunk.seeds.astype(np.uint64),
+        chunk.poses,
+        np.ascontiguousarray(traces),
+        np.asarray(steps, dtype=np.int64),
+        lookback,
+        horizon,
+        out,
+    )
     return out
 
 
 def _frame(part: pd.DataFrame, out: np.ndarray, chunk, dt: float) -> pd.DataFrame:
     escapable = out[:, X.X_ESCAPED] == 1
     sensed, reference = out[:, X.X_SENSED], out[:, X.X_REFERENCE]
-    klass = np.where(escapable, "avoidable", np.where(reference == sensed, "unavoidable",
-                                                      "undecided"))  # fmt: skip
+    klass = np.where(
+        escapable, "avoidable", np.where(reference == sensed, "unavoidable", "undecided")
+    )
     wall = out[:, X.X_HIT] >= chunk.crowd.counts[:, C_DISCS]
-    return pd.DataFrame({
-        "episode": part["episode"].to_numpy(),
-        "escape_class": klass,
-        "escapable": escapable,
-        "hit": np.where(wall, "wall", "disc"),
-        "sensed_time": sensed * dt,
-        "reference_time": reference * dt,
-        "no_return_time": out[:, X.X_NO_RETURN] * dt,
-        "contact_time": out[:, X.X_CONTACT] * dt,
-        "end_time": out[:, X.X_END] * dt,
-        "peak_frontier": out[:, X.X_PEAK].astype(np.int64),
-        "coarsened": out[:, X.X_COARSENED].astype(np.int64),
-    })  # fmt: skip
+    return pd.DataFrame(
+        {
+            "episode": part["episode"].to_numpy(),
+            "escape_class": klass,
+            "escapable": escapable,
+            "hit": np.where(wall, "wall", "disc"),
+            "sensed_time": sensed * dt,
+            "reference_time": reference * dt,
+            "no_return_time": out[:, X.X_NO_RETURN] * dt,
+            "contact_time": out[:, X.X_CONTACT] * dt,
+            "end_time": out[:, X.X_END] * dt,
+            "peak_frontier": out[:, X.X_PEAK].astype(np.int64),
+            "coarsened": out[:, X.X_COARSENED].astype(np.int64),
+        }
+    )
 
 
 def _point_key(row: pd.Series) -> str:
@@ -167,8 +203,9 @@ def _point_key(row: pd.Series) -> str:
     return json.dumps(point, sort_keys=True)
 
 
-def classify_study(study_dir: str | Path, rows: pd.DataFrame, progress: bool = True,
-                   **settings) -> pd.DataFrame:  # fmt: skip
+def classify_study(
+    study_dir: str | Path, rows: pd.DataFrame, progress: bool = True, **settings
+) -> pd.DataFrame:
     """:func:`classify_collisions` for rows of a study (any points, e.g. a sample of its
     collisions from :func:`navexp.study.store.read_study`), each with the config of its part.
 
@@ -191,12 +228,15 @@ def classify_study(study_dir: str | Path, rows: pd.DataFrame, progress: bool = T
     rows = rows[rows["collision"]]
     keys = rows.apply(_point_key, axis=1) if len(rows) else pd.Series(dtype=str)
     frames = []
-    bar = tqdm(total=len(rows), desc="escape search", unit="collision", delay=2.0,
-               disable=not progress)  # fmt: skip
+    bar = tqdm(
+        total=len(rows), desc="escape search", unit="collision", delay=2.0, disable=not progress
+    )
     for key, group in rows.groupby(keys, sort=False):
         if key not in configs:
-            raise StudyError(f"{study_dir}: no part by this code holds the point of episode "
-                             f"{group['episode'].iloc[0]} (rerun its sweep)")  # fmt: skip
+            raise StudyError(
+                f"{study_dir}: no part by this code holds the point of episode "
+                f"{group['episode'].iloc[0]} (rerun its sweep)"
+            )
         for first in range(0, len(group), 4 * CHUNK):
             block = group.iloc[first : first + 4 * CHUNK]
             found = classify_collisions(configs[key], block, **settings)

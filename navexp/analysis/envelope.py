@@ -48,13 +48,20 @@ def envelope_table(df: pd.DataFrame, escapes: pd.DataFrame | None = None) -> pd.
     study; with ``escapes`` (searched collisions of it, :func:`navexp.analysis.avoidability.classify_study`)
     also the split by escape class."""
     df = with_axes(df)
-    df = df.assign(obstacle_closed=df["collision"]
-                   & (df["obstacle_closing_speed"] > df["robot_closing_speed"]))  # fmt: skip
+    df = df.assign(
+        obstacle_closed=df["collision"] & (df["obstacle_closing_speed"] > df["robot_closing_speed"])
+    )
     keys = envelope_keys(df)
-    out = df.groupby(keys, dropna=False).agg(
-        episodes=("collision", "size"), collisions=("collision", "sum"),
-        obstacle_closed=("obstacle_closed", "sum"), success=("success", "mean"),
-    ).reset_index()  # fmt: skip
+    out = (
+        df.groupby(keys, dropna=False)
+        .agg(
+            episodes=("collision", "size"),
+            collisions=("collision", "sum"),
+            obstacle_closed=("obstacle_closed", "sum"),
+            success=("success", "mean"),
+        )
+        .reset_index()
+    )
     out["collision_rate"] = out["collisions"] / out["episodes"]
     out["collision_upper"] = wilson_interval(out["collisions"], out["episodes"])[1]
     out["robot_closed_rate"] = (out["collisions"] - out["obstacle_closed"]) / out["episodes"]
@@ -65,11 +72,15 @@ def envelope_table(df: pd.DataFrame, escapes: pd.DataFrame | None = None) -> pd.
 
 def _with_escape_classes(out: pd.DataFrame, escapes: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     escapes = escapes.assign(no_return_lead=escapes["contact_time"] - escapes["no_return_time"])
-    counts = escapes.groupby(keys, dropna=False).agg(
-        searched=("escape_class", "size"),
-        **{name: ("escape_class", lambda c, n=name: int((c == n).sum())) for name in CLASSES},
-        no_return_lead=("no_return_lead", "median"),
-    ).reset_index()  # fmt: skip
+    counts = (
+        escapes.groupby(keys, dropna=False)
+        .agg(
+            searched=("escape_class", "size"),
+            **{name: ("escape_class", lambda c, n=name: int((c == n).sum())) for name in CLASSES},
+            no_return_lead=("no_return_lead", "median"),
+        )
+        .reset_index()
+    )
     out = out.merge(counts, on=keys, how="left")
     for name in ("searched", *CLASSES):
         out[name] = out[name].fillna(0).astype(np.int64)
@@ -89,8 +100,14 @@ def envelope_figure(table: pd.DataFrame, by: str = "controller.heading_rule"):
     markers inside the envelope (upper bound below 1e-3)."""
     cols = sorted(table[by].unique(), key=str) if by in table else [None]
     rows = sorted(table["scenario.density"].unique()) if "scenario.density" in table else [None]
-    fig, axes = plt.subplots(len(rows), len(cols), figsize=(4.2 * len(cols), 3.4 * len(rows)),
-                             sharex=True, sharey=True, squeeze=False)  # fmt: skip
+    fig, axes = plt.subplots(
+        len(rows),
+        len(cols),
+        figsize=(4.2 * len(cols), 3.4 * len(rows)),
+        sharex=True,
+        sharey=True,
+        squeeze=False,
+    )
     radii = sorted(table["turning_radius"].unique())
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(radii)))
     floor = 1e-5
@@ -103,21 +120,50 @@ def envelope_figure(table: pd.DataFrame, by: str = "controller.heading_rule"):
             if density is not None:
                 part = part[part["scenario.density"] == density]
             for radius, color in zip(radii, colors, strict=True):
-                line = part[part["turning_radius"] == radius].groupby("speed_ratio").agg(
-                    rate=("collision_rate", "mean"), upper=("collision_upper", "max"),
-                    inside=("inside", "all")).reset_index()  # fmt: skip
+                line = (
+                    part[part["turning_radius"] == radius]
+                    .groupby("speed_ratio")
+                    .agg(
+                        rate=("collision_rate", "mean"),
+                        upper=("collision_upper", "max"),
+                        inside=("inside", "all"),
+                    )
+                    .reset_index()
+                )
                 rate = np.maximum(line["rate"], floor)
-                ax.errorbar(line["speed_ratio"], rate, yerr=[rate * 0, line["upper"] - rate],
-                            color=color, marker="o", capsize=2, ms=4,
-                            label=f"V/U_max = {radius:g} m")  # fmt: skip
+                ax.errorbar(
+                    line["speed_ratio"],
+                    rate,
+                    yerr=[rate * 0, line["upper"] - rate],
+                    color=color,
+                    marker="o",
+                    capsize=2,
+                    ms=4,
+                    label=f"V/U_max = {radius:g} m",
+                )
                 inside = line[line["inside"]]
-                ax.scatter(inside["speed_ratio"], np.maximum(inside["rate"], floor), s=50,
-                           color=color, edgecolor="k", zorder=3)  # fmt: skip
+                ax.scatter(
+                    inside["speed_ratio"],
+                    np.maximum(inside["rate"], floor),
+                    s=50,
+                    color=color,
+                    edgecolor="k",
+                    zorder=3,
+                )
                 if "unavoidable_rate" in part:
-                    trapped = part[part["turning_radius"] == radius].groupby("speed_ratio")[
-                        "unavoidable_rate"].mean()  # fmt: skip
-                    ax.plot(trapped.index, np.maximum(trapped.to_numpy(), floor), color=color,
-                            ls=":", marker="x", ms=4)  # fmt: skip
+                    trapped = (
+                        part[part["turning_radius"] == radius]
+                        .groupby("speed_ratio")["unavoidable_rate"]
+                        .mean()
+                    )
+                    ax.plot(
+                        trapped.index,
+                        np.maximum(trapped.to_numpy(), floor),
+                        color=color,
+                        ls=":",
+                        marker="x",
+                        ms=4,
+                    )
             ax.axhline(ENVELOPE_BOUND, color="tab:red", lw=0.8, ls="--")
             ax.set_yscale("log")
             ax.set_ylim(floor / 2, 1.0)
@@ -133,7 +179,10 @@ def envelope_figure(table: pd.DataFrame, by: str = "controller.heading_rule"):
         if "unavoidable_rate" in table
         else ""
     )
-    fig.suptitle("Safety envelope: collision rate, 95% Wilson upper bound; filled: upper < 1e-3 "
-                 f"(zero drawn at 1e-5){trapped}", fontsize=10)  # fmt: skip
+    fig.suptitle(
+        "Safety envelope: collision rate, 95% Wilson upper bound; filled: upper < 1e-3 "
+        f"(zero drawn at 1e-5){trapped}",
+        fontsize=10,
+    )
     fig.tight_layout()
     return fig

@@ -68,9 +68,7 @@ def _series(df: pd.DataFrame, x: str):
         key = key if isinstance(key, tuple) else (key,)
         controller, rest = key[0], key[1:]
         drawn = controller_style(str(controller))
-        label = ", ".join(
-            [drawn.label] + [f"{k}={v}" for k, v in zip(others, rest, strict=True)]
-        )
+        label = ", ".join([drawn.label] + [f"{k}={v}" for k, v in zip(others, rest, strict=True)])
         style = {"ls": drawn.linestyle, "marker": drawn.marker}
         if others:
             rest = rest if len(others) > 1 else rest[0]
@@ -90,11 +88,15 @@ def _legend(ax, n_lines: int) -> None:
 def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
     """Episodes, success and collision rates with 95% Wilson intervals per group."""
     g = df.groupby(by, dropna=False)
-    out = g.agg(episodes=("success", "size"), successes=("success", "sum"),
-                collisions=("collision", "sum"), timeouts=("timeout", "sum"),
-                time_to_goal=("time_to_goal", "mean"),
-                path_efficiency=("path_efficiency", "mean"),
-                min_clearance=("min_clearance", "median")).reset_index()  # fmt: skip
+    out = g.agg(
+        episodes=("success", "size"),
+        successes=("success", "sum"),
+        collisions=("collision", "sum"),
+        timeouts=("timeout", "sum"),
+        time_to_goal=("time_to_goal", "mean"),
+        path_efficiency=("path_efficiency", "mean"),
+        min_clearance=("min_clearance", "median"),
+    ).reset_index()
     for name, col in (("success", "successes"), ("collision", "collisions")):
         out[f"{name}_rate"] = out[col] / out["episodes"]
         lo, hi = wilson_interval(out[col], out["episodes"])
@@ -162,8 +164,14 @@ def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: floa
     for controller, rows in finite.groupby("controller"):
         v = np.sort(rows["min_clearance"].to_numpy())
         drawn = controller_style(controller)
-        ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", label=drawn.label,
-                color=drawn.color, ls=drawn.linestyle)  # fmt: skip
+        ax.step(
+            v,
+            np.arange(1, len(v) + 1) / len(v),
+            where="post",
+            label=drawn.label,
+            color=drawn.color,
+            ls=drawn.linestyle,
+        )
     if radius is not None:
         ax.axvline(radius, color="k", ls=":", label="robot radius (collision)")
     if d_safe is not None:
@@ -176,8 +184,9 @@ def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: floa
     return fig
 
 
-def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target_radius: float = 0.5,
-                      instants: int = 5):  # fmt: skip
+def trajectory_figure(
+    robot: pd.DataFrame, obstacles: pd.DataFrame, target_radius: float = 0.5, instants: int = 5
+):
     """Every traced controller's path through the same crowd; obstacles at a few instants,
     fading.
 
@@ -200,8 +209,9 @@ def trajectory_figure(robot: pd.DataFrame, obstacles: pd.DataFrame, target_radiu
     for controller, rows in robot.groupby("controller"):
         rows = rows.sort_values("t")
         drawn = controller_style(controller)
-        ax.plot(rows["x"], rows["y"], color=drawn.color, ls=drawn.linestyle, lw=2,
-                label=drawn.label)  # fmt: skip
+        ax.plot(
+            rows["x"], rows["y"], color=drawn.color, ls=drawn.linestyle, lw=2, label=drawn.label
+        )
         ax.plot(rows["x"].iloc[-1], rows["y"].iloc[-1], "x", color=drawn.color)
     first_rows = robot.sort_values("t").iloc[0]
     target = (first_rows["target_x"], first_rows["target_y"])
@@ -240,8 +250,9 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     swept = swept_parameters(df)
     x = x or (swept[0] if swept else "controller")  # a swept parameter that the study has
     if x not in df.columns or df[x].isna().all():
-        raise ConfigError(f"x={x!r}: not a parameter of {study_dir} "
-                          f"(swept: {', '.join(swept) or 'none'})")  # fmt: skip
+        raise ConfigError(
+            f"x={x!r}: not a parameter of {study_dir} (swept: {', '.join(swept) or 'none'})"
+        )
     figures = {
         "rates": rates_figure(df, x),
         "efficiency": efficiency_figure(df[df.success], x),
@@ -257,9 +268,10 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
         obstacles = read_traces(study_dir, "obstacles")
         row = df[df.seed == seed].iloc[0]
         figures["trajectories"] = trajectory_figure(
-            robot[robot.seed == seed], obstacles[obstacles.seed == seed],
+            robot[robot.seed == seed],
+            obstacles[obstacles.seed == seed],
             target_radius=float(row["scenario.target_radius"]),
-        )  # fmt: skip
+        )
     else:
         log.warning("no traced episode run by both controllers: no trajectory figure")
     return save_figures(figures, study_dir, formats)
@@ -286,13 +298,23 @@ def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
     others = [c for c in table.columns[: table.columns.get_loc(by)] if c != x]
     for key, rows in table.groupby([by, *others], dropna=False):
         key = key if isinstance(key, tuple) else (key,)
-        label = ", ".join([f"{key[0]} - {rows['baseline'].iloc[0]}"] +
-                          [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)])  # fmt: skip
+        label = ", ".join(
+            [f"{key[0]} - {rows['baseline'].iloc[0]}"]
+            + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]
+        )
         rows = rows.sort_values(x)
-        err = [rows["success_diff"] - rows["success_diff_low"],
-               rows["success_diff_high"] - rows["success_diff"]]  # fmt: skip
-        ax.errorbar(rows[x].astype(str) if rows[x].dtype == object else rows[x],
-                    rows["success_diff"], yerr=err, capsize=3, marker="o", label=label)  # fmt: skip
+        err = [
+            rows["success_diff"] - rows["success_diff_low"],
+            rows["success_diff_high"] - rows["success_diff"],
+        ]
+        ax.errorbar(
+            rows[x].astype(str) if rows[x].dtype == object else rows[x],
+            rows["success_diff"],
+            yerr=err,
+            capsize=3,
+            marker="o",
+            label=label,
+        )
     ax.axhline(0.0, color="0.5", lw=0.8)
     ax.set_xlabel(x)
     ax.set_ylabel("success rate difference (paired)")

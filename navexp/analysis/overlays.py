@@ -28,8 +28,9 @@ def integrated_overlay(ax, view, step: int, pose) -> None:
     x, y, theta, tx, ty = pose
     ws, s, c = view.ws, view.cfg.sensor, view.cfg.controller
     desired, _, _ = integrated.desired_heading(view.params, view.setup, x, y, theta, tx, ty, ws)
-    integrated.blocked_headings(ws.ranges, s.range, s.fov, c.look_ahead, c.d_safe, ws.diff,
-                                ws.blocked)  # fmt: skip
+    integrated.blocked_headings(
+        ws.ranges, s.range, s.fov, c.look_ahead, c.d_safe, ws.diff, ws.blocked
+    )
     for a in theta + view.offsets[ws.blocked]:
         _ray(ax, x, y, a, c.look_ahead, color=BLOCKED, lw=0.4, alpha=0.3)
     if not math.isnan(desired):
@@ -42,8 +43,9 @@ def vo_overlay(ax, view, step: int, pose) -> None:
     cfg = view.cfg
     m = cfg.controller.candidates
     times = np.empty(m)
-    velocity_obstacle.candidate_times(view.params, view.setup, x, y, theta, view.seed, step,
-                                      view.ws, times)  # fmt: skip
+    velocity_obstacle.candidate_times(
+        view.params, view.setup, x, y, theta, view.seed, step, view.ws, times
+    )
     u_max, dt = cfg.robot.max_turn_rate, cfg.sim.dt
     length = cfg.robot.speed * cfg.controller.horizon  # where each candidate leads
     for j in range(m):

@@ -91,8 +91,9 @@ def compare_pairs(other: pd.DataFrame, base: pd.DataFrame) -> dict[str, float]:
     return out
 
 
-def paired_table(df: pd.DataFrame, baseline="vo", progress=None,
-                 by: str = "controller") -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+def paired_table(
+    df: pd.DataFrame, baseline="vo", progress=None, by: str = "controller"
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Paired statistics of every other value of ``by`` against ``baseline``, per sweep point.
 
     Parameters
@@ -123,12 +124,12 @@ def paired_table(df: pd.DataFrame, baseline="vo", progress=None,
     values = sorted(df[by].dropna().unique(), key=str)
     baseline = _as_value(baseline, values)
     if baseline not in values:
-        raise StudyError(f"baseline={baseline!r}: the study's {by} takes only "
-                         f"{', '.join(map(str, values))}")  # fmt: skip
+        raise StudyError(
+            f"baseline={baseline!r}: the study's {by} takes only {', '.join(map(str, values))}"
+        )
     others = [v for v in values if v != baseline]
     if not others:
-        raise StudyError(f"the study holds one {by} ({baseline}): a paired comparison "
-                         "needs two")  # fmt: skip
+        raise StudyError(f"the study holds one {by} ({baseline}): a paired comparison needs two")
     keys = point_columns(df, by)
     rows, unpaired = [], []
     for point, group in df.groupby(keys, dropna=False, sort=True):
@@ -139,15 +140,26 @@ def paired_table(df: pd.DataFrame, baseline="vo", progress=None,
             if mine.empty or base.empty:
                 missing = name if mine.empty else baseline
                 held = name if base.empty else baseline
-                unpaired.append({**point, by: held, "episodes": len(mine) or len(base),
-                                 "reason": f"no {missing} rows at this point"})  # fmt: skip
+                unpaired.append(
+                    {
+                        **point,
+                        by: held,
+                        "episodes": len(mine) or len(base),
+                        "reason": f"no {missing} rows at this point",
+                    }
+                )
                 continue
             stats_ = compare_pairs(mine, base)
             lost = len(mine) + len(base) - 2 * stats_["pairs"]
             if lost:
-                unpaired.append({**point, by: f"{name}/{baseline}", "episodes": lost,
-                                 "reason": "episodes without a partner (other seeds or "
-                                 "episodes)"})  # fmt: skip
+                unpaired.append(
+                    {
+                        **point,
+                        by: f"{name}/{baseline}",
+                        "episodes": lost,
+                        "reason": "episodes without a partner (other seeds or episodes)",
+                    }
+                )
             rows.append({**point, by: name, "baseline": baseline, **stats_})
         if progress is not None:
             progress(1)
@@ -170,9 +182,10 @@ def markdown(table: pd.DataFrame, unpaired: pd.DataFrame, digits: int = 4) -> st
         if f"{name}_diff" in table:
             show[f"{name}_diff"] = [
                 f"{d:+.{digits}f} [{lo:+.{digits}f}, {hi:+.{digits}f}]"
-                for d, lo, hi in table[[f"{name}_diff", f"{name}_diff_low",
-                                        f"{name}_diff_high"]].itertuples(index=False)
-            ]  # fmt: skip
+                for d, lo, hi in table[
+                    [f"{name}_diff", f"{name}_diff_low", f"{name}_diff_high"]
+                ].itertuples(index=False)
+            ]
     lines = [markdown_rows(show, digits)]
     if len(unpaired):
         lines += ["", "Without a partner:", "", markdown_rows(unpaired, digits)]

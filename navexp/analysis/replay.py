@@ -94,21 +94,26 @@ def locate(
         raise StudyError(f"episode={episode}: {'; '.join(stale)}; rerun its sweep to recompute")
     if not found:
         what = f" with {', '.join(f'{k}={v}' for k, v in where.items())}" if where else ""
-        raise StudyError(f"episode={episode}: not in {folder}{what} (its parts hold episodes "
-                         f"0-{largest})")  # fmt: skip
+        raise StudyError(
+            f"episode={episode}: not in {folder}{what} (its parts hold episodes 0-{largest})"
+        )
     points, runs = {}, {}
     for cfg, row, part in found:
         same = runs.setdefault(part_key(cfg), part)
         if same != part:
-            raise StudyError(f"{same} and {part}: both hold the same sweep point "
-                             f"({cfg.controller.name}); keep one of them")  # fmt: skip
+            raise StudyError(
+                f"{same} and {part}: both hold the same sweep point "
+                f"({cfg.controller.name}); keep one of them"
+            )
         flat = {k: v for k, v in flatten(cfg).items() if not k.startswith("controller")}
         points.setdefault(json.dumps(flat, sort_keys=True, default=str), []).append((cfg, row))
     if len(points) > 1:
         flats = [json.loads(k) for k in points]
         differ = sorted(k for k in flats[0] if len({json.dumps(f.get(k)) for f in flats}) > 1)
-        raise StudyError(f"episode={episode}: exists at {len(points)} sweep points of {folder}; "
-                         f"name one with {', '.join(differ)}")  # fmt: skip
+        raise StudyError(
+            f"episode={episode}: exists at {len(points)} sweep points of {folder}; "
+            f"name one with {', '.join(differ)}"
+        )
     return sorted(next(iter(points.values())), key=lambda run: run[0].controller.name)
 
 

@@ -8,8 +8,16 @@ import hashlib
 from navexp import registry
 from navexp.registry import PlotStyle
 
-SPARE_COLORS = ("tab:green", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:olive",
-                "tab:cyan", "tab:gray")  # fmt: skip
+SPARE_COLORS = (
+    "tab:green",
+    "tab:red",
+    "tab:purple",
+    "tab:brown",
+    "tab:pink",
+    "tab:olive",
+    "tab:cyan",
+    "tab:gray",
+)
 SPARE_LINESTYLES = ("-", "--", "-.", ":")
 SPARE_MARKERS = ("o", "s", "^", "v", "D", "P", "X", "*")
 

@@ -37,13 +37,25 @@ def bench_config(
         controller=ctrl,
         scenario=ScenarioConfig(density=obstacles / AREA),
         sensor=SensorConfig(beams=beams),
-        sim=SimConfig(episodes=episodes, max_time=max_time, stop_on_collision=False,
-                      chunk_size=episodes, progress=False),
-    )  # fmt: skip
+        sim=SimConfig(
+            episodes=episodes,
+            max_time=max_time,
+            stop_on_collision=False,
+            chunk_size=episodes,
+            progress=False,
+        ),
+    )
 
 
-def throughput(controller: str, obstacles: int, beams: int, threads: int, episodes: int,
-               max_time: float = 30.0, repeats: int = 5) -> dict:  # fmt: skip
+def throughput(
+    controller: str,
+    obstacles: int,
+    beams: int,
+    threads: int,
+    episodes: int,
+    max_time: float = 30.0,
+    repeats: int = 5,
+) -> dict:
     """Best-of-``repeats`` kernel throughput on one chunk of ``episodes`` episodes."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
     scenario = scenario_of(cfg)
@@ -63,15 +75,23 @@ def throughput(controller: str, obstacles: int, beams: int, threads: int, episod
         best = min(best, time.perf_counter() - t0)
     steps = float(metrics[:, R.M_STEPS].sum())
     return {
-        "controller": controller, "obstacles": obstacles, "beams": beams, "threads": threads,
-        "episodes": episodes, "steps": steps, "run_s": best,
-        "steps_per_s": steps / best, "steps_per_s_per_thread": steps / best / threads,
-        "episodes_per_s": episodes / best, "sample_s": sample_s,
-    }  # fmt: skip
+        "controller": controller,
+        "obstacles": obstacles,
+        "beams": beams,
+        "threads": threads,
+        "episodes": episodes,
+        "steps": steps,
+        "run_s": best,
+        "steps_per_s": steps / best,
+        "steps_per_s_per_thread": steps / best / threads,
+        "episodes_per_s": episodes / best,
+        "sample_s": sample_s,
+    }
 
 
-def numpy_reference_speed(controller: str, obstacles: int, beams: int, episodes: int = 2,
-                          max_time: float = 10.0) -> dict:  # fmt: skip
+def numpy_reference_speed(
+    controller: str, obstacles: int, beams: int, episodes: int = 2, max_time: float = 10.0
+) -> dict:
     """Robot-steps per second of :func:`navexp.reference.run_episode` (plain NumPy)."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
     scenario = scenario_of(cfg)
@@ -80,8 +100,13 @@ def numpy_reference_speed(controller: str, obstacles: int, beams: int, episodes:
         sample = scenario.sample(np.random.default_rng(i))
         steps += reference.run_episode(cfg, sample, scenario.bounds)["steps"]
     elapsed = time.perf_counter() - t0
-    return {"controller": controller, "obstacles": obstacles, "beams": beams,
-            "steps": steps, "steps_per_s": steps / elapsed}  # fmt: skip
+    return {
+        "controller": controller,
+        "obstacles": obstacles,
+        "beams": beams,
+        "steps": steps,
+        "steps_per_s": steps / elapsed,
+    }
 
 
 _COMPILE_PROBE = """
@@ -110,8 +135,13 @@ def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
     runs = []
     for _ in range(2):
-        out = subprocess.run([sys.executable, "-c", _COMPILE_PROBE, *controllers], env=env, capture_output=True,
-                             text=True, check=True)  # fmt: skip
+        out = subprocess.run(
+            [sys.executable, "-c", _COMPILE_PROBE, *controllers],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
     return runs[0], runs[1]
 
@@ -133,13 +163,20 @@ print(json.dumps({"wall_s": time.perf_counter() - t0, "episodes": len(df),
 def study_config(controller: str, obstacles: int, episodes: int) -> Config:
     """A study point as users run it: default crowd settings, 100 s max time."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
-    return Config(controller=ctrl, scenario=ScenarioConfig(density=obstacles / AREA),
-                  sim=SimConfig(episodes=episodes, progress=False))  # fmt: skip
+    return Config(
+        controller=ctrl,
+        scenario=ScenarioConfig(density=obstacles / AREA),
+        sim=SimConfig(episodes=episodes, progress=False),
+    )
 
 
 def study_point(controller: str, obstacles: int, episodes: int) -> dict:
     """Wall time and peak memory of ``run_batch`` on one study point, in a fresh process."""
-    out = subprocess.run([sys.executable, "-c", _STUDY_PROBE, controller, str(obstacles), str(episodes)],
-                         capture_output=True, text=True, check=True)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", _STUDY_PROBE, controller, str(obstacles), str(episodes)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     rec = json.loads(out.stdout.strip().splitlines()[-1])
     return {"controller": controller, "obstacles": obstacles, **rec}

@@ -43,8 +43,9 @@ STEPS = 250  # 25 s of CrowdNav's crossing at dt = 0.1 s
 def crossing_config(model: str, agents: int) -> Config:
     """CrowdNav's circle crossing with ``agents`` humans; the circle grows with the crowd
     (radius ``max(4, agents / 4)`` m) so that the starts fit."""
-    scenario = CrossingScenarioConfig(crowd_model=model, humans=agents,
-                                      circle_radius=max(4.0, agents / 4.0))  # fmt: skip
+    scenario = CrossingScenarioConfig(
+        crowd_model=model, humans=agents, circle_radius=max(4.0, agents / 4.0)
+    )
     return Config(scenario=scenario, sim=SimConfig(max_time=STEPS * 0.1, progress=False))
 
 
@@ -78,9 +79,15 @@ def pyrvo_rate(agents: int, episodes: int) -> float | None:
     c, dt, spent = cfg.scenario, cfg.sim.dt, 0.0
     for e in range(episodes):
         a = scenario.sample(np.random.default_rng(e)).agents
-        sim = pyrvo.RVOSimulator(dt, c.orca_neighbor_dist, c.orca_max_neighbors,
-                                 c.orca_time_horizon, c.orca_time_horizon, c.human_radius,
-                                 c.human_speed)  # fmt: skip
+        sim = pyrvo.RVOSimulator(
+            dt,
+            c.orca_neighbor_dist,
+            c.orca_max_neighbors,
+            c.orca_time_horizon,
+            c.orca_time_horizon,
+            c.human_radius,
+            c.human_speed,
+        )
         for row in a:
             sim.add_agent((row[R.G_X], row[R.G_Y]))
         goals = a[:, [R.G_GOAL_X, R.G_GOAL_Y]]
@@ -120,9 +127,17 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
     """Robot-steps per second of the episode kernel in circle crossing with ``humans`` ORCA
     humans (1 thread; episodes run on through collisions, to the 25 s limit)."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
-    cfg = replace(crossing_config("orca", humans), controller=ctrl,
-                  sim=SimConfig(max_time=25.0, stop_on_collision=False, chunk_size=episodes,
-                                episodes=episodes, progress=False))  # fmt: skip
+    cfg = replace(
+        crossing_config("orca", humans),
+        controller=ctrl,
+        sim=SimConfig(
+            max_time=25.0,
+            stop_on_collision=False,
+            chunk_size=episodes,
+            episodes=episodes,
+            progress=False,
+        ),
+    )
     scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
@@ -152,12 +167,25 @@ def crowd_records(agent_counts: list[int], progress=print) -> list[dict]:
                 ref = pyrvo_rate(n, max(1, episodes // 4))
             else:
                 ref = pysocialforce_rate(n, max(20, 2000 // n))
-            records.append({"model": model, "agents": n, "reference": reference,
-                            "navexp_agent_steps_per_s": ours,
-                            "reference_agent_steps_per_s": ref})  # fmt: skip
+            records.append(
+                {
+                    "model": model,
+                    "agents": n,
+                    "reference": reference,
+                    "navexp_agent_steps_per_s": ours,
+                    "reference_agent_steps_per_s": ref,
+                }
+            )
             progress(records[-1])
     for controller in registry.CONTROLLERS:
-        records.append({"controller": controller, "scenario": "circle_crossing", "humans": 5,
-                        "crowd_model": "orca", "robot_steps_per_s": robot_rate(controller)})  # fmt: skip
+        records.append(
+            {
+                "controller": controller,
+                "scenario": "circle_crossing",
+                "humans": 5,
+                "crowd_model": "orca",
+                "robot_steps_per_s": robot_rate(controller),
+            }
+        )
         progress(records[-1])
     return records

@@ -158,8 +158,9 @@ def check_writable(study_dir: str) -> None:
         with tempfile.NamedTemporaryFile(dir=existing, prefix=".navexp-writable-"):
             pass
     except OSError as err:
-        raise ConfigError(f"study_dir={study_dir!r}: {existing} is not writable "
-                            f"({err.strerror or err})") from None  # fmt: skip
+        raise ConfigError(
+            f"study_dir={study_dir!r}: {existing} is not writable ({err.strerror or err})"
+        ) from None
 
 
 def check_feasible(cfg: C.Config) -> None:
@@ -175,10 +176,13 @@ def check_feasible(cfg: C.Config) -> None:
 def check_launcher(launcher: DictConfig) -> None:
     """Raise :class:`ConfigError` for a joblib ``n_jobs`` that joblib would refuse later."""
     n_jobs = launcher.get("n_jobs", 1) if "joblib" in str(launcher.get("_target_", "")) else 1
-    if n_jobs is not None and (isinstance(n_jobs, bool) or not isinstance(n_jobs, int)
-                               or n_jobs == 0):  # fmt: skip
-        raise ConfigError(f"hydra.launcher.n_jobs={n_jobs!r}: must be a whole number of jobs, "
-                            "not 0 (-1: one per core)")  # fmt: skip
+    if n_jobs is not None and (
+        isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0
+    ):
+        raise ConfigError(
+            f"hydra.launcher.n_jobs={n_jobs!r}: must be a whole number of jobs, "
+            "not 0 (-1: one per core)"
+        )
 
 
 def same_points_once(configs: list[C.Config], jobs: list[list[str]]) -> list[C.Config]:
@@ -189,8 +193,11 @@ def same_points_once(configs: list[C.Config], jobs: list[list[str]]) -> list[C.C
     for i, run in enumerate(configs):
         j = first.setdefault(part_key(run), i)
         if j != i:
-            print(f"navexp: sweep points '{' '.join(jobs[j])}' and '{' '.join(jobs[i])}' are "
-                  "the same point (one part): it is computed once", flush=True)  # fmt: skip
+            print(
+                f"navexp: sweep points '{' '.join(jobs[j])}' and '{' '.join(jobs[i])}' are "
+                "the same point (one part): it is computed once",
+                flush=True,
+            )
     return [configs[i] for i in sorted(first.values())]
 
 
@@ -207,11 +214,22 @@ def announce(configs: list[C.Config]) -> None:
     """Say how many sweep points are complete (skipped), and what the others need."""
     counts = collections.Counter(point_status(c) for c in configs)
     done = counts["complete"]
-    details = [f"{counts[k]} {label}" for k, label in (("short", "to extend"), ("stale", "stale"),
-               ("damaged", "damaged"), ("traces", "to trace")) if counts[k]]  # fmt: skip
+    details = [
+        f"{counts[k]} {label}"
+        for k, label in (
+            ("short", "to extend"),
+            ("stale", "stale"),
+            ("damaged", "damaged"),
+            ("traces", "to trace"),
+        )
+        if counts[k]
+    ]
     extra = f" ({', '.join(details)})" if details else ""
-    print(f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; "
-          f"{len(configs) - done} to run{extra}", flush=True)  # fmt: skip
+    print(
+        f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; "
+        f"{len(configs) - done} to run{extra}",
+        flush=True,
+    )
 
 
 def is_multirun() -> bool:
@@ -279,8 +297,11 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
     configs = same_points_once(configs, jobs)
     if args.multirun and on_cluster:
         folders = sorted({run.study_dir for run in configs})
-        print(f"navexp: study_dir {', '.join(folders)}: every SLURM node must see it (a shared "
-              "filesystem); relative paths mean the folder this command started in", flush=True)  # fmt: skip
+        print(
+            f"navexp: study_dir {', '.join(folders)}: every SLURM node must see it (a shared "
+            "filesystem); relative paths mean the folder this command started in",
+            flush=True,
+        )
     announce(configs)
     return configs
 
@@ -344,8 +365,11 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
         return EXIT_BAD_CONFIG
     except KeyboardInterrupt as err:
         why = f" ({err})" if str(err) else ""
-        print(f"navexp: interrupted{why}: complete parts are kept, nothing is half-written; "
-              "run the same command again to finish what is missing", file=sys.stderr)  # fmt: skip
+        print(
+            f"navexp: interrupted{why}: complete parts are kept, nothing is half-written; "
+            "run the same command again to finish what is missing",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     return 0
 

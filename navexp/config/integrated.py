@@ -31,7 +31,10 @@ class IntegratedControllerConfig(ConfigGroup):
         rng = run.sensor.range
         bounds("controller", self, look_ahead="> 0")
         require(
-            self.look_ahead <= rng, "controller.look_ahead", self.look_ahead, f"<= sensor.range ({rng})"
+            self.look_ahead <= rng,
+            "controller.look_ahead",
+            self.look_ahead,
+            f"<= sensor.range ({rng})",
         )
         require(self.gain is None or self.gain > 0, "controller.gain", self.gain, "> 0 or null")
         require(

@@ -62,10 +62,21 @@ class CrowdModelKeys(ConfigGroup):
         bounds("scenario", self, orca_time_horizon="> 0", orca_safety_space=">= 0")
         # the force terms stay finite (no overflow to a frozen or NaN crowd) within these
         most = f"<= {SF_MAX_FACTOR:g}"
-        bounds("scenario", self, sf_relaxation_time=f">= {SF_MIN_RELAXATION:g}",
-               sf_social_factor=(">= 0", most), sf_lambda_importance=(">= 0", most))  # fmt: skip
-        bounds("scenario", self, sf_gamma="> 0", sf_n="> 0", sf_n_prime="> 0",
-               sf_obstacle_factor=(">= 0", most))  # fmt: skip
+        bounds(
+            "scenario",
+            self,
+            sf_relaxation_time=f">= {SF_MIN_RELAXATION:g}",
+            sf_social_factor=(">= 0", most),
+            sf_lambda_importance=(">= 0", most),
+        )
+        bounds(
+            "scenario",
+            self,
+            sf_gamma="> 0",
+            sf_n="> 0",
+            sf_n_prime="> 0",
+            sf_obstacle_factor=(">= 0", most),
+        )
         bounds("scenario", self, sf_obstacle_sigma="> 0", sf_obstacle_threshold=">= 0")
         bounds("scenario", self, sf_max_speed_multiplier="> 0")
 
@@ -106,19 +117,26 @@ class ScenarioConfig(CrowdModelKeys):
         bounds("scenario", self, obstacle_speed_max=">= 0", radius_min="> 0")
         require_order("scenario", "radius_min", "radius_max", self)
         bounds("scenario", self, length="> 0", width="> 0")
-        require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls,
-                f"one of {WALL_LAYOUTS}")  # fmt: skip
+        require(self.walls in WALL_LAYOUTS, "scenario.walls", self.walls, f"one of {WALL_LAYOUTS}")
         bounds("scenario", self, group_size_min=">= 1")
         require_order("scenario", "group_size_min", "group_size_max", self)
         bounds("scenario", self, group_spread=">= 0", jitter_amplitude=">= 0")
         self.check_crowd_model()
-        require(self.walls == "none" or self.crowd_model != "orca", "scenario.walls", self.walls,
-                "none with crowd_model=orca (RVO2's static obstacles are not modelled)")  # fmt: skip
+        require(
+            self.walls == "none" or self.crowd_model != "orca",
+            "scenario.walls",
+            self.walls,
+            "none with crowd_model=orca (RVO2's static obstacles are not modelled)",
+        )
         least = self.radius_max / SF_MAX_WALL_EXPONENT  # exp(radius / sigma) stays finite
-        require(self.walls == "none" or self.crowd_model != "social_force"
-                or self.sf_obstacle_sigma >= least, "scenario.sf_obstacle_sigma",
-                self.sf_obstacle_sigma, f">= scenario.radius_max / {SF_MAX_WALL_EXPONENT} "
-                f"({least:.3g}) with walls")  # fmt: skip
+        require(
+            self.walls == "none"
+            or self.crowd_model != "social_force"
+            or self.sf_obstacle_sigma >= least,
+            "scenario.sf_obstacle_sigma",
+            self.sf_obstacle_sigma,
+            f">= scenario.radius_max / {SF_MAX_WALL_EXPONENT} ({least:.3g}) with walls",
+        )
 
 
 @dataclass(frozen=True)
@@ -140,10 +158,18 @@ class PedestrianScenarioConfig(CrowdModelKeys):
 
     def check(self, run: Any) -> None:
         bounds("scenario", self, target_radius="> 0")
-        require(self.data_file is None or self.data_file.strip() != "", "scenario.data_file",
-                self.data_file, "a file's path, or null for scenario.dataset")  # fmt: skip
-        require(self.data_file is not None or self.dataset in DATASET_FILES, "scenario.dataset",
-                self.dataset, f"one of {tuple(DATASET_FILES)}")  # fmt: skip
+        require(
+            self.data_file is None or self.data_file.strip() != "",
+            "scenario.data_file",
+            self.data_file,
+            "a file's path, or null for scenario.dataset",
+        )
+        require(
+            self.data_file is not None or self.dataset in DATASET_FILES,
+            "scenario.dataset",
+            self.dataset,
+            f"one of {tuple(DATASET_FILES)}",
+        )
         bounds(
             "scenario", self, pedestrian_radius="> 0", min_distance="> 0", start_clearance=">= 0"
         )

@@ -25,6 +25,7 @@ beams, 1 thread): see the closing note of the exact-events change.
 
 import math
 
+from navexp.kernels.binding import unbound
 from navexp.kernels.dubins import dubins_step
 from navexp.kernels.geometry import nearest_on_segment, point_segment_distance, wrap_angle
 from navexp.kernels.jit import jit
@@ -34,12 +35,16 @@ FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its pos
 MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
 
 
+# the crowd model's hooks the templates below call (bound by episode.contact_kernels)
+crowd_disc_at = crowd_speed_bound = unbound
+
+
 def _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau):
     """The gap (m) between the robot and obstacle ``i`` (discs first, then walls)
     ``tau`` s into the period that began at ``t``; ``inf`` for an absent disc."""
     xr, yr, _ = dubins_step(x, y, theta, u, speed, tau)
     if i < obs.count:
-        cx, cy, r = crowd_disc_at(state, obs, i, t + tau)  # noqa: F821
+        cx, cy, r = crowd_disc_at(state, obs, i, t + tau)
         return math.hypot(xr - cx, yr - cy) - r - radius if r > 0.0 else math.inf
     w = obs.walls[i - obs.count]
     return point_segment_distance(xr, yr, w[0], w[1], w[2], w[3]) - radius
@@ -98,7 +103,7 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
             gap0 = math.hypot(obs.x[i] - x, obs.y[i] - y) - obs.radius[i] - radius
             if gap0 > reach:
                 continue
-            lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)  # noqa: F821
+            lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)
         else:
             w = obs.walls[i - obs.count]
             gap0 = point_segment_distance(x, y, w[0], w[1], w[2], w[3]) - radius
@@ -135,9 +140,9 @@ def _attribute_contact(state, obs, hit, x, y, theta, u, speed, t, tau):
         w = obs.walls[hit - obs.count]
         cx, cy = nearest_on_segment(rx, ry, w[0], w[1], w[2], w[3])
         return closing(rx, ry, heading, speed, cx, cy, 0.0, 0.0)
-    cx, cy, _ = crowd_disc_at(state, obs, hit, t + tau)  # noqa: F821
+    cx, cy, _ = crowd_disc_at(state, obs, hit, t + tau)
     h = FINITE_DIFFERENCE if tau >= FINITE_DIFFERENCE else -FINITE_DIFFERENCE
-    bx, by, _ = crowd_disc_at(state, obs, hit, t + tau - h)  # noqa: F821
+    bx, by, _ = crowd_disc_at(state, obs, hit, t + tau - h)
     return closing(rx, ry, heading, speed, cx, cy, (cx - bx) / h, (cy - by) / h)
 
 

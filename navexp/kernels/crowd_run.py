@@ -13,22 +13,41 @@ import functools
 import math
 import types
 
-from navexp.kernels.episode import _bind
+from navexp.kernels.binding import bind, unbound
 from navexp.kernels.jit import jit
 from navexp.kernels.records import CrowdInputs
 
+# the crowd model's hooks the template calls (bound by crowd_kernel)
+crowd_start = crowd_place = crowd_react = crowd_advance = unbound
 
-def _run_crowd(setups, anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y,
-               t0, agents, seeds, robot_poses, steps, out):  # fmt: skip
+
+def _run_crowd(
+    setups,
+    anchors,
+    discs,
+    disc_group,
+    walls,
+    wall_discs,
+    counts,
+    track_x,
+    track_y,
+    t0,
+    agents,
+    seeds,
+    robot_poses,
+    steps,
+    out,
+):
     """Template: ``crowd_start``, ``crowd_place``, ``crowd_react``, ``crowd_advance`` are bound."""
     setup = setups[0]
     dt = setup.sim.dt
-    crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
-                        track_y, t0, agents)  # fmt: skip
+    crowd = CrowdInputs(
+        anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
+    )
     for e in range(seeds.shape[0]):
-        obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+        obs, state = crowd_start(crowd, setup, e, seeds[e])
         for step in range(steps + 1):
-            crowd_place(state, obs, step * dt)  # noqa: F821
+            crowd_place(state, obs, step * dt)
             if step < out.shape[1]:
                 for i in range(obs.count):
                     present = obs.radius[i] > 0.0
@@ -37,8 +56,8 @@ def _run_crowd(setups, anchors, discs, disc_group, walls, wall_discs, counts, tr
             if step == steps:
                 break
             x, y, theta = robot_poses[e, step, 0], robot_poses[e, step, 1], robot_poses[e, step, 2]
-            crowd_react(state, obs, setup, x, y, theta)  # noqa: F821
-            crowd_advance(state, dt)  # noqa: F821
+            crowd_react(state, obs, setup, x, y, theta)
+            crowd_advance(state, dt)
 
 
 @functools.cache
@@ -52,4 +71,4 @@ def crowd_kernel(crowd_model: types.ModuleType):
         crowd_react=crowd_model.react,
         crowd_advance=crowd_model.advance,
     )
-    return jit(_bind(_run_crowd, bound, f"run_crowd_{short}"))
+    return jit(bind(_run_crowd, bound, f"run_crowd_{short}"))

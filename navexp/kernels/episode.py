@@ -26,6 +26,7 @@ import numpy as np
 from numba import prange
 
 from navexp.kernels import contact
+from navexp.kernels.binding import bind, unbound
 from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
@@ -59,10 +60,35 @@ from navexp.kernels.records import (
 from navexp.kernels.sensing import clearance
 from navexp.kernels.separation import crowd_separation, group_leads
 
+# the hooks the templates below call, bound per controller and crowd model (episode_kernel)
+controller_workspace = controller_observe = controller_decide = unbound
+crowd_start = crowd_place = crowd_react = crowd_advance = crowd_max_speed = unbound
+crowd_separation_tracked = unbound  # a constant: does the crowd model track its separation
+first_contact = attribute_contact = run_episode = unbound
 
-def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls, wall_discs,
-                  counts, track_x, track_y, t0, agents, poses, seeds, outcome, metrics,
-                  trace_robot, trace_obstacles, abort):  # fmt: skip
+
+def _run_episodes(
+    setups,
+    all_params,
+    offsets,
+    anchors,
+    discs,
+    disc_group,
+    walls,
+    wall_discs,
+    counts,
+    track_x,
+    track_y,
+    t0,
+    agents,
+    poses,
+    seeds,
+    outcome,
+    metrics,
+    trace_robot,
+    trace_obstacles,
+    abort,
+):
     """Template of the batch kernel: every episode in parallel (``run_episode`` is bound).
 
     Only arrays cross into the ``prange`` region (numba passes no tuples there):
@@ -73,14 +99,58 @@ def _run_episodes(setups, all_params, offsets, anchors, discs, disc_group, walls
     beam_cos = np.cos(offsets)  # once per batch: per episode it cost 12% of the speed
     beam_sin = np.sin(offsets)
     for e in prange(seeds.shape[0]):
-        run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs,  # noqa: F821
-                    disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents, poses,
-                    seeds, outcome, metrics, trace_robot, trace_obstacles, abort)  # fmt: skip
+        run_episode(
+            e,
+            setups,
+            all_params,
+            offsets,
+            beam_cos,
+            beam_sin,
+            anchors,
+            discs,
+            disc_group,
+            walls,
+            wall_discs,
+            counts,
+            track_x,
+            track_y,
+            t0,
+            agents,
+            poses,
+            seeds,
+            outcome,
+            metrics,
+            trace_robot,
+            trace_obstacles,
+            abort,
+        )
 
 
-def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, discs, disc_group,
-                 walls, wall_discs, counts, track_x, track_y, t0, agents, poses, seeds, outcome,
-                 metrics, trace_robot, trace_obstacles, abort):  # fmt: skip
+def _run_episode(
+    e,
+    setups,
+    all_params,
+    offsets,
+    beam_cos,
+    beam_sin,
+    anchors,
+    discs,
+    disc_group,
+    walls,
+    wall_discs,
+    counts,
+    track_x,
+    track_y,
+    t0,
+    agents,
+    poses,
+    seeds,
+    outcome,
+    metrics,
+    trace_robot,
+    trace_obstacles,
+    abort,
+):
     """Template of one episode; ``controller_*`` and ``crowd_*`` are bound per kernel.
 
     A serial function of its own, so that numba's parallel transforms leave the
@@ -96,12 +166,13 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     stop = setup.sim.stop_on_collision
     target_r = setup.world.target_radius
     d_safe = params.d_safe
-    crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
-                        track_y, t0, agents)  # fmt: skip
+    crowd = CrowdInputs(
+        anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
+    )
     seed = seeds[e]
-    obs, state = crowd_start(crowd, setup, e, seed)  # noqa: F821
-    ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)  # noqa: F821
-    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seed)
+    ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)
+    speed_cap = crowd_max_speed(state, obs)
     x = poses[e, S_X]
     y = poses[e, S_Y]
     theta = poses[e, S_THETA]
@@ -114,7 +185,7 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     sum_abs_u = 0.0
     steps = 0
     reached = False  # the last period's path entered the target
-    tracked = obs.count if crowd_separation_tracked else 0  # noqa: F821
+    tracked = obs.count if crowd_separation_tracked else 0
     last_touch = np.full((tracked, tracked), -2, dtype=np.int32)
     order = np.arange(tracked)  # discs by x, kept across samples (crowd_separation)
     lead = group_leads(obs)
@@ -125,9 +196,9 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
         if abort[0] != 0:  # the caller was interrupted: these outputs are discarded
             break
         t = step * dt
-        crowd_place(state, obs, t)  # noqa: F821
+        crowd_place(state, obs, t)
         d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
-        if crowd_separation_tracked:  # noqa: F821 (a constant of the crowd model)
+        if crowd_separation_tracked:  # a constant of the crowd model
             sep, begun = crowd_separation(obs, last_touch, step, order, lead)
             crowd_min_sep = min(crowd_min_sep, sep)
             crowd_contacts += begun
@@ -159,30 +230,30 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
             break
         if d < d_safe:
             unsafe += 1
-        controller_observe(params, setup, x, y, theta, obs, seed, step, ws)  # noqa: F821
-        u = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)  # noqa: F821
-        crowd_react(state, obs, setup, x, y, theta)  # noqa: F821
+        controller_observe(params, setup, x, y, theta, obs, seed, step, ws)
+        u = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)
+        crowd_react(state, obs, setup, x, y, theta)
         if e < n_traced:
             trace_robot[e, step, T_U] = u
         sum_abs_u += abs(u)
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-        touch, touch_clear, hit = first_contact(  # noqa: F821
+        touch, touch_clear, hit = first_contact(
             state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap
         )
         if touch <= dt and (
             not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
         ):
             if not collided:
-                blame = attribute_contact(state, obs, hit, x, y, theta, u, speed, t, touch)  # noqa: F821
+                blame = attribute_contact(state, obs, hit, x, y, theta, u, speed, t, touch)
             collided = True  # touched an obstacle between samples, before any target entry
             reached = False
             min_clear = min(min_clear, touch_clear)
             if stop:
                 break
         x, y, theta = x1, y1, theta1
-        crowd_advance(state, dt)  # noqa: F821
+        crowd_advance(state, dt)
     if collided:
         result = OUTCOME_COLLISION
     outcome[e] = result
@@ -193,7 +264,7 @@ def _run_episode(e, setups, all_params, offsets, beam_cos, beam_sin, anchors, di
     metrics[e, M_UNSAFE_TIME] = unsafe * dt
     metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
     metrics[e, M_CROWD_MIN_SEPARATION] = crowd_min_sep if crowd_min_sep < math.inf else math.nan
-    metrics[e, M_CROWD_COLLISIONS] = crowd_contacts if crowd_separation_tracked else math.nan  # noqa: F821
+    metrics[e, M_CROWD_COLLISIONS] = crowd_contacts if crowd_separation_tracked else math.nan
     metrics[e, M_CONTACT_BEARING] = blame[0] if collided else math.nan
     metrics[e, M_OBSTACLE_CLOSING_SPEED] = blame[1] if collided else math.nan
     metrics[e, M_ROBOT_CLOSING_SPEED] = blame[2] if collided else math.nan
@@ -248,8 +319,8 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         crowd_separation_tracked=crowd_model.SEPARATION_TRACKED,
         crowd_max_speed=crowd_model.max_speed,
     )
-    episode = jit(_bind(_run_episode, bound, f"{name}_one"))
-    return jit_parallel(_bind(_run_episodes, dict(bound, run_episode=episode), name))
+    episode = jit(bind(_run_episode, bound, f"{name}_one"))
+    return jit_parallel(bind(_run_episodes, dict(bound, run_episode=episode), name))
 
 
 @functools.cache
@@ -257,17 +328,14 @@ def contact_kernels(crowd_model: types.ModuleType):
     """The exact-contact templates of :mod:`navexp.kernels.contact` bound to a crowd
     model's ``disc_at`` and ``speed_bound``: ``(first_contact, attribute_contact)``."""
     short = crowd_model.__name__.rsplit(".", 1)[-1]
-    touching = dict(vars(contact), crowd_disc_at=crowd_model.disc_at,
-                    crowd_speed_bound=crowd_model.speed_bound)  # fmt: skip
-    for template in (contact._gap, contact._contact_with, contact._first_contact,
-                     contact._attribute_contact):  # fmt: skip
-        touching[template.__name__] = jit(_bind(template, touching, f"{template.__name__}_{short}"))
+    touching = dict(
+        vars(contact), crowd_disc_at=crowd_model.disc_at, crowd_speed_bound=crowd_model.speed_bound
+    )
+    for template in (
+        contact._gap,
+        contact._contact_with,
+        contact._first_contact,
+        contact._attribute_contact,
+    ):
+        touching[template.__name__] = jit(bind(template, touching, f"{template.__name__}_{short}"))
     return touching["_first_contact"], touching["_attribute_contact"]
-
-
-def _bind(template, globals_: dict, name: str) -> types.FunctionType:
-    """A copy of ``template`` whose globals are ``globals_`` (numba compiles and caches it
-    under ``name``, in this file's cache)."""
-    func = types.FunctionType(template.__code__, globals_, name)
-    func.__qualname__ = name
-    return func

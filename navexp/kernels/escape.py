@@ -24,22 +24,28 @@ touches nothing can circle for ever (:func:`circle_clear`, exact).
 
 ``escape_kernel(crowd_model)`` binds the crowd model and its exact-contact kernels
 (:func:`navexp.kernels.episode.contact_kernels`, the episode loop's own). It is not part
-of the episode loop: no row depends on it (``navexp.study.store.FORENSIC_KERNELS``).
+of the episode loop: no row depends on it (no part's fingerprint covers it: :mod:`navexp.study.fingerprint`).
 """
 
 import functools
-import math
 import types
 
 import numpy as np
 from numba import prange
 
+from navexp.kernels.binding import bind, unbound
 from navexp.kernels.dubins import dubins_step, first_entry
-from navexp.kernels.episode import _bind, contact_kernels
-from navexp.kernels.geometry import point_segment_distance
+from navexp.kernels.episode import contact_kernels
+from navexp.kernels.escape_geometry import (
+    cell_keys,
+    circling_clear,
+    clear_at,
+    merge_cells,
+    nearest_obstacle,
+    surface_distance,
+)
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import S_TARGET_X, S_TARGET_Y, T_THETA, T_U, T_X, T_Y, CrowdInputs
-from navexp.kernels.sensing import clearance
 
 # columns of the search's output (E, N_ESCAPE)
 X_ESCAPED = 0  # 1: an escape exists from the reference state; 0: none found
@@ -56,109 +62,67 @@ N_ESCAPE = 9
 FATE_MOVED, FATE_CONTACT, FATE_TARGET = 0, 1, 2  # what one period does to a searched state
 PROBE_SWITCHES = np.array([1, 3, 6, 10, 15, 1_000_000])  # periods before a probe's second control
 
-CELL_KEY_BITS = 20  # per cell coordinate: exact keys while |x| / cell_xy < 2**19
+
+# the hooks the templates below call, bound per crowd model (escape_kernel)
+crowd_start = crowd_place = crowd_react = crowd_advance = crowd_max_speed = unbound
+first_contact = period_fate = escapes_from = search_episode = unbound
 
 
-@jit
-def circle_clear(obs, x, y, theta, turn_radius, left, radius):
-    """Whether the full turning circle from ``(x, y, theta)`` (to the left or right, of
-    ``turn_radius``) keeps a robot of ``radius`` clear of the obstacles as placed.
-
-    Exact: a disc of radius ``r`` at distance ``d`` from the circle's centre is touched
-    iff ``|d - turn_radius| <= r + radius``; a wall iff the range of its points'
-    distances from the centre, ``[nearest, farther end]``, meets
-    ``[turn_radius - radius, turn_radius + radius]``.
-    """
-    sign = 1.0 if left else -1.0
-    cx = x - sign * turn_radius * math.sin(theta)
-    cy = y + sign * turn_radius * math.cos(theta)
-    for i in range(obs.count):
-        r = obs.radius[i]
-        if r > 0.0 and abs(math.hypot(obs.x[i] - cx, obs.y[i] - cy) - turn_radius) <= r + radius:
-            return False
-    for w in range(obs.n_walls):
-        x0, y0, x1, y1 = obs.walls[w, 0], obs.walls[w, 1], obs.walls[w, 2], obs.walls[w, 3]
-        near = point_segment_distance(cx, cy, x0, y0, x1, y1)
-        far = max(math.hypot(x0 - cx, y0 - cy), math.hypot(x1 - cx, y1 - cy))
-        if near <= turn_radius + radius and far >= turn_radius - radius:
-            return False
-    return True
-
-
-@jit
-def surface_distance(obs, i, x, y):
-    """Distance (m) from ``(x, y)`` to obstacle ``i``'s surface (discs, then walls);
-    ``inf`` for an absent disc."""
-    if i < obs.count:
-        r = obs.radius[i]
-        return math.hypot(obs.x[i] - x, obs.y[i] - y) - r if r > 0.0 else math.inf
-    w = obs.walls[i - obs.count]
-    return point_segment_distance(x, y, w[0], w[1], w[2], w[3])
-
-
-@jit
-def nearest_obstacle(obs, x, y):
-    """Index of the obstacle whose surface is nearest ``(x, y)`` (discs, then walls)."""
-    best, hit = math.inf, -1
-    for i in range(obs.count + obs.n_walls):
-        d = surface_distance(obs, i, x, y)
-        if d < best:
-            best, hit = d, i
-    return hit
-
-
-@jit
-def cell_keys(xs, ys, ths, n, cell_xy, cell_theta):
-    """One int64 per state of the first ``n``: its cell ``(x, y, theta)``, packed."""
-    keys = np.empty(n, dtype=np.int64)
-    half = 1 << (CELL_KEY_BITS - 1)
-    mask = (1 << CELL_KEY_BITS) - 1
-    for s in range(n):
-        ix = (int(math.floor(xs[s] / cell_xy)) + half) & mask
-        iy = (int(math.floor(ys[s] / cell_xy)) + half) & mask
-        ih = int(math.floor((ths[s] + math.pi) / cell_theta)) & mask
-        keys[s] = (ix << (2 * CELL_KEY_BITS)) | (iy << CELL_KEY_BITS) | ih
-    return keys
-
-
-@jit
-def merge_cells(xs, ys, ths, n, cell_xy, cell_theta, out_x, out_y, out_th):
-    """Keep one state per cell of the first ``n`` states (the first in cell order) in
-    ``out_*``; returns how many were kept."""
-    keys = cell_keys(xs, ys, ths, n, cell_xy, cell_theta)
-    order = np.argsort(keys, kind="mergesort")
-    kept = 0
-    for j in range(n):
-        s = order[j]
-        if j > 0 and keys[s] == keys[order[j - 1]]:
-            continue
-        out_x[kept], out_y[kept], out_th[kept] = xs[s], ys[s], ths[s]
-        kept += 1
-    return kept
-
-
-def _search_episodes(setups, controls, search, anchors, discs, disc_group, walls, wall_discs,
-                     counts, track_x, track_y, t0, agents, seeds, poses, traces, steps_taken,
-                     lookback, horizon, out):  # fmt: skip
+def _search_episodes(
+    setups,
+    controls,
+    search,
+    anchors,
+    discs,
+    disc_group,
+    walls,
+    wall_discs,
+    counts,
+    track_x,
+    track_y,
+    t0,
+    agents,
+    seeds,
+    poses,
+    traces,
+    steps_taken,
+    lookback,
+    horizon,
+    out,
+):
     """Template: every episode's search in parallel (``search_episode`` is bound); only
     arrays cross into the ``prange`` region, as in the episode kernel."""
     for e in prange(seeds.shape[0]):
-        crowd = CrowdInputs(anchors, discs, disc_group, walls, wall_discs, counts, track_x,
-                            track_y, t0, agents)  # fmt: skip
-        search_episode(e, setups, controls, search, crowd, seeds, poses, traces,  # noqa: F821
-                       steps_taken, lookback, horizon, out)  # fmt: skip
+        crowd = CrowdInputs(
+            anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
+        )
+        search_episode(
+            e,
+            setups,
+            controls,
+            search,
+            crowd,
+            seeds,
+            poses,
+            traces,
+            steps_taken,
+            lookback,
+            horizon,
+            out,
+        )
 
 
 def _walk_crowd(state, obs, setup, traces, e, steps):
     """Move the crowd ``steps`` periods on from its start, beside the traced robot."""
     for j in range(steps):
-        crowd_place(state, obs, j * setup.sim.dt)  # noqa: F821
-        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])  # noqa: F821
-        crowd_advance(state, setup.sim.dt)  # noqa: F821
+        crowd_place(state, obs, j * setup.sim.dt)
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])
+        crowd_advance(state, setup.sim.dt)
 
 
-def _search_episode(e, setups, controls, search, crowd, seeds, poses, traces, steps_taken,
-                    lookback, horizon, out):  # fmt: skip
+def _search_episode(
+    e, setups, controls, search, crowd, seeds, poses, traces, steps_taken, lookback, horizon, out
+):
     """Template of one episode's searches; ``crowd_*`` and ``first_contact`` are bound.
 
     ``search`` = ``(cell_xy, cell_theta, max_frontier)``; ``traces`` (E, steps + 1,
@@ -171,49 +135,79 @@ def _search_episode(e, setups, controls, search, crowd, seeds, poses, traces, st
     dt = setup.sim.dt
     n_steps = steps_taken[e]
     # 1. the obstacle touched: walk the episode to its contact
-    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
-    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seeds[e])
+    speed_cap = crowd_max_speed(state, obs)
     hit = -1
     for j in range(n_steps + 1):
-        crowd_place(state, obs, j * dt)  # noqa: F821
+        crowd_place(state, obs, j * dt)
         x, y, theta = traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA]
         if j == n_steps:
             hit = nearest_obstacle(obs, x, y)  # an overlap at the sample
             break
-        touch, _, touched = first_contact(state, obs, x, y, theta, traces[e, j, T_U],  # noqa: F821
-                                          setup.robot.speed, setup.robot.radius, j * dt, dt,
-                                          speed_cap)  # fmt: skip
+        touch, _, touched = first_contact(
+            state,
+            obs,
+            x,
+            y,
+            theta,
+            traces[e, j, T_U],
+            setup.robot.speed,
+            setup.robot.radius,
+            j * dt,
+            dt,
+            speed_cap,
+        )
         if touch <= dt:
             hit = touched
             break
-        crowd_react(state, obs, setup, x, y, theta)  # noqa: F821
-        crowd_advance(state, dt)  # noqa: F821
+        crowd_react(state, obs, setup, x, y, theta)
+        crowd_advance(state, dt)
     contact_step = j
     # 2. when it came into the scanner's range
-    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seeds[e])
     sensed = contact_step
     for j in range(contact_step + 1):
-        crowd_place(state, obs, j * dt)  # noqa: F821
+        crowd_place(state, obs, j * dt)
         if surface_distance(obs, hit, traces[e, j, T_X], traces[e, j, T_Y]) <= setup.sensor.range:
             sensed = j
             break
-        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])  # noqa: F821
-        crowd_advance(state, dt)  # noqa: F821
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])
+        crowd_advance(state, dt)
     k0 = max(sensed, contact_step - lookback)
     k_end = min(contact_step + horizon, setup.sim.max_steps)
     out[e, X_HIT], out[e, X_SENSED], out[e, X_REFERENCE], out[e, X_END] = hit, sensed, k0, k_end
     out[e, X_CONTACT] = contact_step
     # 3. the searches: from k0, then the point of no return between k0 and the contact
-    escaped, peak, coarsened = escapes_from(e, k0, k_end, setup, controls, search, crowd,  # noqa: F821
-                                            seeds, poses, traces)  # fmt: skip
+    escaped, peak, coarsened = escapes_from(
+        e,
+        k0,
+        k_end,
+        setup,
+        controls,
+        search,
+        crowd,
+        seeds,
+        poses,
+        traces,
+    )
     out[e, X_ESCAPED] = 1 if escaped else 0
     lo, hi = k0, contact_step + 1  # escapable at lo; the first step without escape in (lo, hi]
     if not escaped:
         hi = k0
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        ok, p, c = escapes_from(e, mid, k_end, setup, controls, search, crowd, seeds, poses,  # noqa: F821
-                                traces)  # fmt: skip
+        ok, p, c = escapes_from(
+            e,
+            mid,
+            k_end,
+            setup,
+            controls,
+            search,
+            crowd,
+            seeds,
+            poses,
+            traces,
+        )
         peak, coarsened = max(peak, p), coarsened + c
         if ok:
             lo = mid
@@ -241,12 +235,12 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
     n_probe = n_controls * n_controls * n_switch
     px, py, pth = np.full(n_probe, start[0]), np.full(n_probe, start[1]), np.full(n_probe, start[2])
     alive = np.ones(n_probe, dtype=np.bool_)
-    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
-    speed_cap = crowd_max_speed(state, obs)  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seeds[e])
+    speed_cap = crowd_max_speed(state, obs)
     _walk_crowd(state, obs, setup, traces, e, k0)
     any_alive = True
     for k in range(k0, k_end):
-        crowd_place(state, obs, k * dt)  # noqa: F821
+        crowd_place(state, obs, k * dt)
         any_alive = False
         for q in range(n_probe):
             if not alive[q]:
@@ -256,8 +250,20 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
             a, rest = divmod(q, n_controls * n_switch)
             b, switch = divmod(rest, n_switch)
             u = (controls[a] if k - k0 < PROBE_SWITCHES[switch] else controls[b]) * u_max
-            fate, x1, y1, th1 = period_fate(state, obs, px[q], py[q], pth[q], u, speed, radius,  # noqa: F821
-                                            k * dt, dt, speed_cap, target)  # fmt: skip
+            fate, x1, y1, th1 = period_fate(
+                state,
+                obs,
+                px[q],
+                py[q],
+                pth[q],
+                u,
+                speed,
+                radius,
+                k * dt,
+                dt,
+                speed_cap,
+                target,
+            )
             if fate == FATE_TARGET:
                 return True, 1, 0
             alive[q] = fate == FATE_MOVED
@@ -265,15 +271,15 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
             any_alive = any_alive or alive[q]
         if not any_alive:
             break
-        crowd_react(state, obs, setup, px[0], py[0], pth[0])  # noqa: F821
-        crowd_advance(state, dt)  # noqa: F821
+        crowd_react(state, obs, setup, px[0], py[0], pth[0])
+        crowd_advance(state, dt)
     if any_alive:
-        crowd_place(state, obs, k_end * dt)  # noqa: F821
+        crowd_place(state, obs, k_end * dt)
         for q in range(n_probe):
             if alive[q] and clear_at(obs, px[q], py[q], radius):
                 return True, 1, 0
     # breadth-first over periods
-    obs, state = crowd_start(crowd, setup, e, seeds[e])  # noqa: F821
+    obs, state = crowd_start(crowd, setup, e, seeds[e])
     _walk_crowd(state, obs, setup, traces, e, k0)
     fx, fy, fth = np.empty(max_frontier), np.empty(max_frontier), np.empty(max_frontier)
     nx = np.empty(max_frontier * n_controls)
@@ -282,7 +288,7 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
     fx[0], fy[0], fth[0] = start
     n, peak, coarsened = 1, 1, 0
     for k in range(k0, k_end):
-        crowd_place(state, obs, k * dt)  # noqa: F821
+        crowd_place(state, obs, k * dt)
         m = 0
         for s in range(n):
             if speed_cap == 0.0 and circling_clear(obs, fx[s], fy[s], fth[s], turn_radius, radius):
@@ -290,8 +296,20 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
             for c in range(n_controls + (1 if k == k0 else 0)):
                 # from k0 the robot's own control too: an escape from k0 + 1 is then one from k0
                 u = controls[c] * u_max if c < n_controls else traces[e, k0, T_U]
-                fate, x1, y1, th1 = period_fate(state, obs, fx[s], fy[s], fth[s], u, speed,  # noqa: F821
-                                                radius, k * dt, dt, speed_cap, target)  # fmt: skip
+                fate, x1, y1, th1 = period_fate(
+                    state,
+                    obs,
+                    fx[s],
+                    fy[s],
+                    fth[s],
+                    u,
+                    speed,
+                    radius,
+                    k * dt,
+                    dt,
+                    speed_cap,
+                    target,
+                )
                 if fate == FATE_TARGET:
                     return True, peak, coarsened
                 if fate == FATE_MOVED:
@@ -306,9 +324,9 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
                 coarsened += 1
         n = merge_cells(nx, ny, nth, m, cxy, cth, fx, fy, fth)
         peak = max(peak, n)
-        crowd_react(state, obs, setup, fx[0], fy[0], fth[0])  # noqa: F821
-        crowd_advance(state, dt)  # noqa: F821
-    crowd_place(state, obs, k_end * dt)  # noqa: F821
+        crowd_react(state, obs, setup, fx[0], fy[0], fth[0])
+        crowd_advance(state, dt)
+    crowd_place(state, obs, k_end * dt)
     for s in range(n):  # survived every period: clear at the last sample too?
         if clear_at(obs, fx[s], fy[s], radius):
             return True, peak, coarsened
@@ -318,27 +336,13 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
 def _period_fate(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, target):
     """One period under ``u``: FATE_TARGET (the target entered before any contact),
     FATE_CONTACT or FATE_MOVED, and the pose after it."""
-    touch, _, _ = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap)  # noqa: F821
+    touch, _, _ = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap)
     if first_entry(x, y, theta, u, speed, dt, target[0], target[1], target[2]) < touch:
         return FATE_TARGET, x, y, theta
     if touch <= dt:
         return FATE_CONTACT, x, y, theta
     x1, y1, th1 = dubins_step(x, y, theta, u, speed, dt)
     return FATE_MOVED, x1, y1, th1
-
-
-@jit
-def circling_clear(obs, x, y, theta, turn_radius, radius):
-    """Whether the left or the right full turning circle from ``(x, y, theta)`` is clear."""
-    return circle_clear(obs, x, y, theta, turn_radius, True, radius) or circle_clear(
-        obs, x, y, theta, turn_radius, False, radius
-    )
-
-
-@jit
-def clear_at(obs, x, y, radius):
-    """Whether a robot of ``radius`` at ``(x, y)`` touches none of the obstacles as placed."""
-    return clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls) > radius
 
 
 @functools.cache
@@ -365,9 +369,13 @@ def escape_kernel(crowd_model: types.ModuleType):
         crowd_advance=crowd_model.advance,
         crowd_max_speed=crowd_model.max_speed,
     )
-    for name, template in (("_walk_crowd", _walk_crowd), ("period_fate", _period_fate),
-                           ("escapes_from", _escapes_from)):  # fmt: skip
-        bound[name] = jit(_bind(template, bound, f"{name.lstrip('_')}_{short}"))
-    one = jit(_bind(_search_episode, bound, f"search_escape_{short}_one"))
-    return jit_parallel(_bind(_search_episodes, dict(bound, search_episode=one),
-                              f"search_escape_{short}"))  # fmt: skip
+    for name, template in (
+        ("_walk_crowd", _walk_crowd),
+        ("period_fate", _period_fate),
+        ("escapes_from", _escapes_from),
+    ):
+        bound[name] = jit(bind(template, bound, f"{name.lstrip('_')}_{short}"))
+    one = jit(bind(_search_episode, bound, f"search_escape_{short}_one"))
+    return jit_parallel(
+        bind(_search_episodes, dict(bound, search_episode=one), f"search_escape_{short}")
+    )

@@ -248,7 +248,17 @@ def obstacles_for(crowd, e, group_vx, group_vy):
     """Fresh :class:`Obstacles` arrays for episode ``e`` (all absent until a crowd model fills them)."""
     n = crowd.discs.shape[1]
     return Obstacles(
-        np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.zeros(n), crowd.disc_group[e],
-        crowd.counts[e, C_DISCS], group_vx, group_vy, crowd.walls[e], crowd.counts[e, C_WALLS],
-        crowd.wall_discs[e], crowd.counts[e, C_WALL_DISCS],
-    )  # fmt: skip
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.empty(n),
+        np.zeros(n),
+        crowd.disc_group[e],
+        crowd.counts[e, C_DISCS],
+        group_vx,
+        group_vy,
+        crowd.walls[e],
+        crowd.counts[e, C_WALLS],
+        crowd.wall_discs[e],
+        crowd.counts[e, C_WALL_DISCS],
+    )

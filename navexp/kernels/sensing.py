@@ -90,8 +90,9 @@ def _scan_segment(x, y, theta, beam_cos, beam_sin, fov, max_range, ax, ay, bx, b
 
 
 @jit
-def scan_exact(x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls,
-               out):  # fmt: skip
+def scan_exact(
+    x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out
+):
     """Noise-free ranges of all beams into ``out`` (``max_range`` where nothing is hit).
 
     Parameters
@@ -117,9 +118,19 @@ def scan_exact(x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_
             _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out)
     for w in range(n_walls):
         _scan_segment(
-            x, y, theta, beam_cos, beam_sin, fov, max_range,
-            walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3], out,
-        )  # fmt: skip
+            x,
+            y,
+            theta,
+            beam_cos,
+            beam_sin,
+            fov,
+            max_range,
+            walls[w, 0],
+            walls[w, 1],
+            walls[w, 2],
+            walls[w, 3],
+            out,
+        )
 
 
 @jit

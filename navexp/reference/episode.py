@@ -18,13 +18,15 @@ def member_discs(t, anchors, discs, group):
     a = anchors[group]
     arg = discs[:, P.D_FREQ] * t + discs[:, P.D_PHASE]
     amp = discs[:, P.D_AMP]
-    return np.column_stack([
-        a[:, P.A_X] + discs[:, P.D_OFF_X] + amp * np.cos(arg),
-        a[:, P.A_Y] + discs[:, P.D_OFF_Y] + amp * np.sin(arg),
-        a[:, P.A_VX] - amp * discs[:, P.D_FREQ] * np.sin(arg),
-        a[:, P.A_VY] + amp * discs[:, P.D_FREQ] * np.cos(arg),
-        discs[:, P.D_RADIUS],
-    ])  # fmt: skip
+    return np.column_stack(
+        [
+            a[:, P.A_X] + discs[:, P.D_OFF_X] + amp * np.cos(arg),
+            a[:, P.A_Y] + discs[:, P.D_OFF_Y] + amp * np.sin(arg),
+            a[:, P.A_VX] - amp * discs[:, P.D_FREQ] * np.sin(arg),
+            a[:, P.A_VY] + amp * discs[:, P.D_FREQ] * np.cos(arg),
+            discs[:, P.D_RADIUS],
+        ]
+    )
 
 
 def advance_anchors(anchors, dt, bounds):
@@ -103,8 +105,9 @@ def run_episode(cfg, sample, bounds, samples=2001):
         u = law(cfg, x, y, theta, (tx, ty), discs, sample.walls, memory)
         rx, ry = arc_points(x, y, theta, u, r.speed, taus)
         inside = np.flatnonzero(np.hypot(rx - tx, ry - ty) <= cfg.scenario.target_radius)
-        gaps = period_gaps(sample, anchors, step * dt, (x, y, theta), u, r.speed, r.radius,
-                           bounds, taus)  # fmt: skip
+        gaps = period_gaps(
+            sample, anchors, step * dt, (x, y, theta), u, r.speed, r.radius, bounds, taus
+        )
         touching = np.flatnonzero(gaps <= 0.0)
         reached = inside.size > 0
         steps += 1

@@ -87,8 +87,11 @@ def dubins_exact(x, y, theta, u, speed, dt):
     if abs(u) < 1e-9:
         return x + speed * dt * math.cos(theta), y + speed * dt * math.sin(theta), theta
     t1 = theta + u * dt
-    return (x + speed / u * (math.sin(t1) - math.sin(theta)),
-            y - speed / u * (math.cos(t1) - math.cos(theta)), float(wrap(t1)))  # fmt: skip
+    return (
+        x + speed / u * (math.sin(t1) - math.sin(theta)),
+        y - speed / u * (math.cos(t1) - math.cos(theta)),
+        float(wrap(t1)),
+    )
 
 
 def path_min_distance(x, y, theta, u, speed, dt, point, samples=20001):
@@ -107,5 +110,7 @@ def arc_points(x, y, theta, u, speed, taus):
     taus = np.asarray(taus, dtype=float)
     if abs(u) < 1e-9:
         return x + speed * taus * np.cos(theta), y + speed * taus * np.sin(theta)
-    return (x + speed / u * (np.sin(theta + u * taus) - np.sin(theta)),
-            y - speed / u * (np.cos(theta + u * taus) - np.cos(theta)))  # fmt: skip
+    return (
+        x + speed / u * (np.sin(theta + u * taus) - np.sin(theta)),
+        y - speed / u * (np.cos(theta + u * taus) - np.cos(theta)),
+    )

@@ -68,8 +68,23 @@ def rule_choice(free, offsets, target_rel, rule, side):
     return k
 
 
-def integrated_control(x, y, theta, target, ranges, offsets, fov, max_range, look_ahead, d_safe,
-                       u_max, gain, fallback="longest_range", rule="nearest", side=None):  # fmt: skip
+def integrated_control(
+    x,
+    y,
+    theta,
+    target,
+    ranges,
+    offsets,
+    fov,
+    max_range,
+    look_ahead,
+    d_safe,
+    u_max,
+    gain,
+    fallback="longest_range",
+    rule="nearest",
+    side=None,
+):
     """The integrated controller's turn rate from the direct blocked set (section 4);
     ``side`` (a one-element list) carries ``keep_side``'s commitment between calls."""
     side = [0] if side is None else side
@@ -158,8 +173,9 @@ def vo_control(x, y, theta, target, discs, speed, u_max, dt, horizon, candidates
     p = np.broadcast_to(discs[None, :, :2] - [x, y], (len(u), len(discs), 2))
     w = v[:, None, :] - discs[None, :, 2:4]
     reach = discs[None, :, 4] + d_safe
-    t = time_to_collision(p.reshape(-1, 2), w.reshape(-1, 2), reach.repeat(len(u), 0).ravel(),
-                          horizon).reshape(len(u), len(discs))  # fmt: skip
+    t = time_to_collision(
+        p.reshape(-1, 2), w.reshape(-1, 2), reach.repeat(len(u), 0).ravel(), horizon
+    ).reshape(len(u), len(discs))
     t_min = t.min(axis=1) if len(discs) else np.full(len(u), np.inf)
     d = np.abs(wrap(psi - math.atan2(target[1] - y, target[0] - x)))
     free = np.isinf(t_min)
@@ -177,16 +193,41 @@ def integrated_reference(cfg, x, y, theta, target, discs, walls, memory):
     offsets = beam_offsets(sen.beams, sen.fov)
     ranges = scan(x, y, theta, offsets, sen.range, discs[:, [0, 1, 4]], walls)
     side = memory.setdefault("side", [0])
-    return integrated_control(x, y, theta, target, ranges, offsets, sen.fov, sen.range,
-                              c.look_ahead, c.d_safe, cfg.robot.max_turn_rate,
-                              c.gain_in_effect(cfg), c.fallback, c.heading_rule, side)  # fmt: skip
+    return integrated_control(
+        x,
+        y,
+        theta,
+        target,
+        ranges,
+        offsets,
+        sen.fov,
+        sen.range,
+        c.look_ahead,
+        c.d_safe,
+        cfg.robot.max_turn_rate,
+        c.gain_in_effect(cfg),
+        c.fallback,
+        c.heading_rule,
+        side,
+    )
 
 
 def vo_reference(cfg, x, y, theta, target, discs, walls, memory):
     """The VO baseline's law on the member discs (the registry's ``reference``)."""
     c, r = cfg.controller, cfg.robot
-    return vo_control(x, y, theta, target, discs, r.speed, r.max_turn_rate, cfg.sim.dt,
-                      c.horizon, c.candidates, c.d_safe)  # fmt: skip
+    return vo_control(
+        x,
+        y,
+        theta,
+        target,
+        discs,
+        r.speed,
+        r.max_turn_rate,
+        cfg.sim.dt,
+        c.horizon,
+        c.candidates,
+        c.d_safe,
+    )
 
 
 def reference_law(name: str):

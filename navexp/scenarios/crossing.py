@@ -39,8 +39,7 @@ class CrossingScenario(Scenario):
 
     goal_mode = GOAL_STOP
 
-    def __init__(self, cfg: CrossingScenarioConfig, horizon: float,
-                 robot_radius: float) -> None:  # fmt: skip
+    def __init__(self, cfg: CrossingScenarioConfig, horizon: float, robot_radius: float) -> None:
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model
@@ -89,14 +88,19 @@ class CrossingScenario(Scenario):
         half = 0.5 * cfg.square_width
 
         def apart(point, others) -> bool:
-            return all(math.hypot(point[0] - x, point[1] - y) >= cfg.human_radius + radius
-                       + cfg.discomfort_dist for x, y, radius in others)  # fmt: skip
+            return all(
+                math.hypot(point[0] - x, point[1] - y)
+                >= cfg.human_radius + radius + cfg.discomfort_dist
+                for x, y, radius in others
+            )
 
         def on_circle():
             angle = rng.random() * 2.0 * math.pi
             noise_x, noise_y = (rng.random() - 0.5, rng.random() - 0.5)
-            return (r * math.cos(angle) + 2.0 * cfg.start_noise * noise_x,
-                    r * math.sin(angle) + 2.0 * cfg.start_noise * noise_y)  # fmt: skip
+            return (
+                r * math.cos(angle) + 2.0 * cfg.start_noise * noise_x,
+                r * math.sin(angle) + 2.0 * cfg.start_noise * noise_y,
+            )
 
         agents = np.zeros((cfg.humans, N_AGENT))
         for i in range(cfg.humans):
@@ -105,12 +109,22 @@ class CrossingScenario(Scenario):
                 goal = (-start[0], -start[1])
             else:
                 sign = -1.0 if rng.random() > 0.5 else 1.0
-                start = self._redraw(lambda s=sign: (rng.random() * half * s,
-                                                     (rng.random() - 0.5) * cfg.square_width),
-                                     lambda p: apart(p, starts), i)  # fmt: skip
-                goal = self._redraw(lambda s=sign: (-rng.random() * half * s,
-                                                    (rng.random() - 0.5) * cfg.square_width),
-                                    lambda p: apart(p, goals), i)  # fmt: skip
+                start = self._redraw(
+                    lambda s=sign: (
+                        rng.random() * half * s,
+                        (rng.random() - 0.5) * cfg.square_width,
+                    ),
+                    lambda p: apart(p, starts),
+                    i,
+                )
+                goal = self._redraw(
+                    lambda s=sign: (
+                        -rng.random() * half * s,
+                        (rng.random() - 0.5) * cfg.square_width,
+                    ),
+                    lambda p: apart(p, goals),
+                    i,
+                )
             starts.append((*start, cfg.human_radius))
             goals.append((*goal, cfg.human_radius))
             agents[i, [G_X, G_Y, G_GOAL_X, G_GOAL_Y]] = (*start, *goal)
@@ -118,5 +132,9 @@ class CrossingScenario(Scenario):
         agents[:, G_SPEED] = cfg.human_speed
         discs = np.zeros((cfg.humans, N_DISC))
         discs[:, D_RADIUS] = cfg.human_radius
-        return EpisodeSample(pose=self.pose.copy(), discs=discs,
-                             disc_group=np.arange(cfg.humans, dtype=np.int64), agents=agents)  # fmt: skip
+        return EpisodeSample(
+            pose=self.pose.copy(),
+            discs=discs,
+            disc_group=np.arange(cfg.humans, dtype=np.int64),
+            agents=agents,
+        )

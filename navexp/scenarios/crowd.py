@@ -39,7 +39,6 @@ from navexp.scenarios.walls import wall_segments
 PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the plane
 
 
-
 def initial_offsets(discs: np.ndarray) -> np.ndarray:
     """Offsets of discs from their anchor at ``t = 0`` (offset plus jitter), shape (n, 2)."""
     amp = discs[:, D_AMP]
@@ -54,8 +53,7 @@ class CrowdScenario(Scenario):
 
     goal_mode = GOAL_REDRAW
 
-    def __init__(self, cfg: ScenarioConfig, horizon: float,
-                 robot_radius: float) -> None:  # fmt: skip
+    def __init__(self, cfg: ScenarioConfig, horizon: float, robot_radius: float) -> None:
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model
@@ -122,8 +120,9 @@ class CrowdScenario(Scenario):
             sample.agents = self.walkers(rng, centres.reshape(n, 2), speed, discs[:, D_RADIUS])
         return sample
 
-    def walkers(self, rng: np.random.Generator, centres: np.ndarray, speed: np.ndarray,
-                radius: np.ndarray) -> np.ndarray:  # fmt: skip
+    def walkers(
+        self, rng: np.random.Generator, centres: np.ndarray, speed: np.ndarray, radius: np.ndarray
+    ) -> np.ndarray:
         """Reactive agents: each disc walks at its sampled speed to a goal drawn uniformly
         in the region (the kernel draws the next ones on arrival)."""
         x_min, x_max, y_min, y_max = self.bounds

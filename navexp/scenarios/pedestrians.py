@@ -147,8 +147,9 @@ def _load_recording(path: str, mtime_ns: int, size: int) -> Recording:
         frame = _parse_int(fields[0], where, "frame")
         pid = _parse_int(fields[1], where, "pedestrian id")
         if max(abs(values[2]), abs(values[3])) > MAX_COORDINATE:
-            raise PedestrianDataError(f"{where}: position ({fields[2]}, {fields[3]}) lies beyond "
-                                      f"+-{MAX_COORDINATE:g} m")  # fmt: skip
+            raise PedestrianDataError(
+                f"{where}: position ({fields[2]}, {fields[3]}) lies beyond +-{MAX_COORDINATE:g} m"
+            )
         rows.append((frame, pid, values[2], values[3], lineno))
     if not rows:
         raise PedestrianDataError(f"{path}:1: no data rows")
@@ -205,8 +206,7 @@ class PedestrianScenario(Scenario):
     frame_dt = FRAME_DT
     goal_mode = GOAL_LEAVE
 
-    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float,
-                 robot_radius: float) -> None:  # fmt: skip
+    def __init__(self, cfg: PedestrianScenarioConfig, horizon: float, robot_radius: float) -> None:
         super().__init__()
         self.cfg = cfg
         self.motion = cfg.crowd_model
@@ -276,8 +276,9 @@ class PedestrianScenario(Scenario):
         if self.motion == "replay":
             return EpisodeSample(pose=pose, discs=discs, disc_group=columns, t0=t0)
         agents = self.agents_from(columns, t0)
-        return EpisodeSample(pose=pose, discs=discs, disc_group=np.arange(len(columns)),
-                             agents=agents, t0=t0)  # fmt: skip
+        return EpisodeSample(
+            pose=pose, discs=discs, disc_group=np.arange(len(columns)), agents=agents, t0=t0
+        )
 
     def _no_start(self, apart: int) -> ConfigError:
         """The error when no start and target were found: it names the rule that refused

@@ -76,8 +76,17 @@ def place_bodies(
         reached = placed
         while True:  # as one call over all bodies, in blocks (huge crowds take minutes)
             stop = min(reached + BLOCK, n)
-            got = _place_sequential(reached, stop, cand, offsets, radii, start, keep_out,
-                                    float(keep_out_radius), centres)  # fmt: skip
+            got = _place_sequential(
+                reached,
+                stop,
+                cand,
+                offsets,
+                radii,
+                start,
+                keep_out,
+                float(keep_out_radius),
+                centres,
+            )
             if got < stop or stop == n:
                 reached = got
                 break
@@ -90,8 +99,9 @@ def place_bodies(
 
 
 @jit
-def _place_sequential(first, last, candidates, offsets, radii, start, keep_out, keep_out_radius,
-                      centres):  # fmt: skip
+def _place_sequential(
+    first, last, candidates, offsets, radii, start, keep_out, keep_out_radius, centres
+):
     """Place bodies ``first, ..., last - 1`` at their first clear candidate position.
 
     Parameters

@@ -70,13 +70,13 @@ def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
         robot=R.record(R.ROBOT, speed=r.speed, max_turn_rate=r.max_turn_rate, radius=r.radius),
         sensor=R.record(
             R.SENSOR, range=sen.range, fov=sen.fov, noise_std=sen.noise_std, dropout=sen.dropout
-        ),  # fmt: skip
+        ),
         sim=R.record(
             R.SIM,
             dt=cfg.sim.dt,
             max_steps=max_steps(cfg),
             stop_on_collision=cfg.sim.stop_on_collision,
-        ),  # fmt: skip
+        ),
         world=R.record(
             R.WORLD,
             target_radius=cfg.scenario.target_radius,
@@ -85,7 +85,7 @@ def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
             y_min=y_min,
             y_max=y_max,
             frame_dt=scenario.frame_dt,
-        ),  # fmt: skip
+        ),
         crowd=crowd_record(cfg.scenario, scenario),
     )
 
@@ -108,10 +108,15 @@ class BatchKernel(NamedTuple):
 
 def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
     """The compiled episode kernel of a run (per controller and crowd model) and its inputs."""
-    kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel, CROWD_MODELS[scenario.motion].kernel)
+    kernel = episode_kernel(
+        CONTROLLERS[cfg.controller.name].kernel, CROWD_MODELS[scenario.motion].kernel
+    )
     offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
     return BatchKernel(
-        kernel, kernel_setup(cfg, scenario), CONTROLLERS[cfg.controller.name].kernel.params(cfg), offsets
+        kernel,
+        kernel_setup(cfg, scenario),
+        CONTROLLERS[cfg.controller.name].kernel.params(cfg),
+        offsets,
     )
 
 
@@ -190,9 +195,21 @@ def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trac
     Ctrl-C stops it within a period (:func:`navexp.sim.interrupt.call_abortable`).
     """
     abort = abort_flag()
-    call_abortable(bk.kernel, bk.setup, bk.params, bk.offsets, *chunk.crowd, chunk.poses,
-                   chunk.seeds.astype(np.uint64), outcome, metrics, trace_robot,
-                   trace_obstacles, abort, abort=abort)  # fmt: skip
+    call_abortable(
+        bk.kernel,
+        bk.setup,
+        bk.params,
+        bk.offsets,
+        *chunk.crowd,
+        chunk.poses,
+        chunk.seeds.astype(np.uint64),
+        outcome,
+        metrics,
+        trace_robot,
+        trace_obstacles,
+        abort,
+        abort=abort,
+    )
 
 
 def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchResult:

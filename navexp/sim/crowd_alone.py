@@ -14,9 +14,14 @@ from navexp.sim.batch import _stack, kernel_setup
 from navexp.sim.scenario import scenario_of
 
 
-def crowd_positions(cfg: Config, samples: list[EpisodeSample], steps: int,
-                    robot_poses: np.ndarray | None = None, scenario: Scenario | None = None,
-                    record: bool = True) -> np.ndarray:  # fmt: skip
+def crowd_positions(
+    cfg: Config,
+    samples: list[EpisodeSample],
+    steps: int,
+    robot_poses: np.ndarray | None = None,
+    scenario: Scenario | None = None,
+    record: bool = True,
+) -> np.ndarray:
     """Disc positions of ``samples`` moved by ``cfg.scenario.crowd_model`` for ``steps``
     periods of ``sim.dt``.
 
@@ -49,6 +54,12 @@ def crowd_positions(cfg: Config, samples: list[EpisodeSample], steps: int,
     out = np.full((n, steps + 1 if record else 1, crowd.discs.shape[1], 2), np.nan)
     kernel = crowd_kernel(CROWD_MODELS[cfg.scenario.crowd_model].kernel)
     seeds = np.arange(1, n + 1, dtype=np.uint64)
-    kernel(kernel_setup(cfg, scenario), *crowd, seeds, np.ascontiguousarray(robot_poses, float),
-           steps, out)  # fmt: skip
+    kernel(
+        kernel_setup(cfg, scenario),
+        *crowd,
+        seeds,
+        np.ascontiguousarray(robot_poses, float),
+        steps,
+        out,
+    )
     return out

@@ -40,20 +40,39 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
     beams = cfg.sensor.beams
     terms = [
         (float(sim.episodes) * ROW_BYTES, f"sim.episodes={sim.episodes}", "their rows"),
-        (8.0 * traced * steps * (3 * R.N_TRACE + 16 * discs), f"sim.trace_episodes={sim.trace_episodes}",
-         f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})"),
-        (8.0 * discs * (2 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 16
-                        + 2 * PLACEMENT_CANDIDATES)
-         + (4.0 * threads * discs**2 if tracked else 0.0), sizes or f"scenario={sc.name}",
-         f"crowds of up to {discs} discs"),
-        (8.0 * wall_points * (2 * chunk + 10 * threads), f"controller.wall_disc_radius={spacing!r}",
-         f"{wall_points:.3g} discs along the walls"),
+        (
+            8.0 * traced * steps * (3 * R.N_TRACE + 16 * discs),
+            f"sim.trace_episodes={sim.trace_episodes}",
+            f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})",
+        ),
+        (
+            8.0
+            * discs
+            * (
+                2 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2)
+                + threads * 16
+                + 2 * PLACEMENT_CANDIDATES
+            )
+            + (4.0 * threads * discs**2 if tracked else 0.0),
+            sizes or f"scenario={sc.name}",
+            f"crowds of up to {discs} discs",
+        ),
+        (
+            8.0 * wall_points * (2 * chunk + 10 * threads),
+            f"controller.wall_disc_radius={spacing!r}",
+            f"{wall_points:.3g} discs along the walls",
+        ),
         (8.0 * beams * (3 + 3 * threads), f"sensor.beams={beams}", "the scans"),
-    ]  # fmt: skip
+    ]
     terms += [(threads * b, key, what) for b, key, what in cfg.controller.memory_terms(cfg)]
     if scenario.motion == "orca":
-        terms.append((80.0 * threads * (sc.orca_max_neighbors + 1),
-                      f"scenario.orca_max_neighbors={sc.orca_max_neighbors}", "ORCA's buffers"))  # fmt: skip
+        terms.append(
+            (
+                80.0 * threads * (sc.orca_max_neighbors + 1),
+                f"scenario.orca_max_neighbors={sc.orca_max_neighbors}",
+                "ORCA's buffers",
+            )
+        )
     return terms
 
 

@@ -218,12 +218,15 @@ def read_part(part: Path) -> tuple[dict[str, str], pa.Table]:
         meta = read_metadata(part)
         table = pq.read_table(part)
     except Exception as err:
-        raise StudyError(f"{part}: cannot be read as Parquet ({err}); if it is a navexp part, "
-                         "rerun its sweep to recompute it, else move it out of the study "
-                         "folder") from err  # fmt: skip
+        raise StudyError(
+            f"{part}: cannot be read as Parquet ({err}); if it is a navexp part, "
+            "rerun its sweep to recompute it, else move it out of the study "
+            "folder"
+        ) from err
     if "navexp.fingerprint" not in meta or "navexp.rows_digest" not in meta:
-        raise StudyError(f"{part}: not a navexp part (no navexp metadata); move it out of the "
-                         "study folder")  # fmt: skip
+        raise StudyError(
+            f"{part}: not a navexp part (no navexp metadata); move it out of the study folder"
+        )
     return meta, table
 
 
@@ -272,15 +275,20 @@ def read_study(study_dir: str | os.PathLike, include_stale: bool = False) -> pd.
             raise StudyError(f"{part}: damaged ({problem}); rerun its sweep to recompute it")
         point = sweep_point_of(frame)
         if point in points:
-            raise StudyError(f"{points[point]} and {part}: both hold the same sweep point "
-                             f"({frame['controller'].iloc[0]}, {frame['scenario'].iloc[0]}); "
-                             "keep one of them")  # fmt: skip
+            raise StudyError(
+                f"{points[point]} and {part}: both hold the same sweep point "
+                f"({frame['controller'].iloc[0]}, {frame['scenario'].iloc[0]}); "
+                "keep one of them"
+            )
         points[point] = part
         frames.append(frame)
     if stale:
         what = "included" if include_stale else "left out"
-        warnings.warn(f"{folder}: {len(stale)} stale part(s) {what}: {'; '.join(stale)}; "
-                      "rerun the sweep to recompute", stacklevel=2)  # fmt: skip
+        warnings.warn(
+            f"{folder}: {len(stale)} stale part(s) {what}: {'; '.join(stale)}; "
+            "rerun the sweep to recompute",
+            stacklevel=2,
+        )
     if not frames:
         raise StudyError(f"{folder}: no current part files (part-*.parquet) to read")
     return pd.concat(frames, ignore_index=True)

@@ -137,6 +137,11 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path) -> tuple[str, 
         wanted = min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size)
         traced = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=wanted))
         _write_traces(cfg, run_batch_with_traces(traced), fingerprint)
-    status = {"missing": "computed", "stale": "recomputed", "damaged": "recomputed",
-              "short": "extended", "complete": "traced"}[state]  # fmt: skip
+    status = {
+        "missing": "computed",
+        "stale": "recomputed",
+        "damaged": "recomputed",
+        "short": "extended",
+        "complete": "traced",
+    }[state]
     return status, path

@@ -27,33 +27,59 @@ def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_r
             y_min=-8.0,
             y_max=8.0,
             frame_dt=0.4,
-        ),  # fmt: skip
+        ),
         crowd=crowd_record(ScenarioConfig(), build_scenario(ScenarioConfig(), 100.0, 0.25)),
     )[0]
 
 
-def integrated_params(d_safe=0.5, look_ahead=3.0, gain=10.0, fallback="longest_range",
-                      orbit_escape=False, heading_rule="nearest"):  # fmt: skip
+def integrated_params(
+    d_safe=0.5,
+    look_ahead=3.0,
+    gain=10.0,
+    fallback="longest_range",
+    orbit_escape=False,
+    heading_rule="nearest",
+):
     """An integrated-controller PARAMS record (element)."""
-    return record(integrated.PARAMS, d_safe=d_safe, look_ahead=look_ahead, gain=gain,
-                  fallback=integrated.FALLBACKS[fallback], orbit_escape=orbit_escape,
-                  heading_rule=integrated.HEADING_RULES[heading_rule])[0]  # fmt: skip
+    return record(
+        integrated.PARAMS,
+        d_safe=d_safe,
+        look_ahead=look_ahead,
+        gain=gain,
+        fallback=integrated.FALLBACKS[fallback],
+        orbit_escape=orbit_escape,
+        heading_rule=integrated.HEADING_RULES[heading_rule],
+    )[0]
 
 
 def vo_params(candidates=21, horizon=5.0, d_safe=0.5, shape="enclosing"):
     """A VO PARAMS record (element)."""
-    return record(velocity_obstacle.PARAMS, d_safe=d_safe, horizon=horizon, candidates=candidates,
-                  shape=velocity_obstacle.SHAPES[shape], velocity_noise_std=0.0,
-                  wall_disc_radius=0.25)[0]  # fmt: skip
+    return record(
+        velocity_obstacle.PARAMS,
+        d_safe=d_safe,
+        horizon=horizon,
+        candidates=candidates,
+        shape=velocity_obstacle.SHAPES[shape],
+        velocity_noise_std=0.0,
+        wall_disc_radius=0.25,
+    )[0]
 
 
 def obstacles(x, y, vx, vy, radius, group, group_vx, group_vy, wall_discs=None):
     """An Obstacles record over the given discs (no walls, optional wall discs)."""
     wd = np.zeros((0, 2)) if wall_discs is None else np.asarray(wall_discs, dtype=float)
     arrays = [np.asarray(a, dtype=float) for a in (x, y, vx, vy, radius)]
-    return Obstacles(*arrays, np.asarray(group, dtype=np.int64), len(arrays[0]),
-                     np.asarray(group_vx, dtype=float), np.asarray(group_vy, dtype=float),
-                     np.zeros((0, 4)), 0, wd, len(wd))  # fmt: skip
+    return Obstacles(
+        *arrays,
+        np.asarray(group, dtype=np.int64),
+        len(arrays[0]),
+        np.asarray(group_vx, dtype=float),
+        np.asarray(group_vy, dtype=float),
+        np.zeros((0, 4)),
+        0,
+        wd,
+        len(wd),
+    )
 
 
 def run_kernel(cfg, samples):

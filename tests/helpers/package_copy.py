@@ -64,7 +64,9 @@ def add_readme_controller(root: Path) -> None:
         elif first.startswith("# navexp/registry.py"):
             imports, _, entry = body.partition("# navexp/registry.py, in CONTROLLERS:\n")
             registry = root / "navexp" / "registry.py"
-            edit(registry, "\n\n\nclass PlotStyle", "\n" + imports.strip() + "\n\n\nclass PlotStyle")
+            edit(
+                registry, "\n\n\nclass PlotStyle", "\n" + imports.strip() + "\n\n\nclass PlotStyle"
+            )
             edit(registry, '}\n"""Controller name', entry.rstrip() + '\n}\n"""Controller name')
         else:
             raise AssertionError(f"a README block this test does not know: {first!r}")

@@ -12,8 +12,12 @@ def run_cli(script, *args, env=None, check=True):
     """Run ``python pipelines/<script> args...`` from the project root."""
     proc = subprocess.run(
         [sys.executable, str(ROOT / "pipelines" / script), *map(str, args)],
-        cwd=ROOT, capture_output=True, text=True, env={**os.environ, **(env or {})}, timeout=600,
-    )  # fmt: skip
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**os.environ, **(env or {})},
+        timeout=600,
+    )
     if check and proc.returncode != 0:
         raise AssertionError(
             f"{script} {args} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}"
@@ -25,6 +29,12 @@ def smoke_sweep(tmp_path, *overrides):
     """``simulate.py -m debug=smoke <overrides>`` into ``tmp_path / "study"``: the study folder
     and the finished process."""
     study = tmp_path / "study"
-    proc = run_cli("simulate.py", "-m", "debug=smoke", *overrides, f"study_dir={study}",
-                   f"hydra.sweep.dir={tmp_path / 'multirun'}")  # fmt: skip
+    proc = run_cli(
+        "simulate.py",
+        "-m",
+        "debug=smoke",
+        *overrides,
+        f"study_dir={study}",
+        f"hydra.sweep.dir={tmp_path / 'multirun'}",
+    )
     return study, proc

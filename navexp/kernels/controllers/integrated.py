@@ -294,8 +294,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         nothing is hit), scratch ``diff`` (K + 1,) and ``blocked`` (K,), the beam
         ``offsets`` relative to the heading (rad) and their cosines and sines.
     """
-    desired_rel, target_rel, turn = desired_heading(p, setup, x, y, theta, target_x, target_y,
-                                                    ws)  # fmt: skip
+    desired_rel, target_rel, turn = desired_heading(p, setup, x, y, theta, target_x, target_y, ws)
     if turn != 0.0:
         return turn
     u_max = setup.robot.max_turn_rate
@@ -304,9 +303,17 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         p.orbit_escape
         and desired_rel == target_rel
         and abs(u) == u_max
-        and target_inside_turn(x, y, theta, target_x, target_y, math.copysign(1.0, u),
-                               setup.robot.speed / u_max, setup.world.target_radius)
-    ):  # fmt: skip
+        and target_inside_turn(
+            x,
+            y,
+            theta,
+            target_x,
+            target_y,
+            math.copysign(1.0, u),
+            setup.robot.speed / u_max,
+            setup.world.target_radius,
+        )
+    ):
         return 0.0  # the target is inside the turning circle: straighten out to reach it
     return u
 
@@ -331,8 +338,22 @@ def workspace(p, setup, beams, obs):
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """Scan the obstacles into ``ws.ranges``: exact ranges, then noise and dropout."""
     sensor = setup.sensor
-    scan_exact(x, y, theta, ws.beam_cos, ws.beam_sin, sensor.fov, sensor.range, obs.x, obs.y,
-               obs.radius, obs.count, obs.walls, obs.n_walls, ws.ranges)  # fmt: skip
+    scan_exact(
+        x,
+        y,
+        theta,
+        ws.beam_cos,
+        ws.beam_sin,
+        sensor.fov,
+        sensor.range,
+        obs.x,
+        obs.y,
+        obs.radius,
+        obs.count,
+        obs.walls,
+        obs.n_walls,
+        ws.ranges,
+    )
     corrupt_scan(ws.ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
 
 

@@ -282,8 +282,12 @@ def first_collision(work, n, vx, vy, horizon):
     reachable discs of ``work`` within the horizon; inf if none."""
     t_min = math.inf
     for i in range(n):
-        t_min = min(t_min, time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2],
-                                             vy - work[i, 3], work[i, 4], horizon))  # fmt: skip
+        t_min = min(
+            t_min,
+            time_to_collision(
+                work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
+            ),
+        )
     return t_min
 
 
@@ -347,8 +351,9 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         vy = speed * math.sin(theta + u * dt)
         free = True
         for i in range(n):
-            w = time_to_collision(work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3],
-                                  work[i, 4], horizon)  # fmt: skip
+            w = time_to_collision(
+                work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
+            )
             if w < math.inf:
                 free = False
                 break

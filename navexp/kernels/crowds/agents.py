@@ -70,12 +70,42 @@ def start(crowd, setup, e, seed):
     new_vy = vy.copy()
     w = setup.world
     clock = np.zeros(1)  # the time the positions are at
-    agents = (px, py, vx, vy, new_vx, new_vy, gx, gy, radius, speed, enter, active, goals_drawn,
-              n, (w.x_min, w.x_max, w.y_min, w.y_max), clock, seed, setup.crowd.goal_mode)  # fmt: skip
+    agents = (
+        px,
+        py,
+        vx,
+        vy,
+        new_vx,
+        new_vy,
+        gx,
+        gy,
+        radius,
+        speed,
+        enter,
+        active,
+        goals_drawn,
+        n,
+        (w.x_min, w.x_max, w.y_min, w.y_max),
+        clock,
+        seed,
+        setup.crowd.goal_mode,
+    )
     group = np.arange(size)
-    obs = Obstacles(np.empty(size), np.empty(size), np.empty(size), np.empty(size),
-                    np.zeros(size), group, n, np.zeros(1), np.zeros(1), crowd.walls[e],
-                    crowd.counts[e, 2], crowd.wall_discs[e], crowd.counts[e, 3])  # fmt: skip
+    obs = Obstacles(
+        np.empty(size),
+        np.empty(size),
+        np.empty(size),
+        np.empty(size),
+        np.zeros(size),
+        group,
+        n,
+        np.zeros(1),
+        np.zeros(1),
+        crowd.walls[e],
+        crowd.counts[e, 2],
+        crowd.wall_discs[e],
+        crowd.counts[e, 3],
+    )
     return obs, agents
 
 
@@ -111,8 +141,26 @@ def advance_agents(agents, dt, arrival, by_radius):
     """Move every present agent one period with its new velocity, then apply the goal
     rule (within ``arrival`` m of its goal, or its radius when ``by_radius``) and let
     agents whose time has come enter."""
-    px, py, vx, vy, new_vx, new_vy, gx, gy, radius, _, enter, active, drawn, n, region, clock, \
-        seed, mode = agents  # fmt: skip
+    (
+        px,
+        py,
+        vx,
+        vy,
+        new_vx,
+        new_vy,
+        gx,
+        gy,
+        radius,
+        _,
+        enter,
+        active,
+        drawn,
+        n,
+        region,
+        clock,
+        seed,
+        mode,
+    ) = agents
     t_next = clock[0] + dt
     for i in range(n):
         if not active[i]:
@@ -165,5 +213,11 @@ def fastest_preferred(agents):
 def robot_agent(setup, x, y, theta):
     """The robot as the crowd sees it: ``(visible, x, y, vx, vy, radius)``."""
     v = setup.robot.speed
-    return (setup.crowd.robot_visible, x, y, v * math.cos(theta), v * math.sin(theta),
-            setup.robot.radius)  # fmt: skip
+    return (
+        setup.crowd.robot_visible,
+        x,
+        y,
+        v * math.cos(theta),
+        v * math.sin(theta),
+        setup.robot.radius,
+    )

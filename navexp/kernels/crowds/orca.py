@@ -39,8 +39,12 @@ def start(crowd, setup, e, seed):
     buffers of the neighbour search and the linear programs."""
     obs, agents = crowd_agents.start(crowd, setup, e, seed)
     size = max(setup.crowd.orca_max_neighbors, 0) + 1
-    buffers = (np.empty(size), np.empty(size, dtype=np.int64),
-               np.empty((size, LINE_COLUMNS)), np.empty((size, LINE_COLUMNS)))  # fmt: skip
+    buffers = (
+        np.empty(size),
+        np.empty(size, dtype=np.int64),
+        np.empty((size, LINE_COLUMNS)),
+        np.empty((size, LINE_COLUMNS)),
+    )
     return obs, (agents, buffers)
 
 
@@ -99,8 +103,9 @@ def linear_program2(lines, count, radius, opt_x, opt_y, direction_opt):
         res_x, res_y = opt_x, opt_y
     for i in range(count):
         if _det(lines[i, 2], lines[i, 3], lines[i, 0] - res_x, lines[i, 1] - res_y) > 0.0:
-            ok, new_x, new_y = linear_program1(lines, i, radius, opt_x, opt_y, direction_opt,
-                                               res_x, res_y)  # fmt: skip
+            ok, new_x, new_y = linear_program1(
+                lines, i, radius, opt_x, opt_y, direction_opt, res_x, res_y
+            )
             if not ok:
                 return i, res_x, res_y
             res_x, res_y = new_x, new_y
@@ -185,8 +190,9 @@ def orca_line(px, py, vx, vy, r, ox, oy, ovx, ovy, o_r, inv_horizon, dt, lines, 
 
 
 @jit
-def neighbours(px, py, active, n, i, robot_x, robot_y, visible, range_sq, max_neighbors,
-               dist, index):  # fmt: skip
+def neighbours(
+    px, py, active, n, i, robot_x, robot_y, visible, range_sq, max_neighbors, dist, index
+):
     """RVO2's neighbour set of agent ``i``: the nearest ``max_neighbors`` within
     ``sqrt(range_sq)``, nearest first, into ``index`` (``n`` is the robot); the count."""
     count = 0
@@ -223,10 +229,22 @@ def neighbours(px, py, active, n, i, robot_x, robot_y, visible, range_sq, max_ne
 def react(state, obs, setup, x, y, theta):
     """Every present agent's ORCA velocity for the coming period (``new_v``)."""
     agents, (dist, index, lines, proj) = state
-    px, py, vx, vy, new_vx, new_vy = agents[0], agents[1], agents[2], agents[3], agents[4], \
-        agents[5]  # fmt: skip
-    gx, gy, radius, speed, active, n = agents[6], agents[7], agents[8], agents[9], agents[11], \
-        agents[13]  # fmt: skip
+    px, py, vx, vy, new_vx, new_vy = (
+        agents[0],
+        agents[1],
+        agents[2],
+        agents[3],
+        agents[4],
+        agents[5],
+    )
+    gx, gy, radius, speed, active, n = (
+        agents[6],
+        agents[7],
+        agents[8],
+        agents[9],
+        agents[11],
+        agents[13],
+    )
     c = setup.crowd
     dt = setup.sim.dt
     visible, rx, ry, rvx, rvy, rr = robot_agent(setup, x, y, theta)
@@ -238,16 +256,45 @@ def react(state, obs, setup, x, y, theta):
             new_vx[i] = 0.0
             new_vy[i] = 0.0
             continue
-        count = neighbours(px, py, active, n, i, rx, ry, visible, range_sq,
-                           c.orca_max_neighbors, dist, index)  # fmt: skip
+        count = neighbours(
+            px, py, active, n, i, rx, ry, visible, range_sq, c.orca_max_neighbors, dist, index
+        )
         for m in range(count):
             j = index[m]
             if j < n:
-                orca_line(px[i], py[i], vx[i], vy[i], radius[i] + pad, px[j], py[j], vx[j],
-                          vy[j], radius[j] + pad, inv_horizon, dt, lines, m)  # fmt: skip
+                orca_line(
+                    px[i],
+                    py[i],
+                    vx[i],
+                    vy[i],
+                    radius[i] + pad,
+                    px[j],
+                    py[j],
+                    vx[j],
+                    vy[j],
+                    radius[j] + pad,
+                    inv_horizon,
+                    dt,
+                    lines,
+                    m,
+                )
             else:
-                orca_line(px[i], py[i], vx[i], vy[i], radius[i] + pad, rx, ry, rvx, rvy,
-                          rr + pad, inv_horizon, dt, lines, m)  # fmt: skip
+                orca_line(
+                    px[i],
+                    py[i],
+                    vx[i],
+                    vy[i],
+                    radius[i] + pad,
+                    rx,
+                    ry,
+                    rvx,
+                    rvy,
+                    rr + pad,
+                    inv_horizon,
+                    dt,
+                    lines,
+                    m,
+                )
         pref_x, pref_y = crowd_agents.preferred_velocity(px[i], py[i], gx[i], gy[i], speed[i], dt)
         fail, res_x, res_y = linear_program2(lines, count, speed[i], pref_x, pref_y, False)
         if fail < count:

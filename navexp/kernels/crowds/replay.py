@@ -84,8 +84,20 @@ def start(crowd, setup, e, seed):
 def place(state, obs, t):
     """The pedestrians recorded at ``t0 + t``."""
     track_x, track_y, t0, frame_dt, radius = state
-    replay_tracks(t0 + t, frame_dt, track_x, track_y, obs.group, obs.count, radius, obs.x, obs.y,
-                  obs.vx, obs.vy, obs.radius)  # fmt: skip
+    replay_tracks(
+        t0 + t,
+        frame_dt,
+        track_x,
+        track_y,
+        obs.group,
+        obs.count,
+        radius,
+        obs.x,
+        obs.y,
+        obs.vx,
+        obs.vy,
+        obs.radius,
+    )
 
 
 @jit

@@ -126,8 +126,16 @@ def wall_term(px, py, r, walls, points, c):
 def react(state, obs, setup, x, y, theta):
     """Every present agent's velocity for the coming period (``new_v``)."""
     agents, points, _ = state
-    px, py, vx, vy, new_vx, new_vy, gx, gy = agents[0], agents[1], agents[2], agents[3], \
-        agents[4], agents[5], agents[6], agents[7]  # fmt: skip
+    px, py, vx, vy, new_vx, new_vy, gx, gy = (
+        agents[0],
+        agents[1],
+        agents[2],
+        agents[3],
+        agents[4],
+        agents[5],
+        agents[6],
+        agents[7],
+    )
     radius, speed, active, n = agents[8], agents[9], agents[11], agents[13]
     c = setup.crowd
     dt = setup.sim.dt
