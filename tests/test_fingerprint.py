@@ -134,3 +134,40 @@ def test_changing_shared_machinery_makes_every_part_stale(tmp_path, original, mo
     assert changed(original, after, "part") == set(POINTS)
     if module.startswith("kernels/"):
         assert changed(original, after, "kernel") == set(POINTS)
+
+
+CACHE_PROBE = """
+import json, sys
+from navexp import run_batch
+from navexp.run_config import config_from_dict, validate
+from navexp.sim.batch import batch_kernel
+from navexp.sim.scenario import scenario_of
+cfg = validate(config_from_dict({"controller": {"name": sys.argv[1]}, "sensor": {"beams": 30},
+                                 "sim": {"episodes": 4, "max_time": 5.0, "progress": False}}))
+rows = run_batch(cfg)
+stats = batch_kernel(cfg, scenario_of(cfg)).kernel.stats
+print(json.dumps({"misses": sum(stats.cache_misses.values()),
+                  "hits": sum(stats.cache_hits.values()), "steps": int(rows.steps.sum())}))
+"""
+
+
+@pytest.mark.slow
+def test_numba_compiles_again_only_the_kernels_whose_code_changed(tmp_path):
+    root = copy_project(tmp_path)
+    cache = {"NAVEXP_CACHE_DIR": str(tmp_path / "cache"), "NUMBA_CACHE_DIR": ""}
+
+    def run(controller):
+        proc = run_python(root, "-c", CACHE_PROBE, controller, **cache)
+        return json.loads(proc.stdout.strip().splitlines()[-1])
+
+    cold = run("vo")
+    assert cold["misses"] > 0
+    add_readme_controller(root)  # a new controller, and another's law changed
+    edit(
+        root / "navexp" / "kernels" / "controllers" / "integrated.py",
+        "GRID_EPS = 1e-9",
+        "GRID_EPS = 1e-8",
+    )
+    warm = run("vo")
+    assert warm["misses"] == 0 and warm["hits"] > 0, warm  # vo's kernels: from the cache
+    assert warm["steps"] == cold["steps"]

@@ -1,22 +1,16 @@
-"""What a hostile user found (issue "Nothing counted twice, nothing stale, no traceback"):
-each test failed on the code before the fix. Pre-flight and the entry points' own
-checks are called in-process (the same functions the shell runs first); a subprocess
-only where a process boundary is the point (signals, environment, Hydra's folders)."""
+"""What a hostile user found about inputs (issue "Nothing counted twice, nothing stale, no
+traceback"): entry points' own arguments, data files, pre-flight, extreme values,
+foreign files, the Python API. Each test failed on the code before the fix; pre-flight
+and the entry points' checks are called in-process."""
 
-import concurrent.futures
 import dataclasses
 import importlib.util
 import json
-import os
 import shutil
-import signal
 import subprocess
 import sys
-import threading
-import time
 
 import numpy as np
-import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 from hydra import compose, initialize_config_dir
@@ -25,14 +19,11 @@ from hydra.core.hydra_config import HydraConfig
 
 from navexp import run_batch, run_batch_with_traces
 from navexp.analysis.replay import locate
-from navexp.cli.hydra_store import CONFIG_DIR, CONFIG_ERRORS, check_writable, preflight
+from navexp.cli.hydra_store import CONFIG_DIR, check_writable
 from navexp.config.groups import SimConfig
 from navexp.config.integrated import IntegratedControllerConfig
 from navexp.config.scenarios import CrossingScenarioConfig, PedestrianScenarioConfig, ScenarioConfig
-from navexp.config.vo import VOControllerConfig
 from navexp.errors import ConfigError, StudyError
-from navexp.kernels import geometry
-from navexp.kernels.jit import kernel_cache_dir, kernel_digest
 from navexp.run_config import Config, validate
 from navexp.sim.scenario import build_scenario
 from navexp.study.atomic_files import replace_atomically
@@ -40,213 +31,7 @@ from navexp.study.store import part_key, part_path, read_metadata, read_study
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config
 from tests.helpers.pipelines import ROOT, run_cli, smoke_sweep
-
-PEDESTRIANS = ROOT / "navexp" / "data" / "pedestrians" / "crowds_zara01.txt"
-
-
-def point(tmp_path, controller="integrated", **sim):
-    cfg = make_config(controller, episodes=sim.pop("episodes", 20), max_time=10.0, **sim)
-    return dataclasses.replace(cfg, study_dir=str(tmp_path / "study"))
-
-
-def refused(argv, tmp_path, match):
-    """Pre-flight of ``simulate.py argv`` refuses with ``match`` and writes nothing."""
-    study = tmp_path / "study"
-    with pytest.raises(CONFIG_ERRORS, match=match):
-        preflight([*argv, f"study_dir={study}"])
-    assert not study.exists()
-
-
-# 1. one point, one part; two parts of one point are refused by the reader
-
-
-def test_a_value_equal_to_its_default_in_effect_names_the_same_part(tmp_path):
-    study, proc = smoke_sweep(tmp_path, "controller.gain=null,10")  # sim.dt 0.1: 10 = 1/dt
-    assert "are the same point (one part): it is computed once" in proc.stdout
-    assert "1 sweep point(s)" in proc.stdout
-    assert len(list(study.glob("part-*.parquet"))) == 1
-    assert proc.stdout.count("navexp: computed") == 1 and "navexp: skipped" in proc.stdout
-    assert len(read_study(study)) == 4
-
-
-def test_two_parts_of_one_point_are_refused_naming_both(tmp_path):
-    cfg = point(tmp_path)
-    run_point(cfg)
-    copy = part_path(cfg).with_name("part-0000000000000000.parquet")
-    shutil.copy(part_path(cfg), copy)
-    with pytest.raises(StudyError, match=rf"{copy.name} and .*{part_path(cfg).name}: both hold"):
-        read_study(cfg.study_dir)
-    with pytest.raises(StudyError, match=rf"{copy.name} and .*{part_path(cfg).name}: both hold"):
-        locate(cfg.study_dir, 1)  # replay drew "integrated-integrated"
-
-
-# 2. the kernel cache is always the current code's, or refused
-
-
-def test_an_unwritable_cache_folder_is_refused_in_one_line(tmp_path):
-    blocker = tmp_path / "a-file"
-    blocker.write_text("not a folder")
-    proc = run_cli(
-        "simulate.py",
-        "debug=smoke",
-        f"study_dir={tmp_path / 'study'}",
-        env={"NAVEXP_CACHE_DIR": str(blocker), "NUMBA_CACHE_DIR": ""},
-        check=False,
-    )
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.strip().startswith(f"navexp: error: NAVEXP_CACHE_DIR='{blocker}'")
-    assert len(proc.stderr.strip().splitlines()) == 1
-    assert not (tmp_path / "study").exists()
-
-
-@pytest.mark.parametrize("variable", ["NAVEXP_CACHE_DIR", "NUMBA_CACHE_DIR"])
-def test_any_cache_root_holds_one_folder_per_kernel_digest(tmp_path, monkeypatch, variable):
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    monkeypatch.setenv(variable, str(tmp_path))
-    func = geometry.wrap_angle.py_func
-    assert kernel_cache_dir(func) == tmp_path / f"numba-{kernel_digest(func)}"
-
-
-# 3. the envelope is one controller's
-
-
-def test_envelope_counts_only_the_controller_it_is_for(tmp_path):
-    study, _ = smoke_sweep(tmp_path, "controller=integrated,vo")
-    run_cli("envelope.py", f"study_dir={study}", "escape_search=0")
-    table = pd.read_csv(study / "_reports" / "envelope.csv")
-    assert table["episodes"].tolist() == [4]  # 4 integrated episodes, not 8 pooled
-    proc = run_cli("envelope.py", f"study_dir={study}", "controller_name=pid", check=False)
-    assert proc.returncode == 2
-    assert "controller_name='pid': not a controller of the study" in proc.stderr
-
-
-# 4, 18. signals end a sweep and its workers; Ctrl-C stops a long kernel call
-
-
-def session_processes(sid: int) -> list[str]:
-    out = subprocess.run(
-        ["ps", "-o", "pid=,args=", "-s", str(sid)], capture_output=True, text=True
-    ).stdout
-    return [line for line in out.splitlines() if line.strip()]
-
-
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
-def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
-    study = tmp_path / "study"
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            str(ROOT / "pipelines" / "simulate.py"),
-            "-m",
-            "debug=smoke",
-            "sim.episodes=100000",
-            "scenario.density=0.01,0.02,0.03,0.04",
-            f"study_dir={study}",
-            f"hydra.sweep.dir={tmp_path / 'multirun'}",
-        ],
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        start_new_session=True,
-        preexec_fn=default_sigint,
-    )
-    try:
-        deadline = time.monotonic() + 120
-        while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
-            time.sleep(0.2)  # the parent and its joblib workers
-        time.sleep(3.0)  # the workers are computing
-        assert len(session_processes(proc.pid)) >= 3
-        proc.send_signal(sig)
-        output = proc.communicate(timeout=30)[0]
-        for _ in range(60):
-            if not session_processes(proc.pid):
-                break
-            time.sleep(0.5)
-        assert session_processes(proc.pid) == [], "workers outlived their sweep"
-        assert proc.returncode == 130, output
-        assert "navexp: interrupted" in output and "Traceback" not in output
-        assert not list(study.glob("part-*.parquet"))  # 100,000 episodes: none finished
-    finally:
-        if proc.poll() is None or session_processes(proc.pid):
-            os.killpg(proc.pid, signal.SIGKILL)
-
-
-@pytest.fixture
-def ctrl_c():
-    """``ctrl_c(seconds)`` sends this process SIGINT after ``seconds``, with Python's handler
-    in place (a shell starts background jobs with SIGINT ignored)."""
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    timers = []
-
-    def after(seconds: float) -> None:
-        timers.append(threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT)))
-        timers[-1].start()
-
-    yield after
-    for timer in timers:
-        timer.cancel()
-    signal.signal(signal.SIGINT, previous)
-
-
-def default_sigint() -> None:
-    """In a child before exec: SIGINT as a terminal sends it (not ignored)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running(ctrl_c):
-    cfg = make_config("vo", episodes=4)
-    run_batch(cfg)  # compiled: what follows is the kernel alone
-    slow = dataclasses.replace(cfg, controller=VOControllerConfig(candidates=100_000))
-    start = time.monotonic()
-    ctrl_c(1.0)
-    with pytest.raises(KeyboardInterrupt):
-        run_batch(slow)  # minutes of work (it ignored Ctrl-C for over 150 s)
-    assert time.monotonic() - start < 30
-    assert not [t for t in threading.enumerate() if t.name == "navexp-kernel" and t.is_alive()]
-
-
-def test_ctrl_c_stops_the_placement_of_a_huge_crowd(ctrl_c):
-    huge = dataclasses.replace(make_config(episodes=1), scenario=ScenarioConfig(length=1e6))
-    scenario = build_scenario(huge.scenario, 100.0, 0.25)  # 800,000 discs: hours of placing
-    start = time.monotonic()
-    ctrl_c(1.0)
-    with pytest.raises(KeyboardInterrupt):
-        scenario.sample(np.random.default_rng(0))
-    assert time.monotonic() - start < 30
-
-
-# 5. concurrent runs of one point
-
-
-def test_two_concurrent_runs_of_one_point_both_end_well_with_one_part(tmp_path):
-    cfg = point(tmp_path, episodes=600)
-    with concurrent.futures.ThreadPoolExecutor(2) as pool:
-        statuses = sorted(s for s, _ in pool.map(run_point, [cfg, cfg]))
-    assert statuses == ["computed", "skipped"]  # the second waited for the first
-    assert len(list((tmp_path / "study").glob("part-*.parquet"))) == 1
-    assert len(read_study(cfg.study_dir)) == 600
-
-
-def test_only_temporary_files_of_dead_writers_are_removed(tmp_path):
-    cfg = point(tmp_path)
-    path = part_path(cfg)
-    path.parent.mkdir(parents=True)
-    dead = subprocess.Popen([sys.executable, "-c", "pass"])
-    dead.wait()
-    writer = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
-    host = os.uname().nodename
-    orphan = path.with_name(f".{path.name}.{host}.{dead.pid}.tmp")
-    alive = path.with_name(f".{path.name}.{host}.{writer.pid}.tmp")
-    other_host = path.with_name(f".{path.name}.elsewhere.{dead.pid}.tmp")
-    try:
-        for tmp in (orphan, alive, other_host):
-            tmp.write_text("being written")
-        run_point(cfg)
-    finally:
-        writer.kill()
-    assert not orphan.exists() and alive.exists() and other_host.exists()
-
+from tests.helpers.points import PEDESTRIANS, point, refused
 
 # 6, 10. the entry points check their own arguments before any work or file
 
