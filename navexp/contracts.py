@@ -103,7 +103,8 @@ CROWD_MODEL = Contract(
             "start",
             ("crowd", "setup", "e", "seed"),
             "(obstacles, state)",
-            "episode e's obstacle arrays (Obstacles) and whatever the model keeps",
+            "episode e's obstacle arrays (Obstacles) and the model's state: a NamedTuple of "
+            "what it keeps, read by name",
         ),
         Hook("place", ("state", "obstacles", "t"), "None", "the obstacles at time t, s"),
         Hook(

@@ -258,6 +258,7 @@ def test_a_study_folder_is_proven_writable(tmp_path):
 # 14. social force within its bounds stays finite
 
 
+@pytest.mark.slow
 def test_social_force_at_its_extreme_allowed_values_stays_finite():
     keys = ScenarioConfig(
         crowd_model="social_force",

@@ -96,6 +96,7 @@ def test_variants_of_one_controller_pair_up():
     assert unpaired.empty
 
 
+@pytest.mark.slow
 def test_envelope_cli_writes_table_and_figure(tmp_path):
     study, _ = smoke_sweep(
         tmp_path, "controller.heading_rule=nearest,reachable", "robot.max_turn_rate=1,2"

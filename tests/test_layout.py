@@ -23,6 +23,7 @@ MODULES = sorted(
 )
 
 
+@pytest.mark.slow
 def test_every_module_imports_in_a_fresh_process():
     # one process per module: an import circle shows only when its module is imported first
     code = "import importlib, sys\nfor m in sys.argv[1:]: importlib.import_module(m)"

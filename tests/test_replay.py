@@ -25,8 +25,17 @@ SCENARIOS = [
 ]
 
 
-@pytest.mark.parametrize("controller", list(CONTROLLERS))
-@pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda s: "-".join(map(str, s.values())))
+def replay_cases():
+    """Every registered controller on every scenario; beyond the first controller only
+    the first scenario runs by default, the rest with the slow cross-checks."""
+    for i, controller in enumerate(CONTROLLERS):
+        for j, scenario in enumerate(SCENARIOS):
+            marks = [pytest.mark.slow] if i and j else []
+            name = "-".join(map(str, [*scenario.values(), controller]))
+            yield pytest.param(controller, scenario, marks=marks, id=name)
+
+
+@pytest.mark.parametrize("controller, scenario", replay_cases())
 def test_replay_reproduces_stored_rows_exactly(controller, scenario):
     cfg = validate(
         config_from_dict(

@@ -150,6 +150,7 @@ RUN = (
 )
 
 
+@pytest.mark.slow
 def test_an_edited_kernel_runs_at_once_without_deleting_caches(tmp_path):
     # the integrated controller's kernel is compiled into episode.py's kernel: editing
     # integrated.py alone used to leave numba's cache serving the old code

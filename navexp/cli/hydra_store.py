@@ -24,6 +24,7 @@ import dataclasses
 import functools
 import logging
 import os
+import re
 import sys
 import tempfile
 import typing
@@ -318,10 +319,23 @@ class _SacctNoise(logging.Filter):
 logging.getLogger("submitit").addFilter(_SacctNoise())
 
 
+UNREGISTERED = re.compile(r"Could not load 'schema/(controller|scenario)/(\w+)'")
+"""Hydra's message for a conf file whose schema the registry does not store."""
+
+
 def error_line(err: BaseException) -> str:
     """One line for a configuration error: the message (without Hydra's search path and
     its hint to append keys with ``+``, which typed configs refuse) and its cause."""
     text = str(err).split("Config search path")[0]
+    unregistered = UNREGISTERED.search(text)
+    if unregistered:
+        group, name = unregistered.groups()
+        entries = {"controller": registry.CONTROLLERS, "scenario": registry.SCENARIOS}[group]
+        return (
+            f"{group}={name}: conf/{group}/{name}.yaml exists but navexp/registry.py has no "
+            f"entry {name!r} (it has {', '.join(entries)}); add one (README: How to add a "
+            f"controller)"
+        )
     lines = [ln for ln in text.splitlines() if not ln.startswith("To append to your config use")]
     message = " ".join(" ".join(lines).split())
     cause = err.__cause__

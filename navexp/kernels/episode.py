@@ -284,11 +284,9 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
     Parameters
     ----------
     controller : module
-        A controller kernel module (``workspace``, ``observe``, ``decide``; see
-        :mod:`navexp.kernels.controllers.integrated`).
+        A controller kernel module (:data:`navexp.contracts.CONTROLLER`).
     crowd_model : module
-        A crowd-model kernel module (``start``, ``place``, ``advance``; see
-        :mod:`navexp.kernels.crowds.linear`).
+        A crowd-model kernel module (:data:`navexp.contracts.CROWD_MODEL`).
 
     Returns
     -------

@@ -33,15 +33,10 @@ navigation in unknown dynamic environments with moving obstacles based on an
 integrated environment representation", Robotics and Autonomous Systems 62(10),
 2014.
 
-Controller interface (every controller kernel module has these): a ``PARAMS``
-record dtype with at least ``d_safe``; ``workspace(params, setup, beams,
-obstacles)`` -> the tuple of scratch arrays of one episode (``beams``: the beam
-directions relative to the heading (rad), their cosines and sines); ``observe(params, setup, x, y, theta, obstacles, seed, step,
-workspace)``: what the controller is given of the obstacles, into its workspace
-(here: the scan); ``decide(params, setup, x, y, theta, target_x, target_y,
-seed, step, workspace)`` -> the turn rate u (rad/s) for one period. Two hooks
-rather than one, so that the episode loop calls each directly (a wrapper
-around both costs about 6% of the VO baseline's speed).
+The hooks (``params``, ``workspace``, ``observe``, ``decide``) are those of the
+controller contract, :data:`navexp.contracts.CONTROLLER`. Two hooks for a period
+rather than one, so that the episode loop calls each directly (a wrapper around both
+costs about 6% of the VO baseline's speed).
 """
 
 import math

@@ -14,8 +14,8 @@ distance (``p.w > 0``). The controller takes the free candidate whose heading
 is nearest the target direction; if none is free, the one that collides latest
 (ties: nearer the target direction). Groups are given as their minimal enclosing
 circle moving with the group (or as their member discs), walls as discs of
-``wall_disc_radius`` along them (:func:`observe`). Interface as in
-:mod:`navexp.kernels.controllers.integrated`.
+``wall_disc_radius`` along them (:func:`observe`). Hooks: the controller
+contract, :data:`navexp.contracts.CONTROLLER`.
 """
 
 import math

@@ -19,6 +19,7 @@ The velocities the controllers are given are the ``v_i`` of the last period
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -44,12 +45,35 @@ STREAM_GOAL = 4  # counter-based stream of redrawn goals (kernels.rng)
 ENTER_EPS = 1e-9  # s: an entry this close to a sample is on it
 
 
+class Agents(NamedTuple):
+    """The reactive agents of one episode (N agents; agent ``i`` is disc ``i``)."""
+
+    px: np.ndarray  # (N,) m, positions at clock[0]
+    py: np.ndarray
+    vx: np.ndarray  # (N,) m/s, the velocities of the period that ended at clock[0]
+    vy: np.ndarray
+    new_vx: np.ndarray  # (N,) m/s, the velocities chosen for the coming period (react)
+    new_vy: np.ndarray
+    goal_x: np.ndarray  # (N,) m
+    goal_y: np.ndarray
+    radius: np.ndarray  # (N,) m
+    speed: np.ndarray  # (N,) m/s, preferred speeds
+    enter: np.ndarray  # (N,) s, entry times (inf: left for good)
+    active: np.ndarray  # (N,) bool, present
+    goals_drawn: np.ndarray  # (N,) int64, goals redrawn so far (the goal stream's counter)
+    n: int  # agents in use
+    region: tuple  # (x_min, x_max, y_min, y_max), m: where redrawn goals lie
+    clock: np.ndarray  # (1,) s, the time the positions are at
+    seed: int  # the episode's kernel seed
+    goal_mode: int  # GOAL_STOP | GOAL_REDRAW | GOAL_LEAVE
+
+
 @jit
 def start(crowd, setup, e, seed):
     """Obstacles and agents of episode ``e`` from its agent rows (see module docstring).
 
-    A model's state is ``(agents, its own buffers)``: :func:`place`, :func:`disc_at`
-    and :func:`speed_bound` take the model's state."""
+    A model's state is a NamedTuple whose ``agents`` field is the :class:`Agents`:
+    :func:`place`, :func:`disc_at` and :func:`speed_bound` take the model's state."""
     n = crowd.counts[e, 1]  # C_DISCS: agent i is disc i
     rows = crowd.agents[e]
     size = crowd.agents.shape[1]
@@ -70,7 +94,7 @@ def start(crowd, setup, e, seed):
     new_vy = vy.copy()
     w = setup.world
     clock = np.zeros(1)  # the time the positions are at
-    agents = (
+    agents = Agents(
         px,
         py,
         vx,
@@ -112,7 +136,17 @@ def start(crowd, setup, e, seed):
 @jit
 def place(state, obs, t):
     """The agents at time ``t``: positions, last velocities, radius 0 where absent."""
-    px, py, vx, vy, _, _, _, _, radius, _, _, active, _, n, _, clock, _, _ = state[0]
+    a = state.agents
+    px, py, vx, vy, radius, active, n, clock = (
+        a.px,
+        a.py,
+        a.vx,
+        a.vy,
+        a.radius,
+        a.active,
+        a.n,
+        a.clock,
+    )
     clock[0] = t
     for i in range(n):
         obs.x[i] = px[i]
@@ -141,26 +175,29 @@ def advance_agents(agents, dt, arrival, by_radius):
     """Move every present agent one period with its new velocity, then apply the goal
     rule (within ``arrival`` m of its goal, or its radius when ``by_radius``) and let
     agents whose time has come enter."""
-    (
-        px,
-        py,
-        vx,
-        vy,
-        new_vx,
-        new_vy,
-        gx,
-        gy,
-        radius,
-        _,
-        enter,
-        active,
-        drawn,
-        n,
-        region,
-        clock,
-        seed,
-        mode,
-    ) = agents
+    px, py, vx, vy, new_vx, new_vy = (
+        agents.px,
+        agents.py,
+        agents.vx,
+        agents.vy,
+        agents.new_vx,
+        agents.new_vy,
+    )
+    gx, gy, radius, enter, active, drawn = (
+        agents.goal_x,
+        agents.goal_y,
+        agents.radius,
+        agents.enter,
+        agents.active,
+        agents.goals_drawn,
+    )
+    n, region, clock, seed, mode = (
+        agents.n,
+        agents.region,
+        agents.clock,
+        agents.seed,
+        agents.goal_mode,
+    )
     t_next = clock[0] + dt
     for i in range(n):
         if not active[i]:
@@ -187,7 +224,16 @@ def advance_agents(agents, dt, arrival, by_radius):
 def disc_at(state, obs, i, t):
     """Agent ``i`` at time ``t`` of the period begun at the last :func:`place`, moving
     with its new velocity: ``(x, y, radius)``, radius 0 where absent."""
-    px, py, _, _, new_vx, new_vy, _, _, radius, _, _, active, _, _, _, clock, _, _ = state[0]
+    a = state.agents
+    px, py, new_vx, new_vy, radius, active, clock = (
+        a.px,
+        a.py,
+        a.new_vx,
+        a.new_vy,
+        a.radius,
+        a.active,
+        a.clock,
+    )
     tau = t - clock[0]
     return px[i] + new_vx[i] * tau, py[i] + new_vy[i] * tau, radius[i] if active[i] else 0.0
 
@@ -195,14 +241,14 @@ def disc_at(state, obs, i, t):
 @jit
 def speed_bound(state, obs, i, t, dt):
     """Agent ``i``'s speed during the period (m/s; constant on the segment)."""
-    new_vx, new_vy = state[0][4], state[0][5]
+    new_vx, new_vy = state.agents.new_vx, state.agents.new_vy
     return math.sqrt(new_vx[i] * new_vx[i] + new_vy[i] * new_vy[i]) * (1.0 + 1e-12)
 
 
 @jit
 def fastest_preferred(agents):
     """The largest preferred speed of the episode's agents (m/s)."""
-    speed, n = agents[9], agents[13]
+    speed, n = agents.speed, agents.n
     fastest = 0.0
     for i in range(n):
         fastest = max(fastest, speed[i])

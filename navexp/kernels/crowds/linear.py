@@ -11,19 +11,13 @@ with velocity ``v_a + A_i w_i (-sin(w_i t + phi_i), cos(w_i t + phi_i))``. A pla
 crowd disc is a group of one member with no offset and no jitter; a group of
 several is one non-convex obstacle whose shape changes smoothly over time.
 
-Crowd-model interface (every crowd model module has these kernels):
-``start(crowd, setup, e, seed) -> (obstacles, state)`` (episode ``e``'s obstacle
-arrays and whatever the model keeps per episode), ``place(state, obstacles, t)``
-(the obstacles at time ``t``), ``react(state, obstacles, setup, x, y, theta)``
-(a reactive crowd's choice for the coming period, seeing the robot's pose),
-``advance(state, dt)`` (one period on), and for exact
-contacts within a period ``disc_at(state, obstacles, i, t) -> (x, y, r)`` (disc
-``i`` at a time ``t`` of the period begun at the last ``place``) and
-``speed_bound(state, obstacles, i, t, dt)`` (a bound on its speed during the
-period) and ``max_speed(state, obstacles)`` (a bound for the whole episode). The state holds what the model needs, so that each step passes few arrays.
+The hooks (``start``, ``place``, ``react``, ``advance``, ``disc_at``, ``speed_bound``,
+``max_speed``) are those of the crowd-model contract, :data:`navexp.contracts.CROWD_MODEL`;
+the state is a :class:`LinearState`.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -64,6 +58,19 @@ def reflect(p, v, lo, hi):
     return p, v
 
 
+class LinearState(NamedTuple):
+    """A linear crowd's state: its anchors (A of them) and member discs."""
+
+    ax: np.ndarray  # (A,) m, anchor positions at clock[0]
+    ay: np.ndarray
+    avx: np.ndarray  # (A,) m/s, anchor velocities (reflected at the edges)
+    avy: np.ndarray
+    discs: np.ndarray  # (D, N_DISC) the member discs (offset, jitter, radius)
+    n_anchors: int
+    region: tuple  # (x_min, x_max, y_min, y_max), m: the anchors reflect off its edges
+    clock: np.ndarray  # (1,) s, the time the anchors are at (set by place)
+
+
 @jit
 def start(crowd, setup, e, seed):
     """Obstacles and state of episode ``e``: copies of the anchors, the disc array, the
@@ -75,15 +82,15 @@ def start(crowd, setup, e, seed):
     world = setup.world
     region = (world.x_min, world.x_max, world.y_min, world.y_max)
     clock = np.zeros(1)  # the time the anchors are at (set by place)
-    state = (ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region, clock)
+    state = LinearState(ax, ay, avx, avy, crowd.discs[e], crowd.counts[e, C_ANCHORS], region, clock)
     return obstacles_for(crowd, e, avx, avy), state
 
 
 @jit
 def place(state, obs, t):
     """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``."""
-    ax, ay, avx, avy, discs, _, _, clock = state
-    clock[0] = t
+    ax, ay, avx, avy, discs = state.ax, state.ay, state.avx, state.avy, state.discs
+    state.clock[0] = t
     for i in range(obs.count):
         a = obs.group[i]
         amp = discs[i, D_AMP]
@@ -112,7 +119,8 @@ def react(state, obs, setup, x, y, theta):
 @jit
 def advance(state, dt):
     """Anchors one period on, along straight lines, reflecting off the region edges."""
-    ax, ay, avx, avy, _, n, (x_min, x_max, y_min, y_max), _ = state
+    ax, ay, avx, avy, n = state.ax, state.ay, state.avx, state.avy, state.n_anchors
+    x_min, x_max, y_min, y_max = state.region
     for i in range(n):
         ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
         ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
@@ -122,9 +130,10 @@ def advance(state, dt):
 def disc_at(state, obs, i, t):
     """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`
     (its anchor moved on as :func:`advance` would): ``(x, y, radius)``."""
-    ax, ay, avx, avy, discs, _, (x_min, x_max, y_min, y_max), clock = state
+    ax, ay, avx, avy, discs = state.ax, state.ay, state.avx, state.avy, state.discs
+    x_min, x_max, y_min, y_max = state.region
     a = obs.group[i]
-    tau = t - clock[0]
+    tau = t - state.clock[0]
     x = reflect(ax[a] + avx[a] * tau, avx[a], x_min, x_max)[0] + discs[i, D_OFF_X]
     y = reflect(ay[a] + avy[a] * tau, avy[a], y_min, y_max)[0] + discs[i, D_OFF_Y]
     amp = discs[i, D_AMP]
@@ -139,7 +148,7 @@ def disc_at(state, obs, i, t):
 def speed_bound(state, obs, i, t, dt):
     """The largest speed of disc ``i`` during ``[t, t + dt]``: its anchor's speed plus
     its jitter's (m/s)."""
-    ax, ay, avx, avy, discs, _, _, _ = state
+    avx, avy, discs = state.avx, state.avy, state.discs
     a = obs.group[i]
     return math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]) + abs(discs[i, D_AMP] * discs[i, D_FREQ])
 
@@ -148,7 +157,7 @@ def speed_bound(state, obs, i, t, dt):
 def max_speed(state, obs):
     """A bound on every disc's speed for the whole episode (m/s): anchor speeds do not
     change (reflections flip components), jitter adds ``amplitude * frequency``."""
-    ax, ay, avx, avy, discs, n, _, _ = state
+    avx, avy, discs, n = state.avx, state.avy, state.discs, state.n_anchors
     fastest = 0.0
     for a in range(n):
         fastest = max(fastest, math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]))

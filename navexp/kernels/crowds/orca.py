@@ -19,6 +19,7 @@ RVO2 computes in single precision; this kernel in double.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -33,19 +34,30 @@ LINE_COLUMNS = 4  # point x, point y, direction x, direction y
 SEPARATION_TRACKED = True  # crowd_min_separation, crowd_collisions: how well they avoid
 
 
+class OrcaState(NamedTuple):
+    """An ORCA crowd's state: its agents and the buffers of one agent's update
+    (M = orca_max_neighbors + 1 rows)."""
+
+    agents: crowd_agents.Agents
+    dist: np.ndarray  # (M,) squared distances of the neighbours found
+    index: np.ndarray  # (M,) int64, their indices (-1: the robot)
+    lines: np.ndarray  # (M, LINE_COLUMNS) the ORCA half-planes
+    proj: np.ndarray  # (M, LINE_COLUMNS) linear_program3's projected lines
+
+
 @jit
 def start(crowd, setup, e, seed):
     """The agents' obstacles and state (:func:`navexp.kernels.crowds.agents.start`) plus the
     buffers of the neighbour search and the linear programs."""
     obs, agents = crowd_agents.start(crowd, setup, e, seed)
     size = max(setup.crowd.orca_max_neighbors, 0) + 1
-    buffers = (
+    return obs, OrcaState(
+        agents,
         np.empty(size),
         np.empty(size, dtype=np.int64),
         np.empty((size, LINE_COLUMNS)),
         np.empty((size, LINE_COLUMNS)),
     )
-    return obs, (agents, buffers)
 
 
 @jit
@@ -228,23 +240,10 @@ def neighbours(
 @jit
 def react(state, obs, setup, x, y, theta):
     """Every present agent's ORCA velocity for the coming period (``new_v``)."""
-    agents, (dist, index, lines, proj) = state
-    px, py, vx, vy, new_vx, new_vy = (
-        agents[0],
-        agents[1],
-        agents[2],
-        agents[3],
-        agents[4],
-        agents[5],
-    )
-    gx, gy, radius, speed, active, n = (
-        agents[6],
-        agents[7],
-        agents[8],
-        agents[9],
-        agents[11],
-        agents[13],
-    )
+    a = state.agents
+    dist, index, lines, proj = state.dist, state.index, state.lines, state.proj
+    px, py, vx, vy, new_vx, new_vy = a.px, a.py, a.vx, a.vy, a.new_vx, a.new_vy
+    gx, gy, radius, speed, active, n = a.goal_x, a.goal_y, a.radius, a.speed, a.active, a.n
     c = setup.crowd
     dt = setup.sim.dt
     visible, rx, ry, rvx, rvy, rr = robot_agent(setup, x, y, theta)
@@ -306,13 +305,13 @@ def react(state, obs, setup, x, y, theta):
 @jit
 def advance(state, dt):
     """Agents one period on; an agent is at its goal within its radius (CrowdNav)."""
-    crowd_agents.advance_agents(state[0], dt, 0.0, True)
+    crowd_agents.advance_agents(state.agents, dt, 0.0, True)
 
 
 @jit
 def max_speed(state, obs):
     """A bound on every agent's speed (m/s): ORCA keeps ``|v| <= s_i``."""
-    return crowd_agents.fastest_preferred(state[0]) * (1.0 + 1e-12)
+    return crowd_agents.fastest_preferred(state.agents) * (1.0 + 1e-12)
 
 
 __all__ = ["disc_at", "place", "speed_bound"]

@@ -11,6 +11,7 @@ absent (radius 0). Pedestrians do not react to the robot. Interface as in
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -66,11 +67,21 @@ def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx
         orad[i] = radius if present else 0.0
 
 
+class ReplayState(NamedTuple):
+    """A replayed crowd's state: the recording and where an episode starts in it."""
+
+    track_x: np.ndarray  # (F, P) m, recorded positions per frame and pedestrian (NaN: absent)
+    track_y: np.ndarray
+    t0: float  # s, the episode's start time in the recording
+    frame_dt: float  # s between frames
+    radius: float  # m, every pedestrian's radius
+
+
 @jit
 def start(crowd, setup, e, seed):
     """Obstacles of episode ``e`` and the state: the recording, its start time and step."""
     no_groups = np.zeros(1)
-    state = (
+    state = ReplayState(
         crowd.track_x,
         crowd.track_y,
         crowd.t0[e],
@@ -83,15 +94,14 @@ def start(crowd, setup, e, seed):
 @jit
 def place(state, obs, t):
     """The pedestrians recorded at ``t0 + t``."""
-    track_x, track_y, t0, frame_dt, radius = state
     replay_tracks(
-        t0 + t,
-        frame_dt,
-        track_x,
-        track_y,
+        state.t0 + t,
+        state.frame_dt,
+        state.track_x,
+        state.track_y,
         obs.group,
         obs.count,
-        radius,
+        state.radius,
         obs.x,
         obs.y,
         obs.vx,
@@ -114,9 +124,9 @@ def advance(state, dt):
 def disc_at(state, obs, i, t):
     """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`:
     ``(x, y, radius)``, radius 0 where absent."""
-    track_x, track_y, t0, frame_dt, radius = state
-    x, y, _, _, present = track_at(t0 + t, frame_dt, track_x, track_y, obs.group[i])
-    return x, y, radius if present else 0.0
+    s = state
+    x, y, _, _, present = track_at(s.t0 + t, s.frame_dt, s.track_x, s.track_y, obs.group[i])
+    return x, y, s.radius if present else 0.0
 
 
 @jit
@@ -136,7 +146,7 @@ def _fastest_segment(track_x, track_y, p, first, last, frame_dt):
 def speed_bound(state, obs, i, t, dt):
     """The largest speed of disc ``i`` during ``[t, t + dt]`` (m/s): the fastest
     recorded segment the interval touches."""
-    track_x, track_y, t0, frame_dt, _ = state
+    track_x, track_y, t0, frame_dt = state.track_x, state.track_y, state.t0, state.frame_dt
     first = max(int(math.floor((t0 + t) / frame_dt)) - 1, 0)
     last = min(int(math.floor((t0 + t + dt) / frame_dt)) + 1, track_x.shape[0] - 1)
     return _fastest_segment(track_x, track_y, obs.group[i], first, last, frame_dt)
@@ -146,7 +156,7 @@ def speed_bound(state, obs, i, t, dt):
 def max_speed(state, obs):
     """A bound on every pedestrian's speed for the whole episode (m/s): the fastest
     recorded segment of the episode's pedestrians."""
-    track_x, track_y, _, frame_dt, _ = state
+    track_x, track_y, frame_dt = state.track_x, state.track_y, state.frame_dt
     fastest = 0.0
     for i in range(obs.count):
         last = track_x.shape[0] - 1

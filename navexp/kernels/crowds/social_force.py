@@ -27,6 +27,7 @@ radius (PySocialForce one scene radius).
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -61,12 +62,20 @@ def wall_points(walls, n_walls):
     return x, y, first
 
 
+class SocialForceState(NamedTuple):
+    """A social-force crowd's state: its agents, the sampled wall points and the speed cap."""
+
+    agents: crowd_agents.Agents
+    wall_points: np.ndarray  # (P, 2) m, points along the walls (WALL_RESOLUTION per m)
+    speed_cap: float  # sf_max_speed_multiplier: speed cap / preferred speed
+
+
 @jit
 def start(crowd, setup, e, seed):
     """The agents' obstacles and state plus the sampled wall points."""
     obs, agents = crowd_agents.start(crowd, setup, e, seed)
     cap = setup.crowd.sf_max_speed_multiplier
-    return obs, (agents, wall_points(obs.walls, obs.n_walls), cap)
+    return obs, SocialForceState(agents, wall_points(obs.walls, obs.n_walls), cap)
 
 
 @jit
@@ -125,18 +134,9 @@ def wall_term(px, py, r, walls, points, c):
 @jit
 def react(state, obs, setup, x, y, theta):
     """Every present agent's velocity for the coming period (``new_v``)."""
-    agents, points, _ = state
-    px, py, vx, vy, new_vx, new_vy, gx, gy = (
-        agents[0],
-        agents[1],
-        agents[2],
-        agents[3],
-        agents[4],
-        agents[5],
-        agents[6],
-        agents[7],
-    )
-    radius, speed, active, n = agents[8], agents[9], agents[11], agents[13]
+    a, points = state.agents, state.wall_points
+    px, py, vx, vy, new_vx, new_vy = a.px, a.py, a.vx, a.vy, a.new_vx, a.new_vy
+    gx, gy, radius, speed, active, n = a.goal_x, a.goal_y, a.radius, a.speed, a.active, a.n
     c = setup.crowd
     dt = setup.sim.dt
     visible, rx, ry, rvx, rvy, _ = robot_agent(setup, x, y, theta)
@@ -180,14 +180,14 @@ def react(state, obs, setup, x, y, theta):
 @jit
 def advance(state, dt):
     """Agents one period on; an agent is at its goal within the stop distance."""
-    crowd_agents.advance_agents(state[0], dt, STOP_DISTANCE, False)
+    crowd_agents.advance_agents(state.agents, dt, STOP_DISTANCE, False)
 
 
 @jit
 def max_speed(state, obs):
     """A bound on every agent's speed (m/s): the cap, ``multiplier`` times the fastest
     preferred speed."""
-    return crowd_agents.fastest_preferred(state[0]) * state[2] * (1.0 + 1e-12)
+    return crowd_agents.fastest_preferred(state.agents) * state.speed_cap * (1.0 + 1e-12)
 
 
 __all__ = ["disc_at", "place", "speed_bound"]
