@@ -9,6 +9,7 @@ Prints a table and writes JSON records to ``out``. Numbers only: nothing is asse
 """
 
 import json
+import sys
 import tempfile
 from pathlib import Path
 
@@ -16,8 +17,10 @@ import hydra
 import numba
 from omegaconf import DictConfig
 
+from navexp import registry
 from navexp.bench import benchmark as B
 from navexp.bench import crowd_benchmark as CB
+from navexp.cli.hydra_store import one_line_errors, run_cli
 
 
 def print_table(rows, keys):
@@ -55,7 +58,10 @@ def write(out: Path, records: dict) -> None:
 
 
 @hydra.main(config_path="../conf", config_name="benchmark", version_base="1.3")
+@one_line_errors
 def main(cfg: DictConfig) -> None:
+    for controller in cfg.controllers:
+        registry.controller(controller)  # an unknown one is refused, never another measured
     if cfg.crowd_only:
         write(Path(cfg.out), {"crowd": crowd_table(cfg)})
         return
@@ -126,4 +132,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(run_cli(main))
