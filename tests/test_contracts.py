@@ -79,7 +79,9 @@ def test_a_broken_plugin_in_the_package_stops_the_import_in_one_line(tmp_path):
     proc = run_python(root, "pipelines/simulate.py", "debug=smoke", check=False)
     assert proc.returncode != 0
     last = proc.stderr.strip().splitlines()[-1]
-    assert "navexp/kernels/controllers/straight.py: controller 'straight': hook decide takes 9" in last
+    assert (
+        "navexp/kernels/controllers/straight.py: controller 'straight': hook decide takes 9" in last
+    )
 
 
 def test_a_conf_file_without_a_registry_entry_is_named_in_one_line(tmp_path):
