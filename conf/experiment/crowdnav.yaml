@@ -5,6 +5,10 @@
 #   python pipelines/simulate.py -m experiment=crowdnav controller=integrated,vo \
 #       scenario.robot_visible=true,false
 # Their robot is holonomic, ours a Dubins car: compare trends, not numbers.
+# CrowdNav's own semantics where navexp has them as options: 0.25 s steps, ORCA sees
+# every radius 0.01 m larger, its preferred velocity slows within 1 m of the goal, the
+# start noise is +-0.5 v_pref. Not yet CrowdNav's: its timeout at time_limit - 1, its
+# collision check, the robot's velocity as the humans see it (README, "Crossing scenarios").
 defaults:
   - override /scenario: circle_crossing
 study: crowdnav
@@ -12,7 +16,11 @@ robot:
   radius: 0.3
 scenario:
   target_radius: 0.3
+  orca_radius_buffer: 0.01
+  orca_goal_approach: crowdnav
+  start_noise_rule: speed
 sim:
+  dt: 0.25
   episodes: 10000
   max_time: 25.0
   trace_episodes: 3

@@ -27,6 +27,13 @@ DATASET_FILES = {
     "univ": "students001.txt",
 }
 """The recorded crowds shipped in ``navexp/data/pedestrians`` (ETH/UCY), by name."""
+START_NOISE_RULES = ("fixed", "speed")
+"""circle_crossing's start noise: ``fixed``, uniform in +-``start_noise`` m; ``speed``,
+CrowdNav's, uniform in +-``start_noise`` times ``human_speed`` (its 0.5 v_pref)."""
+ORCA_GOAL_APPROACHES = ("one_period", "crowdnav")
+"""ORCA's preferred velocity: ``one_period``, the preferred speed towards the goal until it
+is reached within a period; ``crowdnav``, CrowdNav's ``goal - position``, scaled to unit
+length only when longer than 1 m (so agents slow down within 1 m of their goals)."""
 REACTIVE_MODELS = ("orca", "social_force")
 SF_MIN_RELAXATION = 1e-6  # s; with SF_MAX_FACTOR it bounds every social-force term
 SF_MAX_FACTOR = 1e6  # far above PySocialForce's defaults (5.1, 10, 2)
@@ -43,6 +50,10 @@ class CrowdModelKeys(ConfigGroup):
     orca_max_neighbors: int = 10  # ORCA: at most this many, nearest first
     orca_time_horizon: float = 5.0  # s, ORCA: horizon of the avoidance half-planes
     orca_safety_space: float = 0.0  # m, ORCA: added to every radius it sees
+    orca_radius_buffer: float = 0.0  # m, ORCA: added too (CrowdNav hard-codes 0.01)
+    orca_goal_approach: str = (
+        "one_period"  # preferred velocity near the goal: one_period | crowdnav
+    )
     sf_relaxation_time: float = 0.5  # s, social force: tau of the goal term
     sf_social_factor: float = 5.1  # social force: factor of the agent-agent term
     sf_lambda_importance: float = 2.0  # social force: weight of the relative velocity
@@ -60,6 +71,14 @@ class CrowdModelKeys(ConfigGroup):
         scenario is checked against the registry, :func:`navexp.run_config.validate`)."""
         bounds("scenario", self, orca_neighbor_dist="> 0", orca_max_neighbors=">= 1")
         bounds("scenario", self, orca_time_horizon="> 0", orca_safety_space=">= 0")
+        bounds("scenario", self, orca_radius_buffer=">= 0")
+        approaches = ORCA_GOAL_APPROACHES
+        require(
+            self.orca_goal_approach in approaches,
+            "scenario.orca_goal_approach",
+            self.orca_goal_approach,
+            f"one of {approaches}",
+        )
         # the force terms stay finite (no overflow to a frozen or NaN crowd) within these
         most = f"<= {SF_MAX_FACTOR:g}"
         bounds(
@@ -84,6 +103,9 @@ class CrowdModelKeys(ConfigGroup):
 CROWD_MODEL_FIELDS = tuple(f.name for f in fields(CrowdModelKeys))
 """Keys that say how the crowd moves, not where it starts: not part of the episode
 seeds, so that every crowd model of a scenario starts from the same states."""
+NOT_IN_SEEDS = (*CROWD_MODEL_FIELDS, "start_noise_rule")
+"""Scenario keys left out of the episode seeds: the crowd model's, and rules that scale
+the same random draws differently (so that both rules see paired scenes)."""
 
 
 @dataclass(frozen=True)
@@ -195,6 +217,7 @@ class CrossingScenarioConfig(CrowdModelKeys):
     humans: int = 5  # agents crossing
     circle_radius: float = 4.0  # m
     start_noise: float = 0.5  # m, circle_crossing: uniform noise on starts, x and y
+    start_noise_rule: str = "fixed"  # fixed: +-start_noise m | speed: +-start_noise * human_speed s
     square_width: float = 10.0  # m, square_crossing
     human_radius: float = 0.3  # m
     human_speed: float = 1.0  # m/s, preferred speed
@@ -203,6 +226,13 @@ class CrossingScenarioConfig(CrowdModelKeys):
 
     def check(self, run: Any) -> None:
         bounds("scenario", self, humans=">= 0", circle_radius="> 0", start_noise=">= 0")
+        rules = START_NOISE_RULES
+        require(
+            self.start_noise_rule in rules,
+            "scenario.start_noise_rule",
+            self.start_noise_rule,
+            f"one of {rules}",
+        )
         bounds("scenario", self, square_width="> 0", human_radius="> 0", human_speed="> 0")
         bounds("scenario", self, discomfort_dist=">= 0", target_radius="> 0")
         self.check_crowd_model()

@@ -69,6 +69,8 @@ CROWD = np.dtype(
         ("orca_max_neighbors", np.int64),  # ORCA: at most this many, nearest first
         ("orca_time_horizon", np.float64),  # s, ORCA: horizon of the half-planes
         ("orca_safety_space", np.float64),  # m, ORCA: added to every radius it sees
+        ("orca_radius_buffer", np.float64),  # m, ORCA: added too (CrowdNav: 0.01)
+        ("orca_goal_approach", np.int64),  # index in ORCA_GOAL_APPROACHES
         ("sf_relaxation_time", np.float64),  # s, social force: tau of the goal term
         ("sf_social_factor", np.float64),  # social force: agent-agent term factor
         ("sf_lambda_importance", np.float64),  # social force: weight of relative velocity

@@ -44,12 +44,18 @@ class CrossingScenario(Scenario):
         self.cfg = cfg
         self.motion = cfg.crowd_model
         self.robot_radius = robot_radius
-        extent = max(cfg.circle_radius + cfg.start_noise, 0.5 * cfg.square_width)
+        extent = max(cfg.circle_radius + self.noise(cfg), 0.5 * cfg.square_width)
         self.bounds = (-extent, extent, -extent, extent)
         self.max_discs = cfg.humans
         self.size_keys = ("humans",)
         r = cfg.circle_radius
         self.pose = np.array([0.0, -r, 0.5 * math.pi, 0.0, r])
+
+    @staticmethod
+    def noise(cfg: CrossingScenarioConfig) -> float:
+        """Half-width of the start noise, m (``start_noise_rule``: fixed, or times the
+        humans' preferred speed as CrowdNav's)."""
+        return cfg.start_noise * (cfg.human_speed if cfg.start_noise_rule == "speed" else 1.0)
 
     def _redraw(self, draw, ok, placed: int) -> tuple[float, float]:
         """``draw()`` until ``ok(point)``; a ConfigError after ``MAX_TRIES`` draws (``placed``
@@ -94,12 +100,14 @@ class CrossingScenario(Scenario):
                 for x, y, radius in others
             )
 
+        noise = self.noise(cfg)
+
         def on_circle():
             angle = rng.random() * 2.0 * math.pi
             noise_x, noise_y = (rng.random() - 0.5, rng.random() - 0.5)
             return (
-                r * math.cos(angle) + 2.0 * cfg.start_noise * noise_x,
-                r * math.sin(angle) + 2.0 * cfg.start_noise * noise_y,
+                r * math.cos(angle) + 2.0 * noise * noise_x,
+                r * math.sin(angle) + 2.0 * noise * noise_y,
             )
 
         agents = np.zeros((cfg.humans, N_AGENT))

@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from navexp.config.rules import field_types
-from navexp.config.scenarios import CROWD_MODEL_FIELDS
+from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.jit import check_kernel_cache
@@ -94,6 +94,7 @@ def crowd_record(keys, scenario: Scenario) -> np.ndarray:
     """The crowd-model record of a scenario config (every ``CrowdModelKeys`` field) and its
     sampler's goal rule."""
     values = {name: getattr(keys, name) for name in R.CROWD.names if name != "goal_mode"}
+    values["orca_goal_approach"] = ORCA_GOAL_APPROACHES.index(keys.orca_goal_approach)
     return R.record(R.CROWD, goal_mode=scenario.goal_mode, **values)
 
 
@@ -125,7 +126,7 @@ def scenario_key(cfg: Config) -> int:
 
     The crowd-model keys are left out: every crowd model of a scenario starts from the
     same states (common random numbers across crowd models too)."""
-    keys = {k: v for k, v in asdict(cfg.scenario).items() if k not in CROWD_MODEL_FIELDS}
+    keys = {k: v for k, v in asdict(cfg.scenario).items() if k not in NOT_IN_SEEDS}
     text = json.dumps(keys, sort_keys=True)
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
 

@@ -72,10 +72,12 @@ def preferred(p, goal, speed, dt):
     return d / dt if dist < speed * dt else speed * d / dist
 
 
-def rvo_simulator(pos, vel, radius, speed, dt):
+def rvo_simulator(pos, vel, radius, speed, dt, buffer=0.0):
     sim = pyrvo.RVOSimulator(dt, *RVO_PARAMS, 0.3, 1.0)
     for i in range(len(pos)):
-        sim.add_agent(tuple(pos[i]), *RVO_PARAMS, float(radius[i]), float(speed[i]), tuple(vel[i]))
+        sim.add_agent(
+            tuple(pos[i]), *RVO_PARAMS, float(radius[i]) + buffer, float(speed[i]), tuple(vel[i])
+        )
     return sim
 
 
@@ -117,3 +119,10 @@ def psf_config(tmp_path, dt):
     path = tmp_path / "psf.toml"
     path.write_text(f"step_width = {dt}\nagent_radius = 0.35\n[scene]\nenable_group = false\n")
     return str(path)
+
+
+def crowdnav_preferred(p, goal):
+    """CrowdNav's preferred velocity (policy/orca.py), as it writes it in NumPy."""
+    velocity = np.array((goal[0] - p[0], goal[1] - p[1]))
+    speed = np.linalg.norm(velocity)
+    return velocity / speed if speed > 1 else velocity

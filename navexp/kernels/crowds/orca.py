@@ -23,11 +23,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from navexp.config.scenarios import ORCA_GOAL_APPROACHES
 from navexp.kernels.crowds import agents as crowd_agents
 from navexp.kernels.crowds.agents import disc_at, place, robot_agent, speed_bound
 from navexp.kernels.jit import jit
 
 RVO_EPSILON = 1e-5  # RVO2's tolerance for parallel lines
+APPROACH_CROWDNAV = ORCA_GOAL_APPROACHES.index("crowdnav")
 LINE_COLUMNS = 4  # point x, point y, direction x, direction y
 
 
@@ -238,6 +240,19 @@ def neighbours(
 
 
 @jit
+def crowdnav_preferred_velocity(x, y, goal_x, goal_y):
+    """CrowdNav's preferred velocity (its ``policy/orca.py``): ``goal - position``, scaled
+    to unit length only when longer than 1 m (a hard-coded 1 m/s, not the agent's
+    preferred speed, which still caps the ORCA velocity)."""
+    dx = goal_x - x
+    dy = goal_y - y
+    norm = math.sqrt(dx * dx + dy * dy)
+    if norm > 1.0:
+        return dx / norm, dy / norm
+    return dx, dy
+
+
+@jit
 def react(state, obs, setup, x, y, theta):
     """Every present agent's ORCA velocity for the coming period (``new_v``)."""
     a = state.agents
@@ -248,7 +263,7 @@ def react(state, obs, setup, x, y, theta):
     dt = setup.sim.dt
     visible, rx, ry, rvx, rvy, rr = robot_agent(setup, x, y, theta)
     inv_horizon = 1.0 / c.orca_time_horizon
-    pad = c.orca_safety_space
+    pad = c.orca_safety_space + c.orca_radius_buffer  # CrowdNav: radius + 0.01 + safety
     range_sq = c.orca_neighbor_dist * c.orca_neighbor_dist
     for i in range(n):
         if not active[i]:
@@ -294,7 +309,12 @@ def react(state, obs, setup, x, y, theta):
                     lines,
                     m,
                 )
-        pref_x, pref_y = crowd_agents.preferred_velocity(px[i], py[i], gx[i], gy[i], speed[i], dt)
+        if c.orca_goal_approach == APPROACH_CROWDNAV:
+            pref_x, pref_y = crowdnav_preferred_velocity(px[i], py[i], gx[i], gy[i])
+        else:
+            pref_x, pref_y = crowd_agents.preferred_velocity(
+                px[i], py[i], gx[i], gy[i], speed[i], dt
+            )
         fail, res_x, res_y = linear_program2(lines, count, speed[i], pref_x, pref_y, False)
         if fail < count:
             res_x, res_y = linear_program3(lines, count, fail, speed[i], res_x, res_y, proj)
