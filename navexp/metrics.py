@@ -19,7 +19,7 @@ class Metric(NamedTuple):
     arrow: str  # Arrow type name: "string", "bool", "int64" or "float64"
     unit: str  # "" where it has none
     meaning: str  # one line
-    source: str = "kernel"  # "kernel": a column the episode kernel writes; "outcome": derived
+    source: str = "kernel"  # "kernel": the episode kernel's; "outcome": derived; "scene": sampled
 
 
 METRICS = (
@@ -77,6 +77,13 @@ METRICS = (
         "m/s",
         "at the first contact, the robot's velocity component towards the obstacle; NaN "
         "unless collision",
+    ),
+    Metric(
+        "scene_redraws",
+        "int64",
+        "",
+        "scenes drawn again before this one (a human found no free start in its draw budget)",
+        "scene",
     ),
 )
 """Every metric column, in the order of the Parquet schema."""

@@ -180,7 +180,7 @@ PREFLIGHT_REFUSALS = [
     (["sim.dt=1e-20"], r"^sim.max_time=10.0: must be <= 1e\+09 periods of sim.dt \(1e-20\)"),
     (
         ["scenario=square_crossing", "scenario.square_width=0.01"],  # one human fits, not two
-        r"^scenario.humans=5: no room .* with scenario.square_width=0.01 \(1 fitted",
+        r"^scenario.humans=5: no room .* with scenario.square_width=0.01 \(by area at most 1 fit",
     ),
     (
         ["scenario=circle_crossing", "scenario.circle_radius=0.01", "scenario.start_noise=0"],

@@ -1,11 +1,16 @@
 """CrowdNav's semantics as named options (issue "The field's benchmark, reproduced"):
 each against a plain reference of CrowdNav's own rule."""
 
+import dataclasses
+
 import numpy as np
+import pandas as pd
 import pytest
 
+from navexp.errors import ConfigError
 from navexp.kernels.crowds import orca as crowd_orca
-from navexp.sim.batch import episode_seeds, sample_chunk
+from navexp.scenarios import crossing
+from navexp.sim.batch import episode_seeds, run_batch, sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import build_scenario, scenario_of
 from tests.helpers.crowds import (
@@ -80,6 +85,8 @@ def test_the_options_change_the_crowd_and_only_when_set():
      r"^scenario.orca_radius_buffer=-0.01: must be >= 0$"),
     (["scenario=circle_crossing", "scenario.orca_goal_approach=fast"],
      r"^scenario.orca_goal_approach='fast': must be one of \('one_period', 'crowdnav'\)$"),
+    (["scenario=circle_crossing", "scenario.start_noise_rule=v_pref"],
+     r"^scenario.start_noise_rule='v_pref': must be one of \('fixed', 'speed'\)$"),
 ])  # fmt: skip
 def test_bad_crowdnav_keys_are_refused_in_one_line(tmp_path, argv, match):
     refused(argv, tmp_path, match)
@@ -127,3 +134,52 @@ def test_the_start_noise_rule_scales_the_same_draws():
     a = sample_chunk(crossing_cfg(), scenario_of(crossing_cfg()), np.arange(20)).crowd.agents
     b = sample_chunk(same, scenario_of(same), np.arange(20)).crowd.agents
     assert np.array_equal(a, b)  # at v_pref 1 both rules are one
+
+
+def test_a_crowded_scene_is_drawn_again_and_counted_never_aborting_the_run():
+    # 20 humans on the 4 m circle: about 1 scene in 20 has a human with no free start
+    # in 10,000 draws (CrowdNav loops for ever on those, navexp used to abort the run)
+    cfg = crossing_cfg(humans=20)
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=120, max_time=2.0))
+    rows = run_batch(cfg)
+    redrawn = rows[rows.scene_redraws > 0]
+    assert 0 < len(redrawn) < 30
+    chunked = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, chunk_size=7))
+    pd.testing.assert_frame_equal(rows, run_batch(chunked))
+    # the rule: scenes are drawn from the episode's generator until one completes
+    scenario = scenario_of(cfg)
+    for e in redrawn.episode[:3]:
+        rng = np.random.default_rng(episode_seeds(cfg, np.array([e]))[0])
+        failed = 0
+        while True:
+            try:
+                scene = scenario.scene(rng)
+                break
+            except crossing._NoRoom:
+                failed += 1
+        assert failed == rows.scene_redraws[e]
+        ours = sample_chunk(cfg, scenario, np.array([e])).crowd.agents[0]
+        np.testing.assert_array_equal(ours[:20], scene.agents)
+
+
+@pytest.mark.parametrize("name, key, values", [
+    ("circle_crossing", "circle_radius", [0.5, 1.0, 2.0]),
+    ("square_crossing", "square_width", [1.0, 2.0, 3.0]),
+])  # fmt: skip
+def test_the_packing_bound_is_never_beaten_by_a_drawn_scene(name, key, values):
+    for value in values:
+        cfg = crossing_cfg(name=name, humans=0, **{key: value})
+        scenario = scenario_of(cfg)
+        most = 0
+        for seed in range(5):
+            greedy = dataclasses.replace(cfg.scenario, humans=200)
+            scenario.cfg = greedy  # draw as many as will go
+            try:
+                scenario.scene(np.random.default_rng(seed))
+            except crossing._NoRoom as err:
+                most = max(most, err.placed)
+        scenario.cfg = cfg.scenario
+        assert 0 < most <= scenario.room(), (value, most, scenario.room())
+        crossing_cfg(name=name, humans=scenario.room(), **{key: value})  # accepted
+        with pytest.raises(ConfigError, match=rf"^scenario.humans={scenario.room() + 1}: no "):
+            scenario_of(crossing_cfg(name=name, humans=scenario.room() + 1, **{key: value}))

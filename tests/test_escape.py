@@ -48,7 +48,7 @@ def disc_ahead_search(cfg, distance, x0=2.0, **settings):
         disc_group=np.zeros(1, dtype=np.int64),
     )
     scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
-    chunk = Chunk(np.array([1]), sample.pose[None], _stack([sample], cfg, scenario))
+    chunk = Chunk(np.array([1]), sample.pose[None], _stack([sample], cfg, scenario), np.zeros(1))
     step = cfg.robot.speed * cfg.sim.dt
     steps = int(math.floor((distance - DISC_R - ROBOT_R) / step + 1e-9)) + 1
     trace = np.zeros((1, 1001, R.N_TRACE))

@@ -141,7 +141,7 @@ def resimulate(cfg: Config, stored: pd.DataFrame):
     trace_r = np.full((n, steps + 1, R.N_TRACE), np.nan)
     trace_o = np.full((n, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
     run_chunk(batch_kernel(cfg, scenario), chunk, outcome, metrics, trace_r, trace_o)
-    rows = episode_frame(cfg, outcome, metrics, chunk.seeds, episodes)
+    rows = episode_frame(cfg, outcome, metrics, chunk.seeds, episodes, chunk.redraws)
     for i in range(n):
         row, want = rows.iloc[i], stored.iloc[i]
         differ = [c for c in CHECKED if not _same(row[c], want[c])]

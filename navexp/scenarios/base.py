@@ -32,6 +32,8 @@ class EpisodeSample:
         Reactive crowds: each agent's start, velocity, goal, radius, preferred speed
         and entry time (columns ``G_*`` of :mod:`navexp.kernels.records`); agent ``i``
         is disc ``i``.
+    redraws : int
+        Scenes drawn again before this one (the ``scene_redraws`` column).
     """
 
     pose: np.ndarray
@@ -41,6 +43,7 @@ class EpisodeSample:
     walls: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     t0: float = 0.0
     agents: np.ndarray = field(default_factory=lambda: np.zeros((0, N_AGENT)))
+    redraws: int = 0
 
     def __post_init__(self) -> None:
         assert self.pose.shape == (N_POSE,)

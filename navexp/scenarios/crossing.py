@@ -31,7 +31,16 @@ from navexp.kernels.records import (
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
 
-MAX_TRIES = 10_000  # draws of one human before the scene is called too crowded
+MAX_TRIES = 10_000  # draws of one human before its scene is drawn again
+MAX_SCENES = 20  # scenes drawn before the crowd is called too dense for the region
+
+
+class _NoRoom(Exception):
+    """A human found no free start in ``MAX_TRIES`` draws: the scene is drawn again."""
+
+    def __init__(self, placed: int) -> None:
+        super().__init__(placed)
+        self.placed = placed
 
 
 class CrossingScenario(Scenario):
@@ -50,6 +59,9 @@ class CrossingScenario(Scenario):
         self.size_keys = ("humans",)
         r = cfg.circle_radius
         self.pose = np.array([0.0, -r, 0.5 * math.pi, 0.0, r])
+        fit = self.room()
+        if cfg.humans > fit:
+            raise self._too_crowded(fit, f"by area at most {fit} fit")
 
     @staticmethod
     def noise(cfg: CrossingScenarioConfig) -> float:
@@ -58,34 +70,68 @@ class CrossingScenario(Scenario):
         return cfg.start_noise * (cfg.human_speed if cfg.start_noise_rule == "speed" else 1.0)
 
     def _redraw(self, draw, ok, placed: int) -> tuple[float, float]:
-        """``draw()`` until ``ok(point)``; a ConfigError after ``MAX_TRIES`` draws (``placed``
-        humans are already in)."""
+        """``draw()`` until ``ok(point)``; :class:`_NoRoom` after ``MAX_TRIES`` draws
+        (``placed`` humans are already in)."""
         for _ in range(MAX_TRIES):
             point = draw()
             if ok(point):
                 return point
-        raise self._too_crowded(placed)
+        raise _NoRoom(placed)
 
-    def _too_crowded(self, placed: int) -> ConfigError:
+    def room(self) -> int:
+        """The most humans the region can hold by area: discs of radius ``human_radius +
+        discomfort_dist / 2`` around the starts are disjoint and lie within the region
+        the starts are drawn from, grown by that radius (with, on the circle, the
+        robot's start and its own disc). A packing bound: more never fit."""
+        cfg = self.cfg
+        rho = cfg.human_radius + 0.5 * cfg.discomfort_dist
+        if cfg.name == "circle_crossing":
+            robot = self.robot_radius + 0.5 * cfg.discomfort_dist
+            reach = math.sqrt(2.0) * self.noise(cfg) + max(rho, robot)
+            r = cfg.circle_radius
+            area = math.pi * ((r + reach) ** 2 - max(r - reach, 0.0) ** 2)
+            area -= math.pi * robot**2
+        else:
+            area = (cfg.square_width + 2.0 * rho) ** 2
+        return max(int(area / (math.pi * rho * rho)), 0)
+
+    def _too_crowded(self, placed: int, why: str | None = None) -> ConfigError:
         """No room for another human: with none placed yet the region itself is too small
         for one beside the robot's start and target, and its size is blamed; else the
         count, with the region's size and how many did fit."""
         cfg = self.cfg
         key = "circle_radius" if cfg.name == "circle_crossing" else "square_width"
         region = f"scenario.{key}={getattr(cfg, key)!r}"
+        draws = f"no free start after {MAX_TRIES} draws, in {MAX_SCENES} scenes"
         if placed == 0:
             return ConfigError(
                 f"{region}: no room for one human of radius {cfg.human_radius} m "
                 f"{cfg.discomfort_dist} m from the robot's start and target in {cfg.name} "
-                f"(no free start after {MAX_TRIES} draws)"
+                f"({why or draws})"
             )
         return ConfigError(
             f"scenario.humans={cfg.humans}: no room for that many humans of radius "
             f"{cfg.human_radius} m {cfg.discomfort_dist} m apart in {cfg.name} with {region} "
-            f"({placed} fitted; no free start after {MAX_TRIES} draws)"
+            f"({why or f'{placed} fitted; {draws}'})"
         )
 
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
+        """One scene (:meth:`scene`); a scene in which a human finds no free start within
+        ``MAX_TRIES`` draws is drawn again, from where the episode's generator stands (so
+        the same episode always gets the same scene), at most ``MAX_SCENES`` times. The
+        redraws are recorded (``scene_redraws``)."""
+        most = 0
+        for redraws in range(MAX_SCENES):
+            try:
+                sample = self.scene(rng)
+            except _NoRoom as err:
+                most = max(most, err.placed)
+                continue
+            sample.redraws = redraws
+            return sample
+        raise self._too_crowded(most)
+
+    def scene(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw the humans one by one (CrowdNav's order and rejection rule)."""
         cfg = self.cfg
         r = cfg.circle_radius

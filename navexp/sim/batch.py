@@ -148,6 +148,7 @@ class Chunk(NamedTuple):
     seeds: np.ndarray  # (E,) int64, the episodes' kernel seeds
     poses: np.ndarray  # (E, N_POSE) start and target
     crowd: R.CrowdInputs
+    redraws: np.ndarray  # (E,) int64, scenes drawn again before each episode's
 
 
 def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.CrowdInputs:
@@ -187,7 +188,9 @@ def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
     seqs = episode_seeds(cfg, idx)
     samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
     seeds = np.array([kernel_seed(s) for s in seqs], dtype=np.int64)
-    return Chunk(seeds, np.stack([s.pose for s in samples]), _stack(samples, cfg, scenario))
+    poses = np.stack([s.pose for s in samples])
+    redraws = np.array([s.redraws for s in samples], dtype=np.int64)
+    return Chunk(seeds, poses, _stack(samples, cfg, scenario), redraws)
 
 
 def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trace_obstacles):
@@ -244,11 +247,13 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
     outcomes = np.empty(len(episodes), dtype=np.int64)
     metrics = np.empty((len(episodes), R.N_METRICS))
     seeds = np.empty(len(episodes), dtype=np.int64)
+    redraws = np.empty(len(episodes), dtype=np.int64)
     robot_trace = obstacle_trace = pd.DataFrame()
     for start in range(0, len(episodes), cfg.sim.chunk_size):
         stop = min(start + cfg.sim.chunk_size, len(episodes))
         chunk = sample_chunk(cfg, scenario, episodes[start:stop])
         seeds[start:stop] = chunk.seeds
+        redraws[start:stop] = chunk.redraws
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
         trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
@@ -257,7 +262,7 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
             progress(stop - start)
-    rows = episode_frame(cfg, outcomes, metrics, seeds, episodes)
+    rows = episode_frame(cfg, outcomes, metrics, seeds, episodes, redraws)
     return BatchResult(rows, robot_trace, obstacle_trace)
 
 
@@ -309,7 +314,7 @@ def parameter_values(cfg: Config) -> dict[str, object]:
     return values
 
 
-def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFrame:
+def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes, redraws) -> pd.DataFrame:
     """Assemble the per-episode rows (identity, parameters, metrics)."""
     n = len(outcomes)
     names = np.array([o.value for o in Outcome])
@@ -328,6 +333,7 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes) -> pd.DataFra
     for col, name in enumerate(KERNEL_METRICS):  # NaN where a metric does not apply
         values = metrics[:, col]
         data[name] = values.astype(np.int64) if BY_NAME[name].arrow == "int64" else values
+    data["scene_redraws"] = redraws
     return pd.DataFrame(data, index=pd.RangeIndex(n))
 
 
