@@ -189,7 +189,10 @@ def canonical(cfg: Config) -> Config:
 
 
 def max_steps(cfg: Config) -> int:
-    """Control periods before a timeout: ``round(max_time / dt)``."""
+    """Control periods before a timeout: ``round(max_time / dt)``; with
+    ``sim.timeout_rule=crowdnav`` the first sample at or after ``max_time - 1`` s."""
+    if cfg.sim.timeout_rule == "crowdnav":
+        return int(math.ceil((cfg.sim.max_time - 1.0) / cfg.sim.dt - 1e-9))
     return int(round(cfg.sim.max_time / cfg.sim.dt))
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from navexp import registry
 from navexp.errors import ConfigError
 from navexp.kernels.crowds import orca as crowd_orca
 from navexp.scenarios import crossing
@@ -85,6 +86,9 @@ def test_the_options_change_the_crowd_and_only_when_set():
      r"^scenario.orca_radius_buffer=-0.01: must be >= 0$"),
     (["scenario=circle_crossing", "scenario.orca_goal_approach=fast"],
      r"^scenario.orca_goal_approach='fast': must be one of \('one_period', 'crowdnav'\)$"),
+    (["sim.timeout_rule=early"], r"^sim.timeout_rule='early': must be one of \('limit', 'crowdnav'\)$"),
+    (["sim.timeout_rule=crowdnav", "sim.max_time=1.05"],
+     r"^sim.max_time=1.05: must be >= 1 s \+ sim.dt \(0.1\) with sim.timeout_rule=crowdnav$"),
     (["scenario=circle_crossing", "scenario.start_noise_rule=v_pref"],
      r"^scenario.start_noise_rule='v_pref': must be one of \('fixed', 'speed'\)$"),
 ])  # fmt: skip
@@ -183,3 +187,28 @@ def test_the_packing_bound_is_never_beaten_by_a_drawn_scene(name, key, values):
         crossing_cfg(name=name, humans=scenario.room(), **{key: value})  # accepted
         with pytest.raises(ConfigError, match=rf"^scenario.humans={scenario.room() + 1}: no "):
             scenario_of(crossing_cfg(name=name, humans=scenario.room() + 1, **{key: value}))
+
+
+def timeout_cfg(rule, max_time, controller):
+    cfg = crossing_cfg(orca_radius_buffer=0.01)
+    sim = dataclasses.replace(
+        cfg.sim, dt=0.25, max_time=max_time, timeout_rule=rule, episodes=1500, progress=False
+    )
+    return dataclasses.replace(cfg, sim=sim, controller=registry.controller(controller).config())
+
+
+@pytest.mark.parametrize("controller", list(registry.CONTROLLERS))
+def test_crowdnavs_timeout_comes_first_at_the_limit_less_one_second(controller):
+    # CrowdNav: global_time >= time_limit - 1 is a timeout, checked before collision and
+    # goal. Its rule applied to navexp's own rows with max_time = time_limit - 1: an
+    # episode whose event falls in the last period or at the last sample times out
+    time_limit = 8.75  # the straight crossing takes about 7.7 s: many end at the limit
+    ours = run_batch(timeout_cfg("crowdnav", time_limit, controller))
+    own = run_batch(timeout_cfg("limit", time_limit - 1.0, controller))
+    last = round((time_limit - 1.0) / 0.25)
+    at_limit = (own.steps == last) & ~own.timeout
+    assert at_limit.sum() >= 20  # the rule is exercised
+    expected = own.outcome.where(own.steps < last, "timeout")
+    pd.testing.assert_series_equal(ours.outcome, expected)
+    pd.testing.assert_series_equal(ours.steps, own.steps)
+    assert ours.time_to_goal[ours.timeout].isna().all()

@@ -7,8 +7,9 @@
 # Their robot is holonomic, ours a Dubins car: compare trends, not numbers.
 # CrowdNav's own semantics where navexp has them as options: 0.25 s steps, ORCA sees
 # every radius 0.01 m larger, its preferred velocity slows within 1 m of the goal, the
-# start noise is +-0.5 v_pref. Not yet CrowdNav's: its timeout at time_limit - 1, its
-# collision check, the robot's velocity as the humans see it (README, "Crossing scenarios").
+# start noise is +-0.5 v_pref, the timeout comes at time_limit - 1 s, ahead of collision
+# and goal. Not yet CrowdNav's: its collision check, the robot's velocity as the humans
+# see it (README, "Crossing scenarios").
 defaults:
   - override /scenario: circle_crossing
 study: crowdnav
@@ -21,6 +22,7 @@ scenario:
   start_noise_rule: speed
 sim:
   dt: 0.25
+  timeout_rule: crowdnav
   episodes: 10000
   max_time: 25.0
   trace_episodes: 3

@@ -8,6 +8,11 @@ from typing import Any
 
 from navexp.config.rules import ConfigGroup, bounds, require
 
+TIMEOUT_RULES = ("limit", "crowdnav")
+"""When an episode times out: ``limit``, after the checks of the sample at ``max_time``;
+``crowdnav``, CrowdNav's, at the first sample at or after ``max_time - 1 s``, ahead of
+a collision or an arrival in the period that ends there (its ``global_time >=
+time_limit - 1``, checked before collision and goal)."""
 MAX_STEPS = 10**9
 """The most periods an episode may have (``sim.max_time / sim.dt``): 3 years at 0.1 s."""
 
@@ -49,6 +54,7 @@ class SimConfig(ConfigGroup):
     episodes: int = 100  # episodes of this sweep point
     seed: int = 0  # root seed; episode i uses a seed derived from (seed, i)
     stop_on_collision: bool = True
+    timeout_rule: str = "limit"  # limit: at max_time | crowdnav: at max_time - 1 s, first
     trace_episodes: int = 0  # per-step traces of the first N episodes
     chunk_size: int = 256  # episodes per kernel call (bounds memory)
     threads: int = 0  # numba threads; 0 means all cores / jobs
@@ -66,4 +72,14 @@ class SimConfig(ConfigGroup):
             f"<= {MAX_STEPS:.0e} periods of sim.dt ({self.dt}): {periods:.3g} asked",
         )
         require(0 <= self.seed < 2**63, "sim.seed", self.seed, "in [0, 2**63)")
+        rules = TIMEOUT_RULES
+        require(
+            self.timeout_rule in rules, "sim.timeout_rule", self.timeout_rule, f"one of {rules}"
+        )
+        require(
+            self.timeout_rule != "crowdnav" or self.max_time - 1.0 >= self.dt,
+            "sim.max_time",
+            self.max_time,
+            f">= 1 s + sim.dt ({self.dt}) with sim.timeout_rule=crowdnav",
+        )
         bounds("sim", self, threads=">= 0")

@@ -163,6 +163,7 @@ def _run_episode(
     radius = setup.robot.radius
     dt = setup.sim.dt
     max_steps = setup.sim.max_steps
+    timeout_first = setup.sim.timeout_first
     stop = setup.sim.stop_on_collision
     target_r = setup.world.target_radius
     d_safe = params.d_safe
@@ -213,6 +214,8 @@ def _run_episode(
                 trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
                 trace_obstacles[e, step, i, 2] = obs.vx[i] if present else math.nan
                 trace_obstacles[e, step, i, 3] = obs.vy[i] if present else math.nan
+        if timeout_first and step == max_steps:  # CrowdNav's: the limit comes first
+            break
         if reached:  # the last period's arc entered the target before touching anything
             result = OUTCOME_SUCCESS
             break
@@ -238,6 +241,10 @@ def _run_episode(
         sum_abs_u += abs(u)
         steps += 1
         x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
+        if timeout_first and step == max_steps - 1:  # this period ends in the timeout
+            x, y, theta = x1, y1, theta1
+            crowd_advance(state, dt)
+            continue
         reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
         touch, touch_clear, hit = first_contact(
             state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap

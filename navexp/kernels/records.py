@@ -44,6 +44,7 @@ SIM = np.dtype(
         ("dt", np.float64),  # sampling period, s
         ("max_steps", np.int64),  # control periods before a timeout
         ("stop_on_collision", np.bool_),
+        ("timeout_first", np.bool_),  # CrowdNav's: the last period's events are a timeout
     ],
     align=True,
 )

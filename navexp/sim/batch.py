@@ -76,6 +76,7 @@ def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
             dt=cfg.sim.dt,
             max_steps=max_steps(cfg),
             stop_on_collision=cfg.sim.stop_on_collision,
+            timeout_first=cfg.sim.timeout_rule == "crowdnav",
         ),
         world=R.record(
             R.WORLD,
