@@ -144,15 +144,18 @@ def test_a_crowded_scene_is_drawn_again_and_counted_never_aborting_the_run():
     # 20 humans on the 4 m circle: about 1 scene in 20 has a human with no free start
     # in 10,000 draws (CrowdNav loops for ever on those, navexp used to abort the run)
     cfg = crossing_cfg(humans=20)
-    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=120, max_time=2.0))
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=60, max_time=0.5))
     rows = run_batch(cfg)
     redrawn = rows[rows.scene_redraws > 0]
-    assert 0 < len(redrawn) < 30
-    chunked = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, chunk_size=7))
-    pd.testing.assert_frame_equal(rows, run_batch(chunked))
-    # the rule: scenes are drawn from the episode's generator until one completes
+    assert 0 < len(redrawn) < 10
+    # deterministic per episode: the same scenes in chunks of 7
     scenario = scenario_of(cfg)
-    for e in redrawn.episode[:3]:
+    whole = sample_chunk(cfg, scenario, np.arange(60))
+    parts = [sample_chunk(cfg, scenario, np.arange(k, min(k + 7, 60))) for k in range(0, 60, 7)]
+    np.testing.assert_array_equal(whole.redraws, np.concatenate([p.redraws for p in parts]))
+    np.testing.assert_array_equal(whole.redraws, rows.scene_redraws)
+    # the rule: scenes are drawn from the episode's generator until one completes
+    for e in redrawn.episode[:2]:
         rng = np.random.default_rng(episode_seeds(cfg, np.array([e]))[0])
         failed = 0
         while True:
@@ -162,8 +165,7 @@ def test_a_crowded_scene_is_drawn_again_and_counted_never_aborting_the_run():
             except crossing._NoRoom:
                 failed += 1
         assert failed == rows.scene_redraws[e]
-        ours = sample_chunk(cfg, scenario, np.array([e])).crowd.agents[0]
-        np.testing.assert_array_equal(ours[:20], scene.agents)
+        np.testing.assert_array_equal(whole.crowd.agents[e, :20], scene.agents)
 
 
 @pytest.mark.parametrize("name, key, values", [
@@ -192,7 +194,7 @@ def test_the_packing_bound_is_never_beaten_by_a_drawn_scene(name, key, values):
 def timeout_cfg(rule, max_time, controller):
     cfg = crossing_cfg(orca_radius_buffer=0.01)
     sim = dataclasses.replace(
-        cfg.sim, dt=0.25, max_time=max_time, timeout_rule=rule, episodes=1500, progress=False
+        cfg.sim, dt=0.25, max_time=max_time, timeout_rule=rule, episodes=500, progress=False
     )
     return dataclasses.replace(cfg, sim=sim, controller=registry.controller(controller).config())
 

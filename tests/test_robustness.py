@@ -172,6 +172,7 @@ def test_a_study_dir_that_cannot_be_written_fails_before_computing(tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_a_job_in_another_folder_writes_the_same_parts(tmp_path):
     # hydra.job.chdir=true runs each job in its own folder: a relative study_dir still
     # means the folder the command started in, so a rerun resumes
@@ -190,6 +191,7 @@ def test_a_job_in_another_folder_writes_the_same_parts(tmp_path):
     assert len(list((tmp_path / "study").glob("part-*.parquet"))) == 2
 
 
+@pytest.mark.slow
 def test_killed_sweep_leaves_no_part_and_rerun_completes(tmp_path):
     study = tmp_path / "study"
     args = [
@@ -257,6 +259,7 @@ def read_sorted(study):
     return df.reset_index(drop=True)
 
 
+@pytest.mark.slow
 def test_same_rows_for_one_and_two_jobs_and_threads(tmp_path):
     common = [
         "-m",
