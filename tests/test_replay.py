@@ -62,6 +62,7 @@ def test_replay_fails_loudly_on_a_changed_row():
         replay(cfg, stored)
 
 
+@pytest.mark.slow
 def test_replay_cli_animates_one_frame_per_saved_step_and_refuses_missing_episodes(tmp_path):
     study, _ = smoke_sweep(tmp_path, "controller=integrated,vo", "sim.max_time=3")
     proc = run_cli("replay.py", f"study_dir={study}", "episode=2", "controller=vo")
