@@ -274,20 +274,8 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
-    Parameters
-    ----------
-    p : PARAMS record
-    setup : navexp.kernels.records.SETUP record
-    x, y, theta : float
-        Robot pose (m, m, rad).
-    target_x, target_y : float
-        Target centre, m.
-    seed, step : int
-        Unused (the scan's noise is drawn in :func:`observe`).
-    ws : tuple
-        The episode's :func:`workspace`: the scan ``ranges`` (m, ``R_s`` where
-        nothing is hit), scratch ``diff`` (K + 1,) and ``blocked`` (K,), the beam
-        ``offsets`` relative to the heading (rad) and their cosines and sines.
+    Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
+    ``ws`` is this module's :class:`Workspace`.
     """
     desired_rel, target_rel, turn = desired_heading(p, setup, x, y, theta, target_x, target_y, ws)
     if turn != 0.0:

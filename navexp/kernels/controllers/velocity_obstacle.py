@@ -314,20 +314,8 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     ``u``). Only if all collide are all times to collision computed, and the one
     colliding latest is taken (ties: nearer the target direction).
 
-    Parameters
-    ----------
-    p : PARAMS record
-    setup : navexp.kernels.records.SETUP record
-    x, y, theta : float
-        Robot pose (m, m, rad).
-    target_x, target_y : float
-        Target centre, m.
-    seed, step : int
-        Keys of the velocity noise.
-    ws : Workspace
-        The episode's :func:`workspace`: the discs given by :func:`observe`
-        (``x, y, vx, vy, r``, ground truth) and scratch; ``work`` holds the
-        obstacles that can be reached within the horizon, relative to the robot.
+    Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
+    ``ws`` is this module's :class:`Workspace`.
     """
     work, cand_d, cand_done = ws.work, ws.cand_d, ws.cand_done
     speed = setup.robot.speed
