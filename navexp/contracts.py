@@ -1,5 +1,5 @@
-"""The plugin contracts, written once: what a controller, a crowd model and a
-scenario sampler must define, and what the episode loop guarantees them.
+"""The plugin contracts, written once: what a controller, a robot model, a crowd model
+and a scenario sampler must define, and what the episode loop guarantees them.
 
 A contract lists each hook's name, arguments, return and meaning. The registry
 checks every entry against its contract when it is imported
@@ -83,9 +83,10 @@ CONTROLLER = Contract(
                 "step",
                 "workspace",
             ),
-            "float",
-            "the turn rate u (rad/s) for the coming period; the loop clips it to "
-            "|u| <= robot.max_turn_rate",
+            "action",
+            "the action for the coming period, of the robot model's kind (its ACTION: a "
+            "Dubins car's turn rate u, rad/s; a holonomic robot's velocity (vx, vy), m/s); "
+            "the robot model clips it to its bounds",
         ),
     ),
     constants=(("PARAMS", "numpy record dtype of its parameters, with a float64 d_safe (m)"),),
@@ -94,7 +95,30 @@ CONTROLLER = Contract(
 """A controller: a kernel module with these hooks and a frozen config dataclass with
 ``name`` and ``d_safe`` (m: the distance ``unsafe_time`` counts under) and the
 methods ``check(run)`` (one-line :class:`ConfigError`) and ``memory_terms(run)``
-(bytes of its workspace per running episode)."""
+(bytes of its workspace per running episode). Its registry entry names the robot
+models it drives (``robots``); any other is refused in one line."""
+
+ROBOT_MODEL = Contract(
+    "robot model",
+    hooks=(
+        Hook("start_speed", ("setup",), "float", "the robot's speed at the first sample, m/s"),
+        Hook(
+            "motion",
+            ("setup", "theta", "speed", "action"),
+            "(heading, speed, turn_rate)",
+            "the period's motion of a controller's action from heading theta (rad) at speed "
+            "(m/s): an exact arc of turn_rate (rad/s) from heading, or a straight segment "
+            "(turn_rate 0), at the returned speed; the action clipped to the robot's bounds",
+        ),
+    ),
+    constants=(
+        ("ACTION", "str: what a controller's decide returns for this robot"),
+        ("CONSTANT_SPEED", "bool: the speed is always robot.speed (it turns at a rate)"),
+    ),
+)
+"""A robot model: a kernel module with these hooks. The episode loop moves the robot by
+:func:`navexp.kernels.dubins.dubins_step` along the motion, so contacts and target
+entry stay exact (:mod:`navexp.kernels.contact`)."""
 
 CROWD_MODEL = Contract(
     "crowd model",
@@ -109,9 +133,10 @@ CROWD_MODEL = Contract(
         Hook("place", ("state", "obstacles", "t"), "None", "the obstacles at time t, s"),
         Hook(
             "react",
-            ("state", "obstacles", "setup", "x", "y", "theta"),
+            ("state", "obstacles", "setup", "x", "y", "robot_vx", "robot_vy"),
             "None",
-            "a reactive crowd's choice for the coming period, seeing the robot's pose",
+            "a reactive crowd's choice for the coming period, seeing the robot's position "
+            "(m) and velocity (m/s, by scenario.robot_velocity_rule)",
         ),
         Hook("advance", ("state", "dt"), "None", "one period of dt seconds on"),
         Hook(

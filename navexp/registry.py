@@ -1,4 +1,5 @@
-"""The one place that joins names to plugins: controllers, crowd models, scenarios.
+"""The one place that joins names to plugins: controllers, robot models, crowd models,
+scenarios.
 
 Each entry carries everything that differs by plugin on the Python side, so that
 no code outside a plugin branches on its name:
@@ -7,7 +8,9 @@ no code outside a plugin branches on its name:
   (:data:`navexp.contracts.CONTROLLER`), its plot style, and optionally a NumPy
   reference of its law (:mod:`navexp.reference`) and a replay overlay
   (:mod:`navexp.analysis.overlays`), named as ``"module:function"`` so that the
-  registry imports no analysis code;
+  registry imports no analysis code; and the robot models it drives;
+- a robot model: its kernel module (:data:`navexp.contracts.ROBOT_MODEL`) and the robot
+  keys that do not apply to it;
 - a crowd model: its kernel module (:data:`navexp.contracts.CROWD_MODEL`);
 - a scenario: its config dataclass, its sampler class
   (:data:`navexp.contracts.SCENARIO_SAMPLER`) and the crowd models that apply.
@@ -27,6 +30,7 @@ from typing import Any, NamedTuple
 
 from navexp import contracts
 from navexp.config.integrated import IntegratedControllerConfig
+from navexp.config.orca_robot import OrcaControllerConfig
 from navexp.config.scenarios import (
     REACTIVE_MODELS,
     CrossingScenarioConfig,
@@ -35,8 +39,9 @@ from navexp.config.scenarios import (
 )
 from navexp.config.vo import VOControllerConfig
 from navexp.errors import ConfigError
-from navexp.kernels.controllers import integrated, velocity_obstacle
+from navexp.kernels.controllers import integrated, orca_robot, velocity_obstacle
 from navexp.kernels.crowds import linear, orca, replay, social_force
+from navexp.kernels.robots import dubins_car, holonomic
 from navexp.scenarios.crossing import CrossingScenario
 from navexp.scenarios.crowd import CrowdScenario, GroupsScenario
 from navexp.scenarios.pedestrians import PedestrianScenario
@@ -59,6 +64,14 @@ class ControllerEntry(NamedTuple):
     style: PlotStyle
     reference: str | None = None  # "module:function" of its NumPy law, or None
     overlay: str | None = None  # "module:function" drawing its view in replays, or None
+    robots: tuple[str, ...] = ("dubins",)  # the robot models it drives (their actions)
+
+
+class RobotModelEntry(NamedTuple):
+    """A registered robot model (:data:`navexp.contracts.ROBOT_MODEL`)."""
+
+    kernel: ModuleType
+    unused_keys: tuple[str, ...] = ()  # robot keys that do not apply (canonical: default)
 
 
 class CrowdModelEntry(NamedTuple):
@@ -90,8 +103,19 @@ CONTROLLERS = {
         reference="navexp.reference.laws:vo_reference",
         overlay="navexp.analysis.overlays:vo_overlay",
     ),
+    "orca": ControllerEntry(
+        OrcaControllerConfig,
+        orca_robot,
+        PlotStyle("ORCA", "tab:green", ":", "^"),
+        robots=("holonomic",),
+    ),
 }
 """Controller name -> :class:`ControllerEntry`."""
+ROBOT_MODELS = {
+    "dubins": RobotModelEntry(dubins_car),
+    "holonomic": RobotModelEntry(holonomic, unused_keys=("max_turn_rate",)),
+}
+"""Robot-model name (``robot.model``) -> :class:`RobotModelEntry`."""
 CROWD_MODELS = {
     "linear": CrowdModelEntry(linear),
     "replay": CrowdModelEntry(replay),
@@ -112,6 +136,8 @@ SCENARIOS = {
 
 for _name, _entry in CONTROLLERS.items():
     contracts.check_plugin(contracts.CONTROLLER, _name, _entry.kernel, _entry.config)
+for _name, _entry in ROBOT_MODELS.items():
+    contracts.check_plugin(contracts.ROBOT_MODEL, _name, _entry.kernel)
 for _name, _entry in CROWD_MODELS.items():
     contracts.check_plugin(contracts.CROWD_MODEL, _name, _entry.kernel)
 for _name, _entry in SCENARIOS.items():
@@ -123,6 +149,15 @@ def controller(name: str) -> ControllerEntry:
     if name not in CONTROLLERS:
         raise ConfigError(f"controller {name!r}: no such controller (one of {tuple(CONTROLLERS)})")
     return CONTROLLERS[name]
+
+
+def robot_model(name: str) -> RobotModelEntry:
+    """The entry of robot model ``name``; :class:`ConfigError` in one line if there is none."""
+    if name not in ROBOT_MODELS:
+        raise ConfigError(
+            f"robot.model={name!r}: no such robot model (one of {tuple(ROBOT_MODELS)})"
+        )
+    return ROBOT_MODELS[name]
 
 
 def resolve(spec: str) -> Any:

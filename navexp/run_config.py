@@ -117,6 +117,7 @@ def validate(cfg: Config) -> Config:
             f"the name of a {kind.__name__} (this is a {type(obj).__name__})",
         )
     check_crowd_model(cfg.scenario)
+    check_robot_model(cfg)
     for group in GROUP_CLASSES:
         obj = getattr(cfg, group)
         for name, kind in field_types(type(obj)).items():
@@ -174,6 +175,19 @@ def check_crowd_model(scenario: Any) -> None:
     )
 
 
+def check_robot_model(cfg: Config) -> None:
+    """The robot model is registered and the controller drives it."""
+    model = cfg.robot.model
+    models = tuple(registry.ROBOT_MODELS)
+    require(model in models, "robot.model", model, f"one of {models}")
+    drives = registry.CONTROLLERS[cfg.controller.name].robots
+    if model not in drives:
+        raise ConfigError(
+            f"controller={cfg.controller.name} does not drive robot={model} "
+            f"(it drives {', '.join(drives)})"
+        )
+
+
 def check_study_name(study: Any) -> None:
     """Raise :class:`ConfigError` unless ``study`` names a folder inside the studies folder."""
     ok = isinstance(study, str) and STUDY_NAME.fullmatch(study) is not None
@@ -185,6 +199,11 @@ def canonical(cfg: Config) -> Config:
     """``cfg`` with every value that equals its default in effect written as that default
     (each group's ``canonical``), so that both spellings name the same part."""
     groups = {g: getattr(cfg, g).canonical(cfg) for g in GROUP_CLASSES}
+    unused = registry.ROBOT_MODELS[cfg.robot.model].unused_keys
+    default = type(cfg.robot)()
+    groups["robot"] = dataclasses.replace(
+        groups["robot"], **{key: getattr(default, key) for key in unused}
+    )
     return dataclasses.replace(cfg, **groups)
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from navexp.kernels import records as R
-from navexp.kernels.crowds import orca as crowd_orca
+from navexp.kernels import orca_geometry
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
 from tests.helpers.crowds import (
@@ -139,10 +139,10 @@ def test_orca_infeasible_case_takes_the_3d_program_as_rvo2():
     cfg = crossing_cfg()
     lines = np.empty((6, 4))
     for m in range(6):
-        crowd_orca.orca_line(
+        orca_geometry.orca_line(
             0.0, 0.0, 0.3, 0.0, 0.3, *pos[m + 1], *vel[m + 1], 0.3, 1 / 5.0, cfg.sim.dt, lines, m
         )
-    fail, _, _ = crowd_orca.linear_program2(lines, 6, 1.0, 1.0, 0.0, False)
+    fail, _, _ = orca_geometry.linear_program2(lines, 6, 1.0, 1.0, 0.0, False)
     assert fail < 6  # the 2-D program is infeasible: the 3-D one decides
     ours = crowd_positions(cfg, [agent_sample(pos, vel, goals, radius, speed)], 1)[0]
     ref = rvo_trajectory(pos, vel, goals, radius, speed, 1, cfg.sim.dt)

@@ -10,19 +10,31 @@ from navexp.config.rules import ConfigGroup, bounds, require
 
 TIMEOUT_RULES = ("limit", "crowdnav")
 """When an episode times out: ``limit``, after the checks of the sample at ``max_time``;
-``crowdnav``, CrowdNav's, at the first sample at or after ``max_time - 1 s``, ahead of
-a collision or an arrival in the period that ends there (its ``global_time >=
-time_limit - 1``, checked before collision and goal)."""
+``crowdnav``, CrowdNav's, at the first sample at or after ``max_time - 1 s`` (its
+``global_time >= time_limit - 1``, checked before the collision and the goal of the
+period that begins there): the events of every earlier period count."""
+COLLISION_RULES = ("exact", "crowdnav")
+"""How contacts and arrivals are found: ``exact``, navexp's, the first contact between
+samples of the robot's exact path against the crowd's true motion, and an arrival
+where the path enters the target; ``crowdnav``, CrowdNav's (its ``CrowdSim.step``):
+each period, each human moving on with its velocity at the sample against the
+robot's straight move to its next position, a collision where their closest
+distance is less than the sum of the radii, and an arrival only where a sample lies
+in the target (no check at the samples, so an overlap a period leaves is found in
+the next; walls are not checked)."""
 MAX_STEPS = 10**9
 """The most periods an episode may have (``sim.max_time / sim.dt``): 3 years at 0.1 s."""
 
 
 @dataclass(frozen=True)
 class RobotConfig(ConfigGroup):
-    """Dubins car: ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``."""
+    """The robot: ``model`` names its robot model in the registry (``dubins``: the Dubins
+    car ``x' = V cos(theta)``, ``y' = V sin(theta)``, ``theta' = u``, ``|u| <= U_max``;
+    ``holonomic``: CrowdNav's, a velocity ``|v| <= V``)."""
 
-    speed: float = 1.0  # V, m/s, constant forward speed
-    max_turn_rate: float = 1.0  # U_max, rad/s, bound on |u|
+    model: str = "dubins"  # robot model: dubins | holonomic
+    speed: float = 1.0  # V, m/s: the Dubins car's constant speed, a holonomic one's top speed
+    max_turn_rate: float = 1.0  # U_max, rad/s, bound on |u| (dubins only)
     radius: float = 0.25  # m, body radius: d(t) <= radius is a collision
 
     def check(self, run: Any) -> None:
@@ -54,7 +66,8 @@ class SimConfig(ConfigGroup):
     episodes: int = 100  # episodes of this sweep point
     seed: int = 0  # root seed; episode i uses a seed derived from (seed, i)
     stop_on_collision: bool = True
-    timeout_rule: str = "limit"  # limit: at max_time | crowdnav: at max_time - 1 s, first
+    timeout_rule: str = "limit"  # limit: at max_time | crowdnav: at max_time - 1 s
+    collision_rule: str = "exact"  # exact: between samples | crowdnav: CrowdNav's check
     trace_episodes: int = 0  # per-step traces of the first N episodes
     chunk_size: int = 256  # episodes per kernel call (bounds memory)
     threads: int = 0  # numba threads; 0 means all cores / jobs
@@ -75,6 +88,13 @@ class SimConfig(ConfigGroup):
         rules = TIMEOUT_RULES
         require(
             self.timeout_rule in rules, "sim.timeout_rule", self.timeout_rule, f"one of {rules}"
+        )
+        rules = COLLISION_RULES
+        require(
+            self.collision_rule in rules,
+            "sim.collision_rule",
+            self.collision_rule,
+            f"one of {rules}",
         )
         require(
             self.timeout_rule != "crowdnav" or self.max_time - 1.0 >= self.dt,

@@ -34,6 +34,12 @@ ORCA_GOAL_APPROACHES = ("one_period", "crowdnav")
 """ORCA's preferred velocity: ``one_period``, the preferred speed towards the goal until it
 is reached within a period; ``crowdnav``, CrowdNav's ``goal - position``, scaled to unit
 length only when longer than 1 m (so agents slow down within 1 m of their goals)."""
+ROBOT_VELOCITY_RULES = ("sample", "last_period")
+"""The robot's velocity as a reactive crowd sees it: ``sample``, its velocity at the
+sample (the Dubins car's ``V (cos theta, sin theta)``; a holonomic robot's command of
+the period that just ended); ``last_period``, CrowdNav's (its last action's velocity),
+the robot's displacement over the period that just ended divided by ``dt``, zero
+before its first period."""
 REACTIVE_MODELS = ("orca", "social_force")
 SF_MIN_RELAXATION = 1e-6  # s; with SF_MAX_FACTOR it bounds every social-force term
 SF_MAX_FACTOR = 1e6  # far above PySocialForce's defaults (5.1, 10, 2)
@@ -46,6 +52,7 @@ class CrowdModelKeys(ConfigGroup):
 
     crowd_model: str = "linear"  # how the crowd moves: see the registry for what applies
     robot_visible: bool = False  # reactive crowds avoid the robot (CrowdNav's "visible")
+    robot_velocity_rule: str = "sample"  # the robot's velocity they see: sample | last_period
     orca_neighbor_dist: float = 10.0  # m, ORCA: neighbours considered within this
     orca_max_neighbors: int = 10  # ORCA: at most this many, nearest first
     orca_time_horizon: float = 5.0  # s, ORCA: horizon of the avoidance half-planes
@@ -72,6 +79,13 @@ class CrowdModelKeys(ConfigGroup):
         bounds("scenario", self, orca_neighbor_dist="> 0", orca_max_neighbors=">= 1")
         bounds("scenario", self, orca_time_horizon="> 0", orca_safety_space=">= 0")
         bounds("scenario", self, orca_radius_buffer=">= 0")
+        rules = ROBOT_VELOCITY_RULES
+        require(
+            self.robot_velocity_rule in rules,
+            "scenario.robot_velocity_rule",
+            self.robot_velocity_rule,
+            f"one of {rules}",
+        )
         approaches = ORCA_GOAL_APPROACHES
         require(
             self.orca_goal_approach in approaches,

@@ -163,3 +163,25 @@ def attribute_sample(obs, x, y, theta, speed, radius):
         if g < best:
             best, cx, cy, cvx, cvy = g, px, py, 0.0, 0.0
     return closing(x, y, theta, speed, cx, cy, cvx, cvy)
+
+
+@jit
+def crowdnav_contact(obs, x, y, x1, y1, radius, dt):
+    """CrowdNav's collision check of one period (its ``CrowdSim.step``): each present
+    disc moving on with its velocity at the sample, against the robot's straight move
+    from ``(x, y)`` to ``(x1, y1)``; a collision where the closest distance of the
+    relative motion is less than the sum of the radii. The first such disc (in order),
+    ``-1`` if none. Walls are not checked (CrowdNav has none)."""
+    rvx = (x1 - x) / dt
+    rvy = (y1 - y) / dt
+    for i in range(obs.count):
+        r = obs.radius[i]
+        if r <= 0.0:
+            continue
+        px = obs.x[i] - x
+        py = obs.y[i] - y
+        ex = px + (obs.vx[i] - rvx) * dt
+        ey = py + (obs.vy[i] - rvy) * dt
+        if point_segment_distance(0.0, 0.0, px, py, ex, ey) - r - radius < 0.0:
+            return i
+    return -1

@@ -14,6 +14,7 @@ import math
 import types
 
 from navexp.kernels.binding import bind, unbound
+from navexp.kernels.dubins import heading_velocity
 from navexp.kernels.jit import jit
 from navexp.kernels.records import CrowdInputs
 
@@ -56,7 +57,8 @@ def _run_crowd(
             if step == steps:
                 break
             x, y, theta = robot_poses[e, step, 0], robot_poses[e, step, 1], robot_poses[e, step, 2]
-            crowd_react(state, obs, setup, x, y, theta)
+            rvx, rvy = heading_velocity(setup.robot.speed, theta)
+            crowd_react(state, obs, setup, x, y, rvx, rvy)
             crowd_advance(state, dt)
 
 

@@ -119,3 +119,9 @@ def _distance_after(x, y, theta, u, speed, tau, px, py):
     """Distance from ``p`` to the robot ``tau`` s into a step."""
     xt, yt, _ = dubins_step(x, y, theta, u, speed, tau)
     return math.hypot(px - xt, py - yt)
+
+
+@jit
+def heading_velocity(speed, theta):
+    """The velocity (m/s) of a robot moving at ``speed`` along heading ``theta``."""
+    return speed * math.cos(theta), speed * math.sin(theta)

@@ -1,21 +1,25 @@
 """The episode loop: all episodes of a batch in parallel (``prange`` over episodes).
 
-Each sampling period ``dt``: the crowd model
-places the obstacles at ``t = step * dt``; the true clearance
-``d(t) = min_i (|x - c_i| - r_i)`` (and walls) and the crowd's own separation
-(:mod:`navexp.kernels.separation`) are recorded; ``d(t) <= radius``
-is a collision; the robot succeeds when it is within ``target_radius`` of the
-target, or its last period's arc entered that circle; else the controller picks
-``u``, a reactive crowd picks its velocities from the same instant (``react``),
-the robot moves one exact Dubins arc and the crowd advances. An episode
-ends at success, at a collision (when ``stop_on_collision``) or after
-``max_steps`` periods (timeout). Metrics: time to goal, path length ``steps V dt``,
-path efficiency (straight-line distance to the target circle / path length),
-``min_t d(t)``, time with ``d(t) < d_safe``, mean ``|u|``.
+Each sampling period ``dt``: the crowd model places the obstacles at ``t = step *
+dt``; the true clearance ``d(t) = min_i (|x - c_i| - r_i)`` (and walls) and the
+crowd's own separation (:mod:`navexp.kernels.separation`) are recorded; ``d(t) <=
+radius`` is a collision; the robot succeeds when it is within ``target_radius`` of
+the target, or its last period's path entered that circle; else the controller
+picks its action, the robot model turns it into the period's motion (an exact arc
+or a straight segment, :data:`navexp.contracts.ROBOT_MODEL`), a reactive crowd
+picks its velocities from the same instant (``react``, seeing the robot's velocity
+by ``scenario.robot_velocity_rule``), the robot moves and the crowd advances. With
+``sim.collision_rule=crowdnav`` contacts and arrivals are CrowdNav's instead
+(:data:`navexp.config.groups.COLLISION_RULES`). An episode ends at success, at a
+collision (when ``stop_on_collision``) or after ``max_steps`` periods (timeout).
+Metrics: time to goal, path length (``steps V dt``, or the sum of the robot's
+speeds times ``dt`` for a robot of varying speed), path efficiency (straight-line
+distance to the target circle / path length), ``min_t d(t)``, time with ``d(t) <
+d_safe``, mean ``|u|`` (NaN for a robot without a turn rate).
 
-One kernel is compiled per (controller, crowd model) by :func:`episode_kernel`:
-the controller's and crowd model's kernels are globals of the compiled loop,
-so nothing is dispatched per step, and numba caches each combination on disk.
+One kernel is compiled per (controller, crowd model, robot model) by
+:func:`episode_kernel`: their kernels are globals of the compiled loop, so nothing
+is dispatched per step, and numba caches each combination on disk.
 """
 
 import functools
@@ -25,9 +29,12 @@ import types
 import numpy as np
 from numba import prange
 
+from navexp.config.groups import COLLISION_RULES
+from navexp.config.scenarios import ROBOT_VELOCITY_RULES
 from navexp.kernels import contact
 from navexp.kernels.binding import bind, unbound
-from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry
+from navexp.kernels.contact import crowdnav_contact
+from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry, heading_velocity
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
     M_CONTACT_BEARING,
@@ -60,8 +67,13 @@ from navexp.kernels.records import (
 from navexp.kernels.sensing import clearance
 from navexp.kernels.separation import crowd_separation, group_leads
 
+COLLISION_CROWDNAV = COLLISION_RULES.index("crowdnav")
+ROBOT_VELOCITY_LAST_PERIOD = ROBOT_VELOCITY_RULES.index("last_period")
+
 # the hooks the templates below call, bound per controller and crowd model (episode_kernel)
 controller_workspace = controller_observe = controller_decide = unbound
+robot_start_speed = robot_motion = unbound
+robot_constant_speed = unbound  # a constant: path length = periods x speed x dt
 crowd_start = crowd_place = crowd_react = crowd_advance = crowd_max_speed = unbound
 crowd_separation_tracked = unbound  # a constant: does the crowd model track its separation
 first_contact = attribute_contact = run_episode = unbound
@@ -159,11 +171,11 @@ def _run_episode(
     n_traced = trace_robot.shape[0]
     setup = setups[0]
     params = all_params[0]
-    speed = setup.robot.speed
     radius = setup.robot.radius
     dt = setup.sim.dt
     max_steps = setup.sim.max_steps
-    timeout_first = setup.sim.timeout_first
+    crowdnav_contacts = setup.sim.collision_rule == COLLISION_CROWDNAV
+    seen_last_period = setup.crowd.robot_velocity_rule == ROBOT_VELOCITY_LAST_PERIOD
     stop = setup.sim.stop_on_collision
     target_r = setup.world.target_radius
     d_safe = params.d_safe
@@ -177,6 +189,9 @@ def _run_episode(
     x = poses[e, S_X]
     y = poses[e, S_Y]
     theta = poses[e, S_THETA]
+    moving = robot_start_speed(setup)  # the robot's speed now, m/s
+    x_before, y_before = x, y  # the robot one sample earlier (still at the start)
+    travelled = 0.0
     tx = poses[e, S_TARGET_X]
     ty = poses[e, S_TARGET_Y]
     result = OUTCOME_TIMEOUT
@@ -214,15 +229,13 @@ def _run_episode(
                 trace_obstacles[e, step, i, 1] = obs.y[i] if present else math.nan
                 trace_obstacles[e, step, i, 2] = obs.vx[i] if present else math.nan
                 trace_obstacles[e, step, i, 3] = obs.vy[i] if present else math.nan
-        if timeout_first and step == max_steps:  # CrowdNav's: the limit comes first
-            break
         if reached:  # the last period's arc entered the target before touching anything
             result = OUTCOME_SUCCESS
             break
         min_clear = min(min_clear, d)
-        if d <= radius:
+        if d <= radius and not crowdnav_contacts:  # CrowdNav's finds it in the next period
             if not collided:
-                blame = contact.attribute_sample(obs, x, y, theta, speed, radius)
+                blame = contact.attribute_sample(obs, x, y, theta, moving, radius)
             collided = True
             if stop:
                 break
@@ -234,42 +247,60 @@ def _run_episode(
         if d < d_safe:
             unsafe += 1
         controller_observe(params, setup, x, y, theta, obs, seed, step, ws)
-        u = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)
-        crowd_react(state, obs, setup, x, y, theta)
+        action = controller_decide(params, setup, x, y, theta, tx, ty, seed, step, ws)
+        heading, speed, u = robot_motion(setup, theta, moving, action)
+        if seen_last_period:  # CrowdNav's: the velocity of the period that just ended
+            robot_vx, robot_vy = (x - x_before) / dt, (y - y_before) / dt
+        else:
+            robot_vx, robot_vy = heading_velocity(moving, theta)
+        crowd_react(state, obs, setup, x, y, robot_vx, robot_vy)
         if e < n_traced:
             trace_robot[e, step, T_U] = u
         sum_abs_u += abs(u)
         steps += 1
-        x1, y1, theta1 = dubins_step(x, y, theta, u, speed, dt)
-        if timeout_first and step == max_steps - 1:  # this period ends in the timeout
-            x, y, theta = x1, y1, theta1
-            crowd_advance(state, dt)
-            continue
-        reached = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, tx, ty) <= target_r
-        touch, touch_clear, hit = first_contact(
-            state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap
-        )
-        if touch <= dt and (
-            not reached or touch < first_entry(x, y, theta, u, speed, dt, tx, ty, target_r)
-        ):
-            if not collided:
-                blame = attribute_contact(state, obs, hit, x, y, theta, u, speed, t, touch)
-            collided = True  # touched an obstacle between samples, before any target entry
-            reached = False
-            min_clear = min(min_clear, touch_clear)
-            if stop:
-                break
+        travelled += speed
+        x1, y1, theta1 = dubins_step(x, y, heading, u, speed, dt)
+        if crowdnav_contacts:  # the end point alone counts for the target (next sample)
+            hit = crowdnav_contact(obs, x, y, x1, y1, radius, dt)
+            if hit >= 0:
+                if not collided:
+                    blame = contact.closing(
+                        x, y, heading, speed, obs.x[hit], obs.y[hit], obs.vx[hit], obs.vy[hit]
+                    )
+                collided = True
+                if stop:
+                    break
+        else:
+            reached = dubins_min_distance(x, y, heading, u, speed, dt, x1, y1, tx, ty) <= target_r
+            touch, touch_clear, hit = first_contact(
+                state, obs, x, y, heading, u, speed, radius, t, dt, speed_cap
+            )
+            if touch <= dt and (
+                not reached or touch < first_entry(x, y, heading, u, speed, dt, tx, ty, target_r)
+            ):
+                if not collided:
+                    blame = attribute_contact(state, obs, hit, x, y, heading, u, speed, t, touch)
+                collided = True  # touched an obstacle between samples, before any target entry
+                reached = False
+                min_clear = min(min_clear, touch_clear)
+                if stop:
+                    break
+        x_before, y_before = x, y
         x, y, theta = x1, y1, theta1
+        moving = speed
         crowd_advance(state, dt)
     if collided:
         result = OUTCOME_COLLISION
     outcome[e] = result
-    path = steps * speed * dt
+    path = steps * setup.robot.speed * dt if robot_constant_speed else travelled * dt
     metrics[e, M_STEPS] = steps
     metrics[e, M_PATH_LENGTH] = path
     metrics[e, M_MIN_CLEARANCE] = min_clear
     metrics[e, M_UNSAFE_TIME] = unsafe * dt
-    metrics[e, M_MEAN_ABS_TURN_RATE] = sum_abs_u / steps if steps > 0 else 0.0
+    turns = robot_constant_speed  # a turn-rate robot (a holonomic one has no turn rate)
+    metrics[e, M_MEAN_ABS_TURN_RATE] = (
+        (sum_abs_u / steps if steps > 0 else 0.0) if turns else math.nan
+    )
     metrics[e, M_CROWD_MIN_SEPARATION] = crowd_min_sep if crowd_min_sep < math.inf else math.nan
     metrics[e, M_CROWD_COLLISIONS] = crowd_contacts if crowd_separation_tracked else math.nan
     metrics[e, M_CONTACT_BEARING] = blame[0] if collided else math.nan
@@ -285,8 +316,10 @@ def _run_episode(
 
 
 @functools.cache
-def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
-    """The compiled batch kernel for one controller and crowd model.
+def episode_kernel(
+    controller: types.ModuleType, crowd_model: types.ModuleType, robot_model: types.ModuleType
+):
+    """The compiled batch kernel for one controller, crowd model and robot model.
 
     Parameters
     ----------
@@ -294,6 +327,8 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         A controller kernel module (:data:`navexp.contracts.CONTROLLER`).
     crowd_model : module
         A crowd-model kernel module (:data:`navexp.contracts.CROWD_MODEL`).
+    robot_model : module
+        A robot-model kernel module (:data:`navexp.contracts.ROBOT_MODEL`).
 
     Returns
     -------
@@ -307,8 +342,8 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         traces (E_traced, steps + 1, N_TRACE) and (E_traced, steps + 1, D, 4) (disc ``x, y, vx,
         vy``); ``abort`` (1,) int64, nonzero to end every episode at its next period.
     """
-    short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model)]
-    name = f"run_episodes_{short[0]}_{short[1]}"
+    short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model, robot_model)]
+    name = f"run_episodes_{short[0]}_{short[1]}_{short[2]}"
     first_contact, attribute_contact = contact_kernels(crowd_model)
     bound = dict(
         _run_episodes.__globals__,
@@ -323,6 +358,9 @@ def episode_kernel(controller: types.ModuleType, crowd_model: types.ModuleType):
         crowd_react=crowd_model.react,
         crowd_separation_tracked=crowd_model.SEPARATION_TRACKED,
         crowd_max_speed=crowd_model.max_speed,
+        robot_start_speed=robot_model.start_speed,
+        robot_motion=robot_model.motion,
+        robot_constant_speed=robot_model.CONSTANT_SPEED,
     )
     episode = jit(bind(_run_episode, bound, f"{name}_one"))
     return jit_parallel(bind(_run_episodes, dict(bound, run_episode=episode), name))

@@ -34,7 +34,7 @@ import numpy as np
 from numba import prange
 
 from navexp.kernels.binding import bind, unbound
-from navexp.kernels.dubins import dubins_step, first_entry
+from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity
 from navexp.kernels.episode import contact_kernels
 from navexp.kernels.escape_geometry import (
     cell_keys,
@@ -116,7 +116,8 @@ def _walk_crowd(state, obs, setup, traces, e, steps):
     """Move the crowd ``steps`` periods on from its start, beside the traced robot."""
     for j in range(steps):
         crowd_place(state, obs, j * setup.sim.dt)
-        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])
+        rvx, rvy = heading_velocity(setup.robot.speed, traces[e, j, T_THETA])
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], rvx, rvy)
         crowd_advance(state, setup.sim.dt)
 
 
@@ -160,7 +161,8 @@ def _search_episode(
         if touch <= dt:
             hit = touched
             break
-        crowd_react(state, obs, setup, x, y, theta)
+        rvx, rvy = heading_velocity(setup.robot.speed, theta)
+        crowd_react(state, obs, setup, x, y, rvx, rvy)
         crowd_advance(state, dt)
     contact_step = j
     # 2. when it came into the scanner's range
@@ -171,7 +173,8 @@ def _search_episode(
         if surface_distance(obs, hit, traces[e, j, T_X], traces[e, j, T_Y]) <= setup.sensor.range:
             sensed = j
             break
-        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], traces[e, j, T_THETA])
+        rvx, rvy = heading_velocity(setup.robot.speed, traces[e, j, T_THETA])
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], rvx, rvy)
         crowd_advance(state, dt)
     k0 = max(sensed, contact_step - lookback)
     k_end = min(contact_step + horizon, setup.sim.max_steps)
@@ -271,7 +274,8 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
             any_alive = any_alive or alive[q]
         if not any_alive:
             break
-        crowd_react(state, obs, setup, px[0], py[0], pth[0])
+        rvx, rvy = heading_velocity(setup.robot.speed, pth[0])
+        crowd_react(state, obs, setup, px[0], py[0], rvx, rvy)
         crowd_advance(state, dt)
     if any_alive:
         crowd_place(state, obs, k_end * dt)
@@ -324,7 +328,8 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
                 coarsened += 1
         n = merge_cells(nx, ny, nth, m, cxy, cth, fx, fy, fth)
         peak = max(peak, n)
-        crowd_react(state, obs, setup, fx[0], fy[0], fth[0])
+        rvx, rvy = heading_velocity(setup.robot.speed, fth[0])
+        crowd_react(state, obs, setup, fx[0], fy[0], rvx, rvy)
         crowd_advance(state, dt)
     crowd_place(state, obs, k_end * dt)
     for s in range(n):  # survived every period: clear at the last sample too?

@@ -44,7 +44,7 @@ SIM = np.dtype(
         ("dt", np.float64),  # sampling period, s
         ("max_steps", np.int64),  # control periods before a timeout
         ("stop_on_collision", np.bool_),
-        ("timeout_first", np.bool_),  # CrowdNav's: the last period's events are a timeout
+        ("collision_rule", np.int64),  # index in COLLISION_RULES (navexp.config.groups)
     ],
     align=True,
 )
@@ -62,6 +62,7 @@ WORLD = np.dtype(
 CROWD = np.dtype(
     [
         ("robot_visible", np.bool_),  # reactive crowds see the robot as an agent
+        ("robot_velocity_rule", np.int64),  # index in ROBOT_VELOCITY_RULES: what they see
         (
             "goal_mode",
             np.int64,

@@ -18,14 +18,15 @@ import numba
 import numpy as np
 import pandas as pd
 
+from navexp.config.groups import COLLISION_RULES
 from navexp.config.rules import field_types
-from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES
+from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES, ROBOT_VELOCITY_RULES
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.jit import check_kernel_cache
 from navexp.kernels.sensing import beam_offsets
 from navexp.metrics import BY_NAME, KERNEL_METRICS
-from navexp.registry import CONTROLLERS, CROWD_MODELS
+from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import (
     EXECUTION_FIELDS,
     GROUP_CLASSES,
@@ -76,7 +77,7 @@ def kernel_setup(cfg: Config, scenario: Scenario) -> np.ndarray:
             dt=cfg.sim.dt,
             max_steps=max_steps(cfg),
             stop_on_collision=cfg.sim.stop_on_collision,
-            timeout_first=cfg.sim.timeout_rule == "crowdnav",
+            collision_rule=COLLISION_RULES.index(cfg.sim.collision_rule),
         ),
         world=R.record(
             R.WORLD,
@@ -96,6 +97,7 @@ def crowd_record(keys, scenario: Scenario) -> np.ndarray:
     sampler's goal rule."""
     values = {name: getattr(keys, name) for name in R.CROWD.names if name != "goal_mode"}
     values["orca_goal_approach"] = ORCA_GOAL_APPROACHES.index(keys.orca_goal_approach)
+    values["robot_velocity_rule"] = ROBOT_VELOCITY_RULES.index(keys.robot_velocity_rule)
     return R.record(R.CROWD, goal_mode=scenario.goal_mode, **values)
 
 
@@ -111,7 +113,9 @@ class BatchKernel(NamedTuple):
 def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
     """The compiled episode kernel of a run (per controller and crowd model) and its inputs."""
     kernel = episode_kernel(
-        CONTROLLERS[cfg.controller.name].kernel, CROWD_MODELS[scenario.motion].kernel
+        CONTROLLERS[cfg.controller.name].kernel,
+        CROWD_MODELS[scenario.motion].kernel,
+        ROBOT_MODELS[cfg.robot.model].kernel,
     )
     offsets = beam_offsets(cfg.sensor.beams, cfg.sensor.fov)
     return BatchKernel(

@@ -32,13 +32,15 @@ SHARED_ROOT = "navexp.sim.batch"
 
 
 def plugin_modules(cfg) -> tuple[str, ...]:
-    """The modules of a run's own registry entries (controller, crowd model, scenario)."""
+    """The modules of a run's own registry entries (controller, robot model, crowd model,
+    scenario)."""
     controller = registry.CONTROLLERS[cfg.controller.name]
     crowd = registry.CROWD_MODELS[cfg.scenario.crowd_model]
     scenario = registry.SCENARIOS[cfg.scenario.name]
     return (
         controller.config.__module__,
         controller.kernel.__name__,
+        registry.ROBOT_MODELS[cfg.robot.model].kernel.__name__,
         crowd.kernel.__name__,
         scenario.config.__module__,
         scenario.sampler.__module__,
@@ -51,7 +53,8 @@ def entries_text(cfg) -> str:
     scenario = registry.SCENARIOS[cfg.scenario.name]
     return (
         f"controller {cfg.controller.name}: {controller.config.__qualname__} "
-        f"{controller.kernel.__name__}; crowd model {cfg.scenario.crowd_model}: "
+        f"{controller.kernel.__name__}; robot model {cfg.robot.model}: "
+        f"{registry.ROBOT_MODELS[cfg.robot.model].kernel.__name__}; crowd model {cfg.scenario.crowd_model}: "
         f"{registry.CROWD_MODELS[cfg.scenario.crowd_model].kernel.__name__}; scenario "
         f"{cfg.scenario.name}: {scenario.config.__qualname__} {scenario.sampler.__qualname__}"
     )

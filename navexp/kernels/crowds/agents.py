@@ -256,14 +256,7 @@ def fastest_preferred(agents):
 
 
 @jit
-def robot_agent(setup, x, y, theta):
-    """The robot as the crowd sees it: ``(visible, x, y, vx, vy, radius)``."""
-    v = setup.robot.speed
-    return (
-        setup.crowd.robot_visible,
-        x,
-        y,
-        v * math.cos(theta),
-        v * math.sin(theta),
-        setup.robot.radius,
-    )
+def robot_agent(setup, x, y, vx, vy):
+    """The robot as the crowd sees it: ``(visible, x, y, vx, vy, radius)`` (its velocity
+    as the episode loop gives it, ``scenario.robot_velocity_rule``)."""
+    return setup.crowd.robot_visible, x, y, vx, vy, setup.robot.radius

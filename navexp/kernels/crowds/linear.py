@@ -112,7 +112,7 @@ def place(state, obs, t):
 
 
 @jit
-def react(state, obs, setup, x, y, theta):
+def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Nothing to choose: this crowd does not react to the robot or to each other."""
 
 

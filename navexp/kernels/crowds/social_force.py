@@ -132,14 +132,14 @@ def wall_term(px, py, r, walls, points, c):
 
 
 @jit
-def react(state, obs, setup, x, y, theta):
+def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Every present agent's velocity for the coming period (``new_v``)."""
     a, points = state.agents, state.wall_points
     px, py, vx, vy, new_vx, new_vy = a.px, a.py, a.vx, a.vy, a.new_vx, a.new_vy
     gx, gy, radius, speed, active, n = a.goal_x, a.goal_y, a.radius, a.speed, a.active, a.n
     c = setup.crowd
     dt = setup.sim.dt
-    visible, rx, ry, rvx, rvy, _ = robot_agent(setup, x, y, theta)
+    visible, rx, ry, rvx, rvy, _ = robot_agent(setup, x, y, robot_vx, robot_vy)
     for i in range(n):
         if not active[i]:
             new_vx[i] = 0.0
