@@ -5,7 +5,7 @@
 defaults:
   - config_schema
   - _self_
-  - robot: default
+  - robot: dubins
   - controller: integrated
   - scenario: crowd
   - sensor: default

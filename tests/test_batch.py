@@ -16,7 +16,7 @@ from navexp.metrics import METRICS as DECLARED
 from navexp.registry import CONTROLLERS
 from navexp.sim.batch import episode_seeds
 from navexp.sim.scenario import scenario_of
-from tests.helpers.configs import make_config
+from tests.helpers.configs import DUBINS_CONTROLLERS, make_config
 from tests.helpers.kernel_records import run_kernel
 
 METRICS = [m.name for m in DECLARED]  # every declared metric is a column of the frame
@@ -55,7 +55,7 @@ def test_no_obstacles_reaches_target_in_time(controller):
     assert (df.min_clearance == np.inf).all()
 
 
-@pytest.mark.parametrize("controller", list(CONTROLLERS))
+@pytest.mark.parametrize("controller", DUBINS_CONTROLLERS)
 def test_no_obstacles_from_a_bad_heading_turns_round(controller):
     # start facing away: the robot must turn (radius R_m) and still arrive within the bound
     cfg = make_config(controller, density=0.0, episodes=1)
@@ -120,7 +120,7 @@ def test_orbit_escape_reaches_a_target_inside_the_turning_circle():
     assert escape[0] == R.OUTCOME_SUCCESS and circling[0] == R.OUTCOME_TIMEOUT
 
 
-@pytest.mark.parametrize("controller", list(CONTROLLERS))
+@pytest.mark.parametrize("controller", ["integrated", "vo"])  # their noise keys
 def test_noise_changes_episodes_reproducibly(controller):
     cfg = make_config(controller, density=0.1, episodes=30, max_time=30.0)
     if controller == "integrated":

@@ -8,6 +8,7 @@ from hydra.errors import ConfigCompositionException
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from navexp import registry
 from navexp.cli.hydra_store import CONFIG_DIR, preflight, to_config
 from navexp.config.integrated import IntegratedControllerConfig
 from navexp.config.vo import VOControllerConfig
@@ -34,7 +35,15 @@ def test_experiments_exist():
 
 @pytest.mark.parametrize("group,name", [(g, n) for g, names in GROUPS.items() for n in names])
 def test_every_group_option_composes(composer, group, name):
-    cfg = composer(f"{group}={name}", "debug=smoke")
+    # a controller with a robot it drives; a robot with a controller that drives it
+    if group == "controller":
+        partner = [f"robot={registry.CONTROLLERS[name].robots[0]}"]
+    elif group == "robot":
+        drivers = [c for c, e in registry.CONTROLLERS.items() if name in e.robots]
+        partner = [f"controller={drivers[0]}"]
+    else:
+        partner = []
+    cfg = composer(f"{group}={name}", "debug=smoke", *partner)
     run = to_config(cfg)
     assert run.sim.episodes == 4
 

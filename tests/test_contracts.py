@@ -95,6 +95,7 @@ def test_a_conf_file_without_a_registry_entry_is_named_in_one_line(tmp_path):
     lines = proc.stderr.strip().splitlines()
     assert lines == [
         "navexp: error: controller=straight: conf/controller/straight.yaml exists but "
-        "navexp/registry.py has no entry 'straight' (it has integrated, vo); add one "
+        f"navexp/registry.py has no entry 'straight' (it has {', '.join(registry.CONTROLLERS)}); "
+        "add one "
         "(README: How to add a controller)"
     ]

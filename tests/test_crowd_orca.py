@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from navexp.kernels import records as R
 from navexp.kernels import orca_geometry
+from navexp.kernels import records as R
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
 from tests.helpers.crowds import (

@@ -4,7 +4,6 @@ each against a plain reference of CrowdNav's own rule."""
 import dataclasses
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from navexp import registry
@@ -196,21 +195,33 @@ def timeout_cfg(rule, max_time, controller):
     sim = dataclasses.replace(
         cfg.sim, dt=0.25, max_time=max_time, timeout_rule=rule, episodes=500, progress=False
     )
-    return dataclasses.replace(cfg, sim=sim, controller=registry.controller(controller).config())
+    entry = registry.controller(controller)
+    robot = dataclasses.replace(cfg.robot, model=entry.robots[0])
+    return dataclasses.replace(cfg, sim=sim, robot=robot, controller=entry.config())
+
+
+def crowdnav_timeout(outcome, steps, dt, time_limit):
+    """CrowdNav's step() on an episode that ended in ``outcome`` after ``steps`` periods
+    with no limit: its event fell in period ``steps - 1``, which counts only if that
+    period began (``global_time``) before ``time_limit - 1``."""
+    if outcome == "timeout" or (steps - 1) * dt >= time_limit - 1.0 - 1e-9:
+        return "timeout"
+    return outcome
 
 
 @pytest.mark.parametrize("controller", list(registry.CONTROLLERS))
-def test_crowdnavs_timeout_comes_first_at_the_limit_less_one_second(controller):
-    # CrowdNav: global_time >= time_limit - 1 is a timeout, checked before collision and
-    # goal. Its rule applied to navexp's own rows with max_time = time_limit - 1: an
-    # episode whose event falls in the last period or at the last sample times out
-    time_limit = 8.75  # the straight crossing takes about 7.7 s: many end at the limit
+def test_crowdnavs_timeout_is_its_rule(controller):
+    time_limit = 8.75  # the straight crossing takes about 7.7 s: many end near the limit
     ours = run_batch(timeout_cfg("crowdnav", time_limit, controller))
-    own = run_batch(timeout_cfg("limit", time_limit - 1.0, controller))
-    last = round((time_limit - 1.0) / 0.25)
-    at_limit = (own.steps == last) & ~own.timeout
-    assert at_limit.sum() >= 20  # the rule is exercised
-    expected = own.outcome.where(own.steps < last, "timeout")
-    pd.testing.assert_series_equal(ours.outcome, expected)
-    pd.testing.assert_series_equal(ours.steps, own.steps)
+    free = run_batch(timeout_cfg("limit", time_limit + 20.0, controller))  # no limit reached
+    expected = [
+        crowdnav_timeout(o, n, 0.25, time_limit)
+        for o, n in zip(free.outcome, free.steps, strict=True)
+    ]
+    assert list(ours.outcome) == expected
+    near = (free.steps >= round((time_limit - 1.0) / 0.25) - 1) & ~free.timeout
+    assert near.sum() >= 10  # the rule is exercised at its edge (both sides)
+    ended = ~ours.timeout
+    assert ours.steps[ended].equals(free.steps[ended])
+    assert (ours.steps[ours.timeout] == round((time_limit - 1.0) / 0.25)).all()
     assert ours.time_to_goal[ours.timeout].isna().all()

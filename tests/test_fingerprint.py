@@ -19,11 +19,12 @@ POINTS = {
         "scenario": {"name": "pedestrians", "dataset": "zara1"},
     },
     "vo-groups": {"controller": {"name": "vo"}, "scenario": {"name": "groups"}},
+    "orca-crowd": {"controller": {"name": "orca"}, "robot": {"model": "holonomic"}},
 }
 PROBE = """
 import json, sys
 from navexp.kernels.episode import episode_kernel
-from navexp.registry import CONTROLLERS, CROWD_MODELS
+from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import config_from_dict, validate
 from navexp.kernels.jit import kernel_digest
 from navexp.study.fingerprint import part_fingerprint
@@ -32,7 +33,8 @@ out = {}
 for name, point in points.items():
     cfg = validate(config_from_dict(point))
     kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel,
-                            CROWD_MODELS[cfg.scenario.crowd_model].kernel)
+                            CROWD_MODELS[cfg.scenario.crowd_model].kernel,
+                            ROBOT_MODELS[cfg.robot.model].kernel)
     out[name] = {"part": part_fingerprint(cfg), "kernel": kernel_digest(kernel.py_func)}
 print(json.dumps(out))
 """
@@ -106,16 +108,37 @@ def test_changing_one_controllers_law_makes_only_its_parts_stale(tmp_path, origi
     assert changed(original, after, "kernel") == {"integrated-crowd", "integrated-orca"}
 
 
-def test_changing_one_crowd_model_makes_only_its_parts_stale(tmp_path, original):
+@pytest.mark.parametrize(
+    "module, old, new, stale",
+    [
+        (  # the ORCA crowd alone
+            "kernels/crowds/orca.py",
+            "    pad = c.orca_safety_space + c.orca_radius_buffer",
+            "    pad = c.orca_safety_space + c.orca_radius_buffer + 1e-9",
+            {"integrated-orca"},
+        ),
+        (  # ORCA's geometry: the ORCA crowd's and the ORCA robot's
+            "kernels/orca_geometry.py",
+            "RVO_EPSILON = 1e-5",
+            "RVO_EPSILON = 1e-6",
+            {"integrated-orca", "orca-crowd"},
+        ),
+        (  # the holonomic robot alone
+            "kernels/robots/holonomic.py",
+            "    return math.atan2(vy, vx), min(norm, setup.robot.speed), 0.0",
+            "    return math.atan2(vy, vx), min(norm, 0.9 * setup.robot.speed), 0.0",
+            {"orca-crowd"},
+        ),
+    ],
+)
+def test_changing_one_plugin_makes_only_its_parts_stale(
+    tmp_path, original, module, old, new, stale
+):
     root = copy_project(tmp_path)
-    edit(
-        root / "navexp" / "kernels" / "crowds" / "orca.py",
-        "RVO_EPSILON = 1e-5",
-        "RVO_EPSILON = 1e-6",
-    )
+    edit(root / "navexp" / module, old, new)
     after = fingerprints(root)
-    assert changed(original, after, "part") == {"integrated-orca"}
-    assert changed(original, after, "kernel") == {"integrated-orca"}
+    assert changed(original, after, "part") == stale
+    assert changed(original, after, "kernel") == stale
 
 
 @pytest.mark.parametrize(

@@ -135,8 +135,10 @@ def test_the_layout_check_finds_an_inner_import():
     assert _function_imports(ast.parse("def f():\n    import os\n")) == [2]
 
 
-def name_branches(path: Path, names) -> list[int]:
-    """Lines of ``path`` that compare with, or key a dict by, one of ``names``."""
+def name_branches(path: Path, names, shared=frozenset()) -> list[int]:
+    """Lines of ``path`` that compare with, or key a dict by, one of ``names``; a name in
+    ``shared`` (also another plugin's, as ``orca``, a controller and a crowd model) only
+    where it is compared with an expression that names a controller."""
     lines = []
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Compare):
@@ -144,12 +146,17 @@ def name_branches(path: Path, names) -> list[int]:
             values += [
                 e for v in values if isinstance(v, ast.Tuple | ast.List | ast.Set) for e in v.elts
             ]
+            about_controller = "controller" in ast.unparse(node)
         elif isinstance(node, ast.Dict):
             values = [k for k in node.keys if k is not None]
+            about_controller = False
         else:
             continue
-        if any(isinstance(v, ast.Constant) and v.value in names for v in values):
-            lines.append(node.lineno)
+        for v in values:
+            if isinstance(v, ast.Constant) and v.value in names:
+                if v.value not in shared or about_controller:
+                    lines.append(node.lineno)
+                    break
     return lines
 
 
@@ -164,7 +171,9 @@ def test_no_code_branches_on_a_controllers_name():
     files = [
         p for p in [*PACKAGE.rglob("*.py"), *(ROOT / "pipelines").glob("*.py")] if p not in own
     ]
-    found = {str(p.relative_to(ROOT)): name_branches(p, set(registry.CONTROLLERS)) for p in files}
+    names = set(registry.CONTROLLERS)
+    shared = names & {*registry.CROWD_MODELS, *registry.SCENARIOS, *registry.ROBOT_MODELS}
+    found = {str(p.relative_to(ROOT)): name_branches(p, names, shared) for p in files}
     assert {k: v for k, v in found.items() if v} == {}
 
 
@@ -172,6 +181,8 @@ def test_the_branch_check_finds_branches(tmp_path):
     path = tmp_path / "m.py"
     path.write_text('a = x == "vo"\nb = c in ("integrated", "vo")\nd = {"vo": 1}\ne = "vo"\n')
     assert name_branches(path, {"vo", "integrated"}) == [1, 2, 3]
+    path.write_text('a = cfg.controller.name == "orca"\nb = crowd_model == "orca"\n')
+    assert name_branches(path, {"orca"}, {"orca"}) == [1]
 
 
 def test_no_part_runs_forensic_or_analysis_code():

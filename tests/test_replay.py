@@ -30,6 +30,8 @@ def replay_cases():
     the first scenario runs by default, the rest with the slow cross-checks."""
     for i, controller in enumerate(CONTROLLERS):
         for j, scenario in enumerate(SCENARIOS):
+            if controller == "orca" and scenario.get("walls"):
+                continue  # the ORCA robot refuses walls (RVO2's obstacles are not modelled)
             marks = [pytest.mark.slow] if i and j else []
             name = "-".join(map(str, [*scenario.values(), controller]))
             yield pytest.param(controller, scenario, marks=marks, id=name)
@@ -40,6 +42,7 @@ def test_replay_reproduces_stored_rows_exactly(controller, scenario):
     cfg = validate(
         config_from_dict(
             {
+                "robot": {"model": CONTROLLERS[controller].robots[0]},
                 "controller": {"name": controller},
                 "scenario": scenario,
                 "sim": {"episodes": 24, "max_time": 40.0, "progress": False},

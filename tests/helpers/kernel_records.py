@@ -18,7 +18,7 @@ def setup(speed=1.0, u_max=1.0, fov=2 * math.pi, max_range=5.0, dt=0.1, target_r
         SETUP,
         robot=record(ROBOT, speed=speed, max_turn_rate=u_max, radius=0.25),
         sensor=record(SENSOR, range=max_range, fov=fov, noise_std=0.0, dropout=0.0),
-        sim=record(SIM, dt=dt, max_steps=100, stop_on_collision=True, timeout_first=False),
+        sim=record(SIM, dt=dt, max_steps=100, stop_on_collision=True, collision_rule=0),
         world=record(
             WORLD,
             target_radius=target_radius,

@@ -1,4 +1,0 @@
-# Keys, units and defaults: navexp.config.groups.RobotConfig.
-defaults:
-  - /schema/robot/default@_here_
-  - _self_
