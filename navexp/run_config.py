@@ -175,6 +175,11 @@ def check_crowd_model(scenario: Any) -> None:
     )
 
 
+def robot_for(controller: str) -> RobotConfig:
+    """The default robot of the first robot model ``controller`` drives."""
+    return RobotConfig(model=registry.controller(controller).robots[0])
+
+
 def check_robot_model(cfg: Config) -> None:
     """The robot model is registered and the controller drives it."""
     model = cfg.robot.model
@@ -245,5 +250,6 @@ __all__ = [
     "effective_gain",
     "flatten",
     "max_steps",
+    "robot_for",
     "validate",
 ]

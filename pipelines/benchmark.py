@@ -98,6 +98,9 @@ def main(cfg: DictConfig) -> None:
     print("\nplain-NumPy reference vs numba (1 thread):")
     ratios = []
     for c in cfg.controllers:
+        if registry.controller(c).reference is None:
+            print(f"  {c}: no plain-NumPy reference of its law (its check is in the tests)")
+            continue
         ref = B.numpy_reference_speed(c, 50, 360, cfg.numpy_episodes)
         fast = B.throughput(c, 50, 360, 1, cfg.episodes, cfg.max_time)
         ratios.append(

@@ -20,7 +20,7 @@ from navexp import reference, registry
 from navexp.config.groups import SensorConfig, SimConfig
 from navexp.config.scenarios import ScenarioConfig
 from navexp.kernels import records as R
-from navexp.run_config import Config, max_steps
+from navexp.run_config import Config, max_steps, robot_for
 from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
 from navexp.sim.scenario import scenario_of
 
@@ -34,6 +34,7 @@ def bench_config(
     (``stop_on_collision=false``) so every episode exercises the step loop."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
     return Config(
+        robot=robot_for(controller),
         controller=ctrl,
         scenario=ScenarioConfig(density=obstacles / AREA),
         sensor=SensorConfig(beams=beams),
@@ -164,6 +165,7 @@ def study_config(controller: str, obstacles: int, episodes: int) -> Config:
     """A study point as users run it: default crowd settings, 100 s max time."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
     return Config(
+        robot=robot_for(controller),
         controller=ctrl,
         scenario=ScenarioConfig(density=obstacles / AREA),
         sim=SimConfig(episodes=episodes, progress=False),

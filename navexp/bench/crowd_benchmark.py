@@ -22,7 +22,7 @@ from navexp import registry
 from navexp.config.groups import SimConfig
 from navexp.config.scenarios import CrossingScenarioConfig
 from navexp.kernels import records as R
-from navexp.run_config import Config, max_steps
+from navexp.run_config import Config, max_steps, robot_for
 from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
@@ -129,6 +129,7 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
     ctrl = registry.controller(controller).config()  # an unknown name is refused
     cfg = replace(
         crossing_config("orca", humans),
+        robot=robot_for(controller),
         controller=ctrl,
         sim=SimConfig(
             max_time=25.0,
