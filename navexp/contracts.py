@@ -5,7 +5,7 @@ A contract lists each hook's name, arguments, return and meaning. The registry
 checks every entry against its contract when it is imported
 (:func:`check_plugin`), before anything compiles: a missing hook, a hook that is
 not jitted or one with the wrong number of arguments is one line naming the
-plugin's file and the hook. The README ("How to add a controller") and the
+plugin's file and the hook. docs/extending.md ("How to add a controller") and the
 kernels' docstrings point here.
 
 What the episode loop guarantees (``navexp.kernels.episode``): hooks are called

@@ -28,7 +28,12 @@ METRICS = (
     Metric("collision", "bool", "", "the robot touched an obstacle or a wall", "outcome"),
     Metric("timeout", "bool", "", "neither, within sim.max_time", "outcome"),
     Metric("time_to_goal", "float64", "s", "time to reach the target; NaN unless success"),
-    Metric("path_length", "float64", "m", "distance travelled: steps V dt"),
+    Metric(
+        "path_length",
+        "float64",
+        "m",
+        "distance travelled (steps V dt for the Dubins car, the sum of speed x dt for a holonomic robot)",
+    ),
     Metric(
         "path_efficiency",
         "float64",
@@ -42,7 +47,12 @@ METRICS = (
         "least distance d(t) from the robot's centre to an obstacle's boundary",
     ),
     Metric("unsafe_time", "float64", "s", "time with d(t) < controller.d_safe"),
-    Metric("mean_abs_turn_rate", "float64", "rad/s", "mean absolute turn rate over the episode"),
+    Metric(
+        "mean_abs_turn_rate",
+        "float64",
+        "rad/s",
+        "mean absolute turn rate over the episode; NaN for a robot without a turn rate",
+    ),
     Metric("steps", "int64", "", "control periods executed"),
     Metric(
         "crowd_min_separation",

@@ -17,6 +17,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
+from navexp.sim.batch import compile_kernels
 from navexp.study.sweep_point import run_point
 
 
@@ -32,6 +33,16 @@ def threads_per_job(requested: int) -> int:
     return max(1, cores // max(1, jobs))
 
 
+def bar_position() -> int:
+    """A line of its own for each concurrent job's progress bar (joblib runs jobs in
+    separate processes that share the terminal)."""
+    if not is_multirun():
+        return 0
+    n_jobs = HydraConfig.get().launcher.get("n_jobs", 1)
+    jobs = os.cpu_count() if n_jobs is None or n_jobs < 1 else n_jobs
+    return HydraConfig.get().job.num % max(1, jobs or 1)
+
+
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> str:
     """One job: typed config, thread count, simulate or skip, write the part."""
@@ -39,18 +50,29 @@ def main(cfg: DictConfig) -> str:
     threads = threads_per_job(config.sim.threads)
     config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, threads=threads))
     label = " ".join(HydraConfig.get().overrides.task) or config.study
-    bar = tqdm(
-        total=config.sim.episodes,
-        desc=label,
-        unit="ep",
-        disable=not config.sim.progress,
-        mininterval=1.0,
-        file=sys.stderr,
-    )
+    bars = []
+
+    def start() -> None:  # the point runs: compile first, then count episodes
+        compile_kernels(config, say=lambda text: print(f"{text} [{label}]", flush=True))
+        bars.append(
+            tqdm(
+                total=config.sim.episodes,
+                desc=label,
+                unit="ep",
+                disable=not config.sim.progress,
+                mininterval=1.0,
+                file=sys.stderr,
+                position=bar_position(),
+            )
+        )
+
     try:
-        status, path = run_point(config, resolved_dict(cfg), progress=bar.update)
+        status, path = run_point(
+            config, resolved_dict(cfg), progress=lambda n: bars[0].update(n), before=start
+        )
     finally:
-        bar.close()
+        for bar in bars:
+            bar.close()
     print(f"navexp: {status} {path}", flush=True)
     return status
 

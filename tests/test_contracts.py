@@ -97,5 +97,5 @@ def test_a_conf_file_without_a_registry_entry_is_named_in_one_line(tmp_path):
         "navexp: error: controller=straight: conf/controller/straight.yaml exists but "
         f"navexp/registry.py has no entry 'straight' (it has {', '.join(registry.CONTROLLERS)}); "
         "add one "
-        "(README: How to add a controller)"
+        "(docs/extending.md: How to add a controller)"
     ]

@@ -1,4 +1,4 @@
-"""The README's "How to add a controller", followed to the letter on a copy of the
+"""docs/extending.md's "How to add a controller", followed to the letter on a copy of the
 project: its ``straight`` controller runs beside the built-in ones through simulate,
 compare, replay and plot, and the built-in controllers' stored parts stay current."""
 

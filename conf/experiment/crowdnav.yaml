@@ -4,7 +4,7 @@
 # the goal, 25 s time limit; both controllers, humans blind to the robot or not:
 #   python pipelines/simulate.py -m experiment=crowdnav controller=integrated,vo \
 #       scenario.robot_visible=true,false
-# CrowdNav's own robot and policy, its published ORCA row (README, "Crossing scenarios"):
+# CrowdNav's own robot and policy, its published ORCA row (docs/crowds.md, "Crossing scenarios"):
 #   python pipelines/simulate.py -m experiment=crowdnav controller=orca robot=holonomic \
 #       scenario.robot_visible=false
 # CrowdNav's semantics, each a navexp option: 0.25 s steps, ORCA sees every radius 0.01 m

@@ -21,7 +21,7 @@ Each collision gets one class:
 
 The search is complete only up to its finite control set and the merging of nearby
 states (``cell_xy``, ``cell_theta``): an escape found is certain, "none" is not; the
-README reports how often a finer search changes a class.
+docs/findings.md reports how often a finer search changes a class.
 """
 
 from __future__ import annotations

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import difflib
 import functools
 import logging
 import os
@@ -46,6 +47,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from navexp import registry
 from navexp import run_config as C
+from navexp.cli.help_page import help_page
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.batch import episode_seeds
@@ -270,9 +272,18 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
         On the first bad point (:func:`run_cli` makes it one line and exit 2).
     """
     args = get_args_parser().parse_args(argv)
-    if args.help or args.hydra_help or args.cfg or args.info or args.shell_completion:
-        return None
     folder = Path(args.config_dir or args.config_path or config_dir).resolve()
+    if args.help:
+        print(help_page(folder), end="")
+        raise SystemExit(0)
+    if args.multirun and (args.cfg or args.info):
+        flag = "--cfg" if args.cfg else "--info"
+        raise ConfigError(
+            f"-m with {flag}: Hydra shows one point's config, not a sweep's; drop -m "
+            f"(e.g. simulate.py experiment=quickstart {flag} {args.cfg or args.info or ''})"
+        )
+    if args.hydra_help or args.cfg or args.info or args.shell_completion:
+        return None
     name = args.config_name or "config"
     parser = OverridesParser.create()
     fixed = [
@@ -321,6 +332,41 @@ logging.getLogger("submitit").addFilter(_SacctNoise())
 
 UNREGISTERED = re.compile(r"Could not load 'schema/(controller|scenario)/(\w+)'")
 """Hydra's message for a conf file whose schema the registry does not store."""
+UNKNOWN_KEY = re.compile(r"Could not override '([\w.]+)'.*Key '(\w+)' not in '(\w+)'")
+"""Hydra's message for an override of a key its schema does not have."""
+
+
+def schema_fields() -> dict[str, tuple[str, ...]]:
+    """Each schema's name (as Hydra's messages give it) -> its keys; the run's top level
+    also offers the group names."""
+    out = {"RunSchema": tuple(f.name for f in dataclasses.fields(RunSchema))}
+    classes = [c for group in C.GROUP_CLASSES.values() for c in group]
+    for cls in classes:
+        out[f"{cls.__name__}Schema"] = tuple(f.name for f in dataclasses.fields(cls))
+    return out
+
+
+def unknown_key_line(full_key: str, schema: str) -> str:
+    """An unknown key with the closest valid keys, or, for a key of another controller or
+    scenario, which ones have it and how to sweep it."""
+    group, _, key = full_key.rpartition(".")
+    known = schema_fields().get(schema, ())
+    entries = {"controller": registry.CONTROLLERS, "scenario": registry.SCENARIOS}.get(group, {})
+    here = [n for n, e in entries.items() if f"{e.config.__name__}Schema" == schema]
+    owners = [
+        n for n, e in entries.items() if key in {f.name for f in dataclasses.fields(e.config)}
+    ]
+    if owners:
+        return (
+            f"{full_key}: not a key of {group}={','.join(here)}; {group}={','.join(owners)} "
+            f"{'has' if len(owners) == 1 else 'have'} it: in a sweep over several, set it in a "
+            "command of its own (README, 'Your own study')"
+        )
+    prefix = f"{group}." if group else ""
+    close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
+    if close:
+        return f"{full_key}: unknown key: did you mean {' or '.join(prefix + c for c in close)}?"
+    return f"{full_key}: unknown key (known: {', '.join(prefix + k for k in known)})"
 
 
 def error_line(err: BaseException) -> str:
@@ -333,12 +379,16 @@ def error_line(err: BaseException) -> str:
         entries = {"controller": registry.CONTROLLERS, "scenario": registry.SCENARIOS}[group]
         return (
             f"{group}={name}: conf/{group}/{name}.yaml exists but navexp/registry.py has no "
-            f"entry {name!r} (it has {', '.join(entries)}); add one (README: How to add a "
+            f"entry {name!r} (it has {', '.join(entries)}); add one (docs/extending.md: How to add a "
             f"controller)"
         )
     lines = [ln for ln in text.splitlines() if not ln.startswith("To append to your config use")]
     message = " ".join(" ".join(lines).split())
     cause = err.__cause__
+    unknown = UNKNOWN_KEY.search(f"{message} {cause or ''}")
+    if unknown:
+        full_key, _, schema = unknown.groups()
+        return unknown_key_line(full_key, schema)
     if cause is not None and str(cause) and str(cause).splitlines()[0] not in message:
         message = f"{message}: {str(cause).splitlines()[0]}"
     return message

@@ -65,7 +65,7 @@ class SimConfig(ConfigGroup):
     max_time: float = 100.0  # s
     episodes: int = 100  # episodes of this sweep point
     seed: int = 0  # root seed; episode i uses a seed derived from (seed, i)
-    stop_on_collision: bool = True
+    stop_on_collision: bool = True  # end an episode at its first contact (false: run on)
     timeout_rule: str = "limit"  # limit: at max_time | crowdnav: at max_time - 1 s
     collision_rule: str = "exact"  # exact: between samples | crowdnav: CrowdNav's check
     trace_episodes: int = 0  # per-step traces of the first N episodes

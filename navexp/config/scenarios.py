@@ -58,9 +58,7 @@ class CrowdModelKeys(ConfigGroup):
     orca_time_horizon: float = 5.0  # s, ORCA: horizon of the avoidance half-planes
     orca_safety_space: float = 0.0  # m, ORCA: added to every radius it sees
     orca_radius_buffer: float = 0.0  # m, ORCA: added too (CrowdNav hard-codes 0.01)
-    orca_goal_approach: str = (
-        "one_period"  # preferred velocity near the goal: one_period | crowdnav
-    )
+    orca_goal_approach: str = "one_period"  # ORCA near the goal: one_period | crowdnav
     sf_relaxation_time: float = 0.5  # s, social force: tau of the goal term
     sf_social_factor: float = 5.1  # social force: factor of the agent-agent term
     sf_lambda_importance: float = 2.0  # social force: weight of the relative velocity
@@ -143,7 +141,7 @@ class ScenarioConfig(CrowdModelKeys):
     start_clearance: float = 1.5  # m, free disc around start and target (d_safe + 1)
     walls: str = "none"  # static walls: none | corridor (y = +-width/2)
     group_size_min: int = 2  # groups: members per group, uniform in [min, max]
-    group_size_max: int = 6
+    group_size_max: int = 6  # groups: at most this many discs
     group_spread: float = 0.6  # m, groups: members' offsets from the group centre
     jitter_amplitude: float = 0.15  # m, groups: amplitude of each member's jitter
     jitter_frequency: float = 1.0  # rad/s, groups: mean angular frequency of the jitter

@@ -16,7 +16,7 @@ by real control sequences. States that fall in the same cell of
 when more than ``max_frontier`` cells survive, the cells are doubled until they
 fit. So an escape found is an escape (its trajectory was checked exactly), while
 "none found" holds up to the merging and the finite control set: the tests and
-the README measure how often a finer search changes the answer.
+docs/findings.md measure how often a finer search changes the answer.
 
 Among static obstacles (the episode's speed bound is 0) an escape is certified
 early: a state whose full turning circle (left or right, radius ``V / U_max``)

@@ -60,6 +60,13 @@ def kernel_cache_dir(func) -> Path:
     return cache_root()[1] / f"numba-{kernel_digest(func)}"
 
 
+def is_cached(dispatcher) -> bool:
+    """Whether numba has ``dispatcher``'s function cached on disk as its code is now (an
+    index file in its folder; a first call then loads instead of compiling)."""
+    name = dispatcher.py_func.__name__
+    return any(kernel_cache_dir(dispatcher.py_func).rglob(f"*.{name}-*.nbi"))
+
+
 def cache_problem(folder: Path) -> str | None:
     """Why kernels cannot be cached in ``folder`` (None: they can): it is created and a
     file is written and removed in it."""

@@ -84,7 +84,9 @@ def _write_traces(cfg: Config, result, fingerprint: str) -> None:
         write_parquet_atomic(with_metadata(table, meta), where)
 
 
-def run_point(cfg: Config, resolved: dict | None = None, progress=None) -> tuple[str, Path]:
+def run_point(
+    cfg: Config, resolved: dict | None = None, progress=None, before=None
+) -> tuple[str, Path]:
     """Make sure the part of ``cfg`` holds its episodes, computed by this code and data.
 
     Returns ``(status, path)``: ``"skipped"`` (complete), ``"computed"`` (missing, or
@@ -101,13 +103,16 @@ def run_point(cfg: Config, resolved: dict | None = None, progress=None) -> tuple
         ``cfg`` itself).
     progress : callable, optional
         Called with the episodes finished after each chunk.
+    before : callable, optional
+        Called once before any episode runs (not for a point that is skipped): the shell
+        compiles the kernels there and then starts its progress bar.
     """
     path = part_path(cfg)
     with point_lock(path):
-        return _run_point(cfg, resolved or {}, progress, path)
+        return _run_point(cfg, resolved or {}, progress, path, before)
 
 
-def _run_point(cfg: Config, resolved: dict, progress, path: Path) -> tuple[str, Path]:
+def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tuple[str, Path]:
     fingerprint = part_fingerprint(cfg)
     state, have = ("missing", None) if cfg.sim.overwrite else part_state(cfg, fingerprint)
     need_traces = not traces_complete(cfg, fingerprint)
@@ -115,6 +120,8 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path) -> tuple[str, 
         log.info("part %s exists and is complete: skipped", path.name)
         return "skipped", path
     remove_orphans(cfg)
+    if before is not None:
+        before()
     first = len(have) if have is not None else 0
     if first < cfg.sim.episodes:
         result = run_batch_with_traces(cfg, progress=progress, first=first)

@@ -1,5 +1,5 @@
 """A copy of the project (package, configs, entry points) to edit in a test, and the
-README's ``straight`` controller added to it."""
+``straight`` controller of docs/extending.md added to it."""
 
 import os
 import re
@@ -10,7 +10,7 @@ from pathlib import Path
 
 from tests.helpers.pipelines import ROOT
 
-README = ROOT / "README.md"
+GUIDE = ROOT / "docs" / "extending.md"
 
 
 def copy_project(tmp_path: Path) -> Path:
@@ -36,11 +36,11 @@ def run_python(root: Path, *args, check=True, **env) -> subprocess.CompletedProc
     return proc
 
 
-def readme_blocks(heading: str = "### How to add a controller") -> list[str]:
-    """The fenced code blocks of one README section, in order."""
-    text = README.read_text()
+def readme_blocks(heading: str = "## How to add a controller") -> list[str]:
+    """The fenced code blocks of one section of docs/extending.md, in order."""
+    text = GUIDE.read_text()
     section = text[text.index(heading) :]
-    section = section[: section.index("\n### ", len(heading))]
+    section = section[: section.index("\n## ", len(heading))]
     return re.findall(r"```[a-z]*\n(.*?)```", section, flags=re.S)
 
 
@@ -52,7 +52,7 @@ def edit(path: Path, old: str, new: str) -> None:
 
 
 def add_readme_controller(root: Path) -> None:
-    """Add the README's controller to the copied project, exactly as the README says:
+    """Add the guide's controller to the copied project, exactly as docs/extending.md says:
     ``# file: <path>`` blocks are new files; the registry block's two halves go with
     the registry's imports and into ``CONTROLLERS``."""
     for block in readme_blocks():
@@ -69,4 +69,4 @@ def add_readme_controller(root: Path) -> None:
             )
             edit(registry, '}\n"""Controller name', entry.rstrip() + '\n}\n"""Controller name')
         else:
-            raise AssertionError(f"a README block this test does not know: {first!r}")
+            raise AssertionError(f"a block of docs/extending.md this test does not know: {first!r}")
