@@ -61,7 +61,7 @@ def test_every_experiment_composes_in_smoke_mode(experiment):
     assert len({part_key(r) for r in runs}) == n_points  # each point its own part
     for run in runs:
         assert run.study == cfg.study
-        assert run.study_dir == str(Path.cwd() / f"outputs/studies/{cfg.study}")
+        assert run.study_dir == str(Path.cwd() / f"outputs/studies/smoke/{cfg.study}")  # apart
         assert run.sim.episodes == 4  # debug overlay wins over the experiment
 
 

@@ -27,7 +27,10 @@ BAD_INPUTS = [
     ("sim.episodes=0", "sim.episodes=0: must be >= 1"),
     ("controller=pid", "Could not find 'controller/pid'"),
     ("scenario=mall", "Could not find 'scenario/mall'"),
-    ("controller.look_ahed=2", "Could not override 'controller.look_ahed'"),
+    (
+        "controller.look_ahed=2",
+        "controller.look_ahed: unknown key: did you mean controller.look_ahead?",
+    ),
     ("robot.speed=fast", "could not be converted to Float"),
     ("scenario.density=3", "too dense to place without overlaps; placed"),
     # non-finite or out-of-range values that used to end in a traceback or in rows of inf/NaN
