@@ -2,11 +2,22 @@
 
 import dataclasses
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
 
-from navexp.analysis.figures import make_figures, rate_summary, swept_parameters, wilson_interval
+from navexp import registry
+from navexp.analysis.figures import (
+    default_x,
+    make_figures,
+    parameter_label,
+    rate_summary,
+    rates_figure,
+    swept_parameters,
+    wilson_interval,
+)
+from navexp.analysis.styles import controller_style
 from navexp.config.scenarios import PedestrianScenarioConfig
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config
@@ -63,3 +74,47 @@ def test_a_pedestrians_only_study_plots_against_a_parameter_it_has(tmp_path):
     assert {p.name for p in paths} >= {"rates.png", "efficiency.png", "clearance.png"}
     with pytest.raises(ValueError, match="x='scenario.density': not a parameter"):
         make_figures(tmp_path / "study", x="scenario.density", formats=("png",))
+
+
+def test_axis_labels_come_from_the_declarations():
+    assert parameter_label("scenario.density") == "scenario.density (1/m^2)"
+    assert parameter_label("sim.dt") == "sim.dt (s)"
+    assert parameter_label("robot.max_turn_rate") == "robot.max_turn_rate (rad/s)"
+    assert parameter_label("sensor.beams") == "sensor.beams"  # a count: no unit
+    assert parameter_label("scenario") == "scenario"
+
+
+def summary_frame(rng, controllers=("integrated", "vo"), scenarios=("crowd", "groups")):
+    rows = []
+    for c in controllers:
+        for scen in scenarios:
+            for density in (0.02, 0.1):
+                outcome = rng.choice(["success", "collision", "timeout"], 50, p=[0.9, 0.09, 0.01])
+                rows.append(pd.DataFrame({
+                    "controller": c, "scenario": scen, "scenario.density": density,
+                    "episode": np.arange(50), "outcome": outcome,
+                    "success": outcome == "success", "collision": outcome == "collision",
+                    "timeout": outcome == "timeout", "time_to_goal": 20.0,
+                    "path_efficiency": 0.9, "min_clearance": rng.uniform(0.2, 2.0, 50),
+                }))  # fmt: skip
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_rates_are_drawn_against_a_numeric_swept_key_with_n_and_all_three_outcomes(rng):
+    df = summary_frame(rng)
+    x = default_x(df)
+    assert x == "scenario.density"  # not the category "scenario", swept too
+    fig = rates_figure(df, x)
+    axes = fig.axes
+    assert [ax.get_ylabel() for ax in axes] == ["success rate", "collision rate", "timeout rate"]
+    assert {ax.get_xlabel() for ax in axes} == {"scenario.density (1/m^2)"}
+    assert "n = 50 episodes per point" in fig._suptitle.get_text()
+    assert axes[1].get_ylim()[1] < 0.5  # a 9% collision rate is not flattened on 0-1
+    plt.close(fig)
+
+
+def test_every_controller_gets_its_own_stable_style():
+    styles = [controller_style(name) for name in registry.CONTROLLERS]
+    assert len({(s.color, s.linestyle, s.marker) for s in styles}) == len(styles)
+    assert controller_style("someone_elses") == controller_style("someone_elses")
+    assert controller_style("someone_elses") not in styles

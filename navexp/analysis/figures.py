@@ -13,8 +13,10 @@ import numpy as np
 import pandas as pd
 
 from navexp.analysis.styles import controller_style
+from navexp.config.describe import field_comments, unit_of
 from navexp.errors import ConfigError
 from navexp.metrics import label as metric_label
+from navexp.run_config import GROUP_CLASSES
 from navexp.study.atomic_files import replace_atomically
 from navexp.study.store import parameter_fields, read_study, read_traces
 
@@ -54,13 +56,41 @@ def swept_parameters(df: pd.DataFrame) -> list[str]:
     return [c for c in candidates if df[c].nunique(dropna=True) > 1]
 
 
+def default_x(df: pd.DataFrame) -> str:
+    """The x axis of a study's figures: its first numeric swept parameter, else its first
+    swept one, else ``controller``."""
+    swept = swept_parameters(df)
+    numeric = [c for c in swept if pd.api.types.is_numeric_dtype(df[c])]
+    return (numeric or swept or ["controller"])[0]
+
+
+def parameter_label(key: str) -> str:
+    """An axis label for a parameter column: the key and its unit, from the field's
+    declaration (:mod:`navexp.config.describe`), e.g. ``scenario.density (1/m^2)``."""
+    group, _, name = key.partition(".")
+    for cls in GROUP_CLASSES.get(group, ()):
+        comment = field_comments(cls).get(name)
+        if comment is not None:
+            unit = unit_of(comment)
+            return f"{key} ({unit})" if unit else key
+    return key
+
+
+def episodes_per_point(df: pd.DataFrame, x: str) -> str:
+    """``n = N`` episodes per point (or ``n = a-b`` when points differ), for a title."""
+    others = [p for p in swept_parameters(df) if p != x]
+    sizes = df.groupby(["controller", x, *others], dropna=False).size()
+    lo, hi = int(sizes.min()), int(sizes.max())
+    return f"n = {lo:,} episodes per point" if lo == hi else f"n = {lo:,}-{hi:,} per point"
+
+
 def _series(df: pd.DataFrame, x: str):
     """Lines to draw: one per controller and combination of the other swept parameters.
 
     Yields ``(label, style, rows)``; the controller's registered style
     (:func:`navexp.analysis.styles.controller_style`) sets the line style and marker
     (and the colour when nothing else is swept), the other parameters a colour from
-    viridis.
+    viridis (its dark 85%: the light end is hard to see on white).
     """
     others = [p for p in swept_parameters(df) if p != x]
     combos = sorted(df.groupby(others, dropna=False).groups) if others else [()]
@@ -72,9 +102,11 @@ def _series(df: pd.DataFrame, x: str):
         style = {"ls": drawn.linestyle, "marker": drawn.marker}
         if others:
             rest = rest if len(others) > 1 else rest[0]
-            style["color"] = plt.cm.viridis(combos.index(rest) / max(len(combos) - 1, 1))
+            style["color"] = plt.cm.viridis(0.85 * combos.index(rest) / max(len(combos) - 1, 1))
         else:
             style["color"] = drawn.color
+        if not pd.api.types.is_numeric_dtype(df[x]):
+            style["ls"] = "none"  # categories: no lines between them
         yield label, style, rows
 
 
@@ -86,7 +118,7 @@ def _legend(ax, n_lines: int) -> None:
 
 
 def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
-    """Episodes, success and collision rates with 95% Wilson intervals per group."""
+    """Episodes and success, collision and timeout rates with 95% Wilson intervals per group."""
     g = df.groupby(by, dropna=False)
     out = g.agg(
         episodes=("success", "size"),
@@ -97,31 +129,46 @@ def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
         path_efficiency=("path_efficiency", "mean"),
         min_clearance=("min_clearance", "median"),
     ).reset_index()
-    for name, col in (("success", "successes"), ("collision", "collisions")):
+    for name, col in (
+        ("success", "successes"),
+        ("collision", "collisions"),
+        ("timeout", "timeouts"),
+    ):
         out[f"{name}_rate"] = out[col] / out["episodes"]
         lo, hi = wilson_interval(out[col], out["episodes"])
         out[f"{name}_lo"], out[f"{name}_hi"] = lo, hi
     return out
 
 
+OUTCOME_PANELS = ("success", "collision", "timeout")
+
+
 def rates_figure(df: pd.DataFrame, x: str):
-    """Success and collision rate against ``x`` per controller, 95% Wilson intervals."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    """Success, collision and timeout rates against ``x`` per controller, with 95% Wilson
+    intervals (thick bars, so that they show beside the markers); the collision and
+    timeout axes start at 0 and end just above their largest interval, so that rates of
+    1% are not flattened on a 0-1 axis."""
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharex=True)
     n_lines = 0
+    top = dict.fromkeys(OUTCOME_PANELS, 0.0)
     for label, style, rows in _series(df, x):
         n_lines += 1
         s = rate_summary(rows, [x]).sort_values(x)
-        for ax, name in zip(axes, ("success", "collision"), strict=True):
+        for ax, name in zip(axes, OUTCOME_PANELS, strict=True):
             rate = s[f"{name}_rate"]
             err = np.clip([rate - s[f"{name}_lo"], s[f"{name}_hi"] - rate], 0.0, None)
-            ax.errorbar(s[x], rate, yerr=err, capsize=3, label=label, **style)
-    for ax, name in zip(axes, ("success", "collision"), strict=True):
-        ax.set_xlabel(x)
+            ax.errorbar(
+                s[x], rate, yerr=err, capsize=4, elinewidth=2, markersize=4, label=label, **style
+            )
+            top[name] = max(top[name], float(s[f"{name}_hi"].max()))
+    for ax, name in zip(axes, OUTCOME_PANELS, strict=True):
+        ax.set_xlabel(parameter_label(x))
         ax.set_ylabel(f"{name} rate")
-        ax.set_ylim(-0.02, 1.02)
+        high = 1.02 if name == "success" else max(top[name] * 1.15, 0.01)
+        ax.set_ylim(-0.02 * high, high)  # a rate of 0 stays visible above the axis
         ax.grid(alpha=0.3)
-    _legend(axes[1], n_lines)
-    fig.suptitle("Outcome rates (95% Wilson intervals)")
+    _legend(axes[2], n_lines)
+    fig.suptitle(f"Outcome rates with 95% Wilson intervals ({episodes_per_point(df, x)})")
     fig.tight_layout()
     return fig
 
@@ -135,8 +182,11 @@ def _mean_ci(values: pd.Series) -> tuple[float, float]:
 
 
 def efficiency_figure(df: pd.DataFrame, x: str):
-    """Time to goal and path efficiency (successful episodes) against ``x``, mean +- 95% CI."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    """Time to goal and path efficiency against ``x``, mean +- 95% CI, over each
+    controller's own successful episodes (``df`` holds only those): the condition and the
+    episodes behind each line are in the title and the legend. The paired difference over
+    the episodes both controllers succeeded on is ``compare.py``'s."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True)
     n_lines = 0
     for label, style, rows in _series(df, x):
         n_lines += 1
@@ -145,50 +195,77 @@ def efficiency_figure(df: pd.DataFrame, x: str):
             xs = [v for v, _, _ in stats]  # numbers, or categories such as scenario.dataset
             mean = np.array([m for _, m, _ in stats])
             half = np.array([h for _, _, h in stats])
-            ax.errorbar(xs, mean, yerr=half, capsize=3, label=label, **style)
+            ax.errorbar(
+                xs, mean, yerr=half, capsize=4, label=f"{label} (n = {len(rows):,})", **style
+            )
     axes[0].set_ylabel(metric_label("time_to_goal"))
     axes[1].set_ylabel(metric_label("path_efficiency"))
     for ax in axes:
-        ax.set_xlabel(x)
+        ax.set_xlabel(parameter_label(x))
         ax.grid(alpha=0.3)
     _legend(axes[1], n_lines)
-    fig.suptitle("Successful episodes (mean, 95% CI)")
+    fig.suptitle(
+        "Each controller's own successful episodes (mean, 95% CI); "
+        "the paired difference on the same episodes: compare.py"
+    )
     fig.tight_layout()
     return fig
 
 
-def clearance_figure(df: pd.DataFrame, d_safe: float | None = None, radius: float | None = None):
-    """Distribution (empirical CDF) of each episode's minimum clearance per controller."""
-    fig, ax = plt.subplots(figsize=(6, 4))
+def clearance_figure(
+    df: pd.DataFrame, x: str | None = None, d_safe: float | None = None, radius: float | None = None
+):
+    """Distribution (empirical CDF) of each episode's minimum clearance, one line per
+    controller and value of the swept parameter ``x`` (colour), over the range that
+    holds 99% of the episodes."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
     finite = df[np.isfinite(df["min_clearance"])]
-    for controller, rows in finite.groupby("controller"):
+    by = ["controller"] + ([x] if x and x != "controller" and x in finite else [])
+    values = sorted(finite[by[-1]].dropna().unique(), key=str) if len(by) > 1 else [None]
+    for key, rows in finite.groupby(by, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        drawn = controller_style(str(key[0]))
+        color = drawn.color
+        label = drawn.label
+        if len(by) > 1:
+            color = plt.cm.viridis(0.85 * values.index(key[1]) / max(len(values) - 1, 1))
+            label = f"{drawn.label}, {x}={key[1]}"
         v = np.sort(rows["min_clearance"].to_numpy())
-        drawn = controller_style(controller)
         ax.step(
             v,
             np.arange(1, len(v) + 1) / len(v),
             where="post",
-            label=drawn.label,
-            color=drawn.color,
+            label=label,
+            color=color,
             ls=drawn.linestyle,
         )
     if radius is not None:
         ax.axvline(radius, color="k", ls=":", label="robot radius (collision)")
     if d_safe is not None:
-        ax.axvline(d_safe, color="k", ls="--", label="d_safe")
+        ax.axvline(d_safe, color="k", ls="--", label="controller.d_safe")
+    if len(finite):
+        lo, hi = np.quantile(finite["min_clearance"], [0.005, 0.995])
+        ax.set_xlim(min(lo, 0.0), max(hi, (d_safe or 0.0) * 1.2))
     ax.set_xlabel(metric_label("min_clearance"))
-    ax.set_ylabel("fraction of episodes")
+    ax.set_ylabel("fraction of episodes with a smaller minimum")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
+    _legend(ax, len(ax.get_lines()))
+    ax.set_title(f"Minimum clearance per episode ({len(finite):,} episodes)")
     fig.tight_layout()
     return fig
 
 
 def trajectory_figure(
-    robot: pd.DataFrame, obstacles: pd.DataFrame, target_radius: float = 0.5, instants: int = 5
+    robot: pd.DataFrame,
+    obstacles: pd.DataFrame,
+    target_radius: float = 0.5,
+    instants: int = 5,
+    outcomes: dict | None = None,
+    title: str = "",
+    robot_radius: float = 0.25,
 ):
-    """Every traced controller's path through the same crowd; obstacles at a few instants,
-    fading.
+    """Every traced controller's path through the same crowd; obstacles and the robots at
+    a few instants (fading: darker is later), each path's end marked by its outcome.
 
     Parameters
     ----------
@@ -196,8 +273,12 @@ def trajectory_figure(
         Trace rows of one episode (columns ``controller, t, x, y, target_x, target_y`` and
         ``controller, t, obstacle, x, y, radius``); obstacles are drawn from the
         longest trace (the crowd is the same for every controller).
+    outcomes : dict, optional
+        Controller -> its outcome (in the legend).
+    title : str
+        What episode this is (seed, sweep point), above the figure.
     """
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(9, 6.5))
     longest = obstacles.groupby("controller")["t"].max().idxmax()
     crowd = obstacles[obstacles["controller"] == longest]
     times = np.unique(crowd["t"])
@@ -206,13 +287,58 @@ def trajectory_figure(
         alpha = 0.15 + 0.6 * (i + 1) / len(picks)
         for row in crowd[crowd["t"] == t].itertuples():
             ax.add_patch(plt.Circle((row.x, row.y), row.radius, color="grey", alpha=alpha, lw=0))
+    ends = {"success": "*", "collision": "X", "timeout": "s"}
     for controller, rows in robot.groupby("controller"):
         rows = rows.sort_values("t")
         drawn = controller_style(controller)
+        outcome = (outcomes or {}).get(controller, "")
         ax.plot(
-            rows["x"], rows["y"], color=drawn.color, ls=drawn.linestyle, lw=2, label=drawn.label
+            rows["x"],
+            rows["y"],
+            color=drawn.color,
+            ls=drawn.linestyle,
+            lw=2,
+            label=f"{drawn.label}: {outcome}" if outcome else drawn.label,
         )
-        ax.plot(rows["x"].iloc[-1], rows["y"].iloc[-1], "x", color=drawn.color)
+        for i, t in enumerate(picks):  # the robot where the crowd is drawn
+            at = rows[np.isclose(rows["t"], t)]
+            if len(at):
+                alpha = 0.15 + 0.6 * (i + 1) / len(picks)
+                ax.add_patch(
+                    plt.Circle(
+                        (at["x"].iloc[0], at["y"].iloc[0]),
+                        robot_radius,
+                        fill=False,
+                        color=drawn.color,
+                        alpha=alpha,
+                        lw=1.5,
+                    )
+                )
+        ax.plot(
+            rows["x"].iloc[-1],
+            rows["y"].iloc[-1],
+            ends.get(outcome, "x"),
+            color=drawn.color,
+            markersize=11,
+            markeredgecolor="k",
+            label=f"end ({outcome or 'last sample'})",
+        )
+        if outcome == "collision":  # the crowd at the contact, the obstacle hit in red
+            end = rows.iloc[-1]
+            now = crowd[np.isclose(crowd["t"], end["t"])]
+            if len(now):
+                gap = np.hypot(now["x"] - end["x"], now["y"] - end["y"]) - now["radius"]
+                hit = now.iloc[int(np.argmin(gap.to_numpy()))]
+                ax.add_patch(
+                    plt.Circle(
+                        (hit["x"], hit["y"]),
+                        hit["radius"],
+                        fill=False,
+                        color="red",
+                        lw=2,
+                        label=f"obstacle hit by {drawn.label} (at t = {end['t']:.1f} s)",
+                    )
+                )
     first_rows = robot.sort_values("t").iloc[0]
     target = (first_rows["target_x"], first_rows["target_y"])
     ax.add_patch(plt.Circle(target, target_radius, color="tab:green", alpha=0.5, label="target"))
@@ -220,11 +346,11 @@ def trajectory_figure(
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    n = robot["controller"].nunique()
-    who = "both controllers" if n == 2 else f"{n} controllers"
     at = ", ".join(f"{t:.0f}" for t in picks)
-    ax.set_title(f"Same crowd, {who} (obstacles at t = {at} s, darker = later)")
-    ax.legend(fontsize="small", loc="upper left")
+    ax.set_title(
+        f"{title}\nobstacles (grey) and robots (rings) at t = {at} s, darker = later".strip()
+    )
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     return fig
 
@@ -248,7 +374,7 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     study_dir = Path(study_dir)
     df = read_study(study_dir)
     swept = swept_parameters(df)
-    x = x or (swept[0] if swept else "controller")  # a swept parameter that the study has
+    x = x or default_x(df)
     if x not in df.columns or df[x].isna().all():
         raise ConfigError(
             f"x={x!r}: not a parameter of {study_dir} (swept: {', '.join(swept) or 'none'})"
@@ -258,6 +384,7 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
         "efficiency": efficiency_figure(df[df.success], x),
         "clearance": clearance_figure(
             df,
+            x=x,
             d_safe=float(df["controller.d_safe"].median()),
             radius=float(df["robot.radius"].median()),
         ),
@@ -266,11 +393,16 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
     seed = paired_episode(robot, df)
     if seed is not None:
         obstacles = read_traces(study_dir, "obstacles")
-        row = df[df.seed == seed].iloc[0]
+        rows = df[df.seed == seed]
+        row = rows.iloc[0]
+        point = ", ".join(f"{k}={row[k]}" for k in swept if k != "controller")
         figures["trajectories"] = trajectory_figure(
             robot[robot.seed == seed],
             obstacles[obstacles.seed == seed],
             target_radius=float(row["scenario.target_radius"]),
+            outcomes=dict(zip(rows["controller"], rows["outcome"], strict=True)),
+            title=f"Episode {int(row['episode'])} (seed {seed}){': ' + point if point else ''}",
+            robot_radius=float(row["robot.radius"]),
         )
     else:
         log.warning("no traced episode run by both controllers: no trajectory figure")
@@ -285,16 +417,20 @@ def save_figures(figures: dict, study_dir: str | Path, formats=("png", "pdf")) -
     for name, fig in figures.items():
         for fmt in formats:
             path = out / f"{name}.{fmt}"
-            replace_atomically(path, lambda tmp, f=fmt, g=fig: g.savefig(tmp, dpi=150, format=f))
+            replace_atomically(
+                path,
+                lambda tmp, f=fmt, g=fig: g.savefig(tmp, dpi=150, format=f, bbox_inches="tight"),
+            )
             paths.append(path)
         plt.close(fig)
     return paths
 
 
 def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
-    """Paired success difference (other minus baseline) with its 95% interval against
-    ``x``, one line per value of ``by`` and combination of the other point columns."""
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    """Paired success and collision differences (other minus baseline) with their 95%
+    intervals against ``x``, one line per value of ``by`` and combination of the other
+    point columns; the legend below the panels."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharex=True)
     others = [c for c in table.columns[: table.columns.get_loc(by)] if c != x]
     for key, rows in table.groupby([by, *others], dropna=False):
         key = key if isinstance(key, tuple) else (key,)
@@ -303,23 +439,25 @@ def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
             + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]
         )
         rows = rows.sort_values(x)
-        err = [
-            rows["success_diff"] - rows["success_diff_low"],
-            rows["success_diff_high"] - rows["success_diff"],
-        ]
-        ax.errorbar(
-            rows[x].astype(str) if rows[x].dtype == object else rows[x],
-            rows["success_diff"],
-            yerr=err,
-            capsize=3,
-            marker="o",
-            label=label,
-        )
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_xlabel(x)
-    ax.set_ylabel("success rate difference (paired)")
-    ax.grid(alpha=0.3)
-    _legend(ax, len(ax.lines))
-    ax.set_title("Paired success difference, same episodes (95% t interval)")
-    fig.tight_layout()
+        xs = rows[x].astype(str) if rows[x].dtype == object else rows[x]
+        drawn = controller_style(str(key[0])) if by == "controller" else None
+        style = {"color": drawn.color, "marker": drawn.marker} if drawn else {"marker": "o"}
+        for ax, name in zip(axes, ("success", "collision"), strict=True):
+            err = [
+                rows[f"{name}_diff"] - rows[f"{name}_diff_low"],
+                rows[f"{name}_diff_high"] - rows[f"{name}_diff"],
+            ]
+            ax.errorbar(xs, rows[f"{name}_diff"], yerr=err, capsize=4, label=label, **style)
+    for ax, name in zip(axes, ("success", "collision"), strict=True):
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xlabel(parameter_label(x))
+        ax.set_ylabel(f"{name} rate difference (paired)")
+        ax.grid(alpha=0.3)
+    pairs = int(table["pairs"].min()) if len(table) else 0
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 3), fontsize="small")
+    fig.suptitle(
+        f"Paired differences on the same episodes, 95% intervals (at least {pairs:,} pairs a point)"
+    )
+    fig.tight_layout(rect=(0, 0.1 + 0.04 * (len(labels) // 3), 1, 1))
     return fig

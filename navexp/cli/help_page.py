@@ -5,15 +5,13 @@ unit and meaning, read from the config declarations (each field's comment in
 from __future__ import annotations
 
 import dataclasses
-import inspect
-import re
 from pathlib import Path
 
 from navexp import registry
+from navexp.config.describe import field_comments
 from navexp.config.groups import RobotConfig, SensorConfig, SimConfig
 from navexp.config.scenarios import CrowdModelKeys
 
-FIELD_LINE = re.compile(r"^\s+(\w+): [^=]+= (.+?)(?:\s+#\s*(.*))?$")
 INTERNAL_GROUPS = ("schema", "hydra")
 USAGE = """\
 navexp simulate: run sweep points, one Parquet part each (README: "Your own study").
@@ -24,16 +22,6 @@ navexp simulate: run sweep points, one Parquet part each (README: "Your own stud
   --cfg job       the composed config of one point (without -m)
   --hydra-help    Hydra's own flags (launchers: hydra/launcher=submitit_slurm, ...)
 """
-
-
-def field_comments(cls: type) -> dict[str, str]:
-    """Field -> the comment on its line in ``cls``'s own source (its unit and meaning)."""
-    out = {}
-    for line in inspect.getsource(cls).splitlines():
-        match = FIELD_LINE.match(line)
-        if match and match.group(3):
-            out[match.group(1)] = match.group(3)
-    return out
 
 
 def own_fields(cls: type, base: type | None = None) -> list[dataclasses.Field]:

@@ -131,7 +131,7 @@ class ScenarioConfig(CrowdModelKeys):
     """
 
     name: str = "crowd"
-    density: float = 0.05  # obstacles per m^2 of the region
+    density: float = 0.05  # 1/m^2, obstacles per m^2 of the region
     obstacle_speed_max: float = 0.5  # m/s, speeds uniform in [0, this]
     radius_min: float = 0.25  # m, obstacle radii uniform in [radius_min, radius_max]
     radius_max: float = 0.5  # m
