@@ -17,7 +17,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
-from navexp.sim.batch import compile_kernels
+from navexp.sim.kernel_warmup import compile_kernels
 from navexp.study.sweep_point import run_point
 
 

@@ -8,16 +8,15 @@ import pandas as pd
 import pytest
 
 from navexp import registry
-from navexp.analysis.figures import (
+from navexp.analysis.figures import make_figures, rates_figure
+from navexp.analysis.styles import controller_style
+from navexp.analysis.summaries import (
     default_x,
-    make_figures,
     parameter_label,
     rate_summary,
-    rates_figure,
     swept_parameters,
     wilson_interval,
 )
-from navexp.analysis.styles import controller_style
 from navexp.config.scenarios import PedestrianScenarioConfig
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config

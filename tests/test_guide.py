@@ -14,7 +14,8 @@ from navexp.cli.help_page import help_page
 from navexp.cli.hydra_store import CONFIG_DIR, CONFIG_ERRORS, error_line, preflight
 from navexp.kernels.jit import is_cached
 from navexp.run_config import GROUP_CLASSES, config_from_dict, validate
-from navexp.sim.batch import batch_kernel, compile_kernels, run_batch
+from navexp.sim.batch import batch_kernel, run_batch
+from navexp.sim.kernel_warmup import compile_kernels
 from navexp.sim.scenario import scenario_of
 from tests.helpers.pipelines import ROOT
 

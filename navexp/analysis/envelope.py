@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from navexp.analysis.avoidability import CLASSES
-from navexp.analysis.figures import swept_parameters, wilson_interval
+from navexp.analysis.summaries import swept_parameters, wilson_interval
 
 ENVELOPE_BOUND = 1e-3
 

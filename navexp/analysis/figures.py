@@ -5,7 +5,6 @@ and path efficiency, minimum clearance, trajectories from traces, and
 from __future__ import annotations
 
 import logging
-import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -13,75 +12,22 @@ import numpy as np
 import pandas as pd
 
 from navexp.analysis.styles import controller_style
-from navexp.config.describe import field_comments, unit_of
+from navexp.analysis.summaries import (
+    _mean_ci,
+    default_x,
+    episodes_per_point,
+    parameter_label,
+    rate_summary,
+    swept_parameters,
+)
 from navexp.errors import ConfigError
 from navexp.metrics import label as metric_label
-from navexp.run_config import GROUP_CLASSES
 from navexp.study.atomic_files import replace_atomically
-from navexp.study.store import parameter_fields, read_study, read_traces
+from navexp.study.store import read_study, read_traces
 
 log = logging.getLogger("navexp")
 
 FIGURE_DIR = "_figures"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
-Z95 = 1.959963984540054  # two-sided 95% normal quantile
-
-
-def wilson_interval(successes, n, z: float = Z95):
-    """Wilson score interval of a binomial proportion (Wilson, JASA 1927).
-
-    Parameters
-    ----------
-    successes, n : array_like
-        Counts; ``n > 0``.
-    z : float
-        Normal quantile (1.96 for 95%).
-
-    Returns
-    -------
-    (ndarray, ndarray)
-        Lower and upper bounds.
-    """
-    k = np.asarray(successes, dtype=float)
-    n = np.asarray(n, dtype=float)
-    p = k / n
-    denom = 1 + z**2 / n
-    centre = (p + z**2 / (2 * n)) / denom
-    half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / denom
-    return np.clip(centre - half, 0.0, p), np.clip(centre + half, p, 1.0)
-
-
-def swept_parameters(df: pd.DataFrame) -> list[str]:
-    """Parameter columns (and ``scenario``) that take more than one value in ``df``."""
-    candidates = ["scenario"] + [c for c in parameter_fields() if c in df.columns]
-    return [c for c in candidates if df[c].nunique(dropna=True) > 1]
-
-
-def default_x(df: pd.DataFrame) -> str:
-    """The x axis of a study's figures: its first numeric swept parameter, else its first
-    swept one, else ``controller``."""
-    swept = swept_parameters(df)
-    numeric = [c for c in swept if pd.api.types.is_numeric_dtype(df[c])]
-    return (numeric or swept or ["controller"])[0]
-
-
-def parameter_label(key: str) -> str:
-    """An axis label for a parameter column: the key and its unit, from the field's
-    declaration (:mod:`navexp.config.describe`), e.g. ``scenario.density (1/m^2)``."""
-    group, _, name = key.partition(".")
-    for cls in GROUP_CLASSES.get(group, ()):
-        comment = field_comments(cls).get(name)
-        if comment is not None:
-            unit = unit_of(comment)
-            return f"{key} ({unit})" if unit else key
-    return key
-
-
-def episodes_per_point(df: pd.DataFrame, x: str) -> str:
-    """``n = N`` episodes per point (or ``n = a-b`` when points differ), for a title."""
-    others = [p for p in swept_parameters(df) if p != x]
-    sizes = df.groupby(["controller", x, *others], dropna=False).size()
-    lo, hi = int(sizes.min()), int(sizes.max())
-    return f"n = {lo:,} episodes per point" if lo == hi else f"n = {lo:,}-{hi:,} per point"
 
 
 def _series(df: pd.DataFrame, x: str):
@@ -117,29 +63,6 @@ def _legend(ax, n_lines: int) -> None:
         ax.legend(fontsize="small")
 
 
-def rate_summary(df: pd.DataFrame, by: list[str]) -> pd.DataFrame:
-    """Episodes and success, collision and timeout rates with 95% Wilson intervals per group."""
-    g = df.groupby(by, dropna=False)
-    out = g.agg(
-        episodes=("success", "size"),
-        successes=("success", "sum"),
-        collisions=("collision", "sum"),
-        timeouts=("timeout", "sum"),
-        time_to_goal=("time_to_goal", "mean"),
-        path_efficiency=("path_efficiency", "mean"),
-        min_clearance=("min_clearance", "median"),
-    ).reset_index()
-    for name, col in (
-        ("success", "successes"),
-        ("collision", "collisions"),
-        ("timeout", "timeouts"),
-    ):
-        out[f"{name}_rate"] = out[col] / out["episodes"]
-        lo, hi = wilson_interval(out[col], out["episodes"])
-        out[f"{name}_lo"], out[f"{name}_hi"] = lo, hi
-    return out
-
-
 OUTCOME_PANELS = ("success", "collision", "timeout")
 
 
@@ -171,14 +94,6 @@ def rates_figure(df: pd.DataFrame, x: str):
     fig.suptitle(f"Outcome rates with 95% Wilson intervals ({episodes_per_point(df, x)})")
     fig.tight_layout()
     return fig
-
-
-def _mean_ci(values: pd.Series) -> tuple[float, float]:
-    v = values.dropna()
-    if len(v) == 0:
-        return math.nan, math.nan
-    half = Z95 * v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else 0.0
-    return float(v.mean()), float(half)
 
 
 def efficiency_figure(df: pd.DataFrame, x: str):

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from navexp.analysis.figures import swept_parameters
+from navexp.analysis.summaries import swept_parameters
 from navexp.errors import StudyError
 
 REPORT_DIR = "_reports"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)

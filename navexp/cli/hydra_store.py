@@ -21,15 +21,12 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import difflib
 import functools
 import logging
 import os
-import re
 import sys
 import tempfile
 import typing
-from dataclasses import MISSING, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +44,9 @@ from omegaconf.errors import OmegaConfBaseException
 
 from navexp import registry
 from navexp import run_config as C
+from navexp.cli.error_lines import error_line
 from navexp.cli.help_page import help_page
+from navexp.cli.schemas import ReplaySchema, RunSchema, _mutable
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.batch import episode_seeds
@@ -61,44 +60,6 @@ EXIT_BAD_CONFIG = 2
 EXIT_INTERRUPTED = 130  # as a shell reports a command ended by Ctrl-C
 CONFIG_ERRORS = (HydraException, OmegaConfBaseException, ConfigError)
 """What counts as bad input: a one-line error and exit 2, not a traceback."""
-
-
-def _mutable(cls: type, **defaults: Any) -> type:
-    """A non-frozen copy of a frozen config dataclass (OmegaConf makes frozen ones read-only),
-    with some defaults replaced (a registry name as ``name``)."""
-    hints = typing.get_type_hints(cls)
-    specs = []
-    for f in dataclasses.fields(cls):
-        if f.name in defaults:
-            default = field(default=defaults[f.name])
-        elif f.default is not MISSING:
-            default = field(default=f.default)
-        else:
-            default = field(default_factory=f.default_factory)
-        specs.append((f.name, hints[f.name], default))
-    return dataclasses.make_dataclass(f"{cls.__name__}Schema", specs)
-
-
-@dataclass
-class RunSchema:
-    """Top-level keys; the groups are typed by their own schemas."""
-
-    robot: Any = MISSING
-    controller: Any = MISSING
-    scenario: Any = MISSING
-    sensor: Any = MISSING
-    sim: Any = MISSING
-    study: str = "default"
-    study_dir: str = "outputs/studies/${study}"
-
-
-@dataclass
-class ReplaySchema(RunSchema):
-    """``pipelines/replay.py``: the run keys (to name a sweep point) and the episode."""
-
-    episode: Any = None  # the episode to replay (required)
-    fps: float = 10.0  # frames per second of the animation (one frame per period)
-    formats: Any = ("gif",)  # gif (Pillow); mp4 too where ffmpeg is found
 
 
 def register_configs() -> None:
@@ -328,70 +289,6 @@ class _SacctNoise(logging.Filter):
 
 
 logging.getLogger("submitit").addFilter(_SacctNoise())
-
-
-UNREGISTERED = re.compile(r"Could not load 'schema/(controller|scenario)/(\w+)'")
-"""Hydra's message for a conf file whose schema the registry does not store."""
-UNKNOWN_KEY = re.compile(r"Could not override '([\w.]+)'.*Key '(\w+)' not in '(\w+)'")
-"""Hydra's message for an override of a key its schema does not have."""
-
-
-def schema_fields() -> dict[str, tuple[str, ...]]:
-    """Each schema's name (as Hydra's messages give it) -> its keys; the run's top level
-    also offers the group names."""
-    out = {"RunSchema": tuple(f.name for f in dataclasses.fields(RunSchema))}
-    classes = [c for group in C.GROUP_CLASSES.values() for c in group]
-    for cls in classes:
-        out[f"{cls.__name__}Schema"] = tuple(f.name for f in dataclasses.fields(cls))
-    return out
-
-
-def unknown_key_line(full_key: str, schema: str) -> str:
-    """An unknown key with the closest valid keys, or, for a key of another controller or
-    scenario, which ones have it and how to sweep it."""
-    group, _, key = full_key.rpartition(".")
-    known = schema_fields().get(schema, ())
-    entries = {"controller": registry.CONTROLLERS, "scenario": registry.SCENARIOS}.get(group, {})
-    here = [n for n, e in entries.items() if f"{e.config.__name__}Schema" == schema]
-    owners = [
-        n for n, e in entries.items() if key in {f.name for f in dataclasses.fields(e.config)}
-    ]
-    if owners:
-        return (
-            f"{full_key}: not a key of {group}={','.join(here)}; {group}={','.join(owners)} "
-            f"{'has' if len(owners) == 1 else 'have'} it: in a sweep over several, set it in a "
-            "command of its own (README, 'Your own study')"
-        )
-    prefix = f"{group}." if group else ""
-    close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
-    if close:
-        return f"{full_key}: unknown key: did you mean {' or '.join(prefix + c for c in close)}?"
-    return f"{full_key}: unknown key (known: {', '.join(prefix + k for k in known)})"
-
-
-def error_line(err: BaseException) -> str:
-    """One line for a configuration error: the message (without Hydra's search path and
-    its hint to append keys with ``+``, which typed configs refuse) and its cause."""
-    text = str(err).split("Config search path")[0]
-    unregistered = UNREGISTERED.search(text)
-    if unregistered:
-        group, name = unregistered.groups()
-        entries = {"controller": registry.CONTROLLERS, "scenario": registry.SCENARIOS}[group]
-        return (
-            f"{group}={name}: conf/{group}/{name}.yaml exists but navexp/registry.py has no "
-            f"entry {name!r} (it has {', '.join(entries)}); add one (docs/extending.md: How to add a "
-            f"controller)"
-        )
-    lines = [ln for ln in text.splitlines() if not ln.startswith("To append to your config use")]
-    message = " ".join(" ".join(lines).split())
-    cause = err.__cause__
-    unknown = UNKNOWN_KEY.search(f"{message} {cause or ''}")
-    if unknown:
-        full_key, _, schema = unknown.groups()
-        return unknown_key_line(full_key, schema)
-    if cause is not None and str(cause) and str(cause).splitlines()[0] not in message:
-        message = f"{message}: {str(cause).splitlines()[0]}"
-    return message
 
 
 def one_line_errors(task: typing.Callable[..., Any]) -> typing.Callable[..., Any]:

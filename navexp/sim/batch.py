@@ -9,10 +9,8 @@ returns one row per episode.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
-import time
 from dataclasses import asdict, dataclass
 from typing import Any, NamedTuple
 
@@ -25,7 +23,7 @@ from navexp.config.rules import field_types
 from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES, ROBOT_VELOCITY_RULES
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
-from navexp.kernels.jit import check_kernel_cache, is_cached
+from navexp.kernels.jit import check_kernel_cache
 from navexp.kernels.sensing import beam_offsets
 from navexp.metrics import BY_NAME, KERNEL_METRICS
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
@@ -271,23 +269,6 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
             progress(stop - start)
     rows = episode_frame(cfg, outcomes, metrics, seeds, episodes, redraws)
     return BatchResult(rows, robot_trace, obstacle_trace)
-
-
-def compile_kernels(cfg: Config, say=print) -> float | None:
-    """Compile the run's episode kernel now if numba has not cached it, saying so first, so
-    that a progress bar started afterwards counts episodes, not compilation (a first run
-    after a change compiles for 20-60 s). The seconds it took, None if it was cached."""
-    if is_cached(batch_kernel(cfg, scenario_of(cfg)).kernel):
-        return None
-    say("navexp: compiling the kernels of this run (the first run after a change: 20-60 s)")
-    start = time.perf_counter()
-    one = dataclasses.replace(
-        cfg, sim=dataclasses.replace(cfg.sim, episodes=1, trace_episodes=0, progress=False)
-    )
-    run_batch(one)
-    spent = time.perf_counter() - start
-    say(f"navexp: compiled in {spent:.0f} s")
-    return spent
 
 
 def run_batch(cfg: Config, progress=None) -> pd.DataFrame:
