@@ -9,6 +9,7 @@ point; without controller= both controllers' episodes go side by side. Writes
 formats=[gif,mp4] where ffmpeg is found).
 """
 
+import logging
 import sys
 from pathlib import Path
 
@@ -17,7 +18,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from navexp.analysis.animation import animate, formats_available
+from navexp.analysis.animation import animate, formats_available, hold_frames
 from navexp.analysis.replay import REPLAY_DIR, locate, replay
 from navexp.cli.arguments import (
     ANIMATION_FORMATS,
@@ -66,7 +67,7 @@ def main(cfg: DictConfig) -> None:
         replays.append(rep)
     names = "-".join(r.cfg.controller.name for r in replays)
     stem = f"episode-{episode}-{names}-{part_key(replays[0].cfg)[:8]}"
-    frames = max(len(r.robot) for r in replays)
+    frames = max(len(r.robot) for r in replays) + hold_frames(fps)
     usable = formats_available(formats)
     for fmt in sorted(set(formats) - set(usable)):
         print(f"navexp: {fmt} skipped: ffmpeg not found")
@@ -76,6 +77,8 @@ def main(cfg: DictConfig) -> None:
             animate(replays, path, fps, bar.update)
         print(f"navexp: wrote {path}")
 
+
+logging.getLogger("matplotlib").setLevel(logging.WARNING)  # its INFO lines are not ours
 
 if __name__ == "__main__":
     sys.exit(run_cli(main))

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from navexp.analysis.animation import hold_frames
 from navexp.analysis.replay import ReplayMismatch, locate, replay
 from navexp.registry import CONTROLLERS
 from navexp.run_config import config_from_dict, validate
@@ -72,7 +73,7 @@ def test_replay_cli_animates_one_frame_per_saved_step_and_refuses_missing_episod
     assert "identical to the stored row" in proc.stdout
     (gif,) = glob.glob(str(study / "_replays" / "episode-2-vo-*.gif"))
     ((cfg, stored),) = locate(study, 2, {"controller": "vo"})
-    assert Image.open(gif).n_frames == len(replay(cfg, stored).robot)
+    assert Image.open(gif).n_frames == len(replay(cfg, stored).robot) + hold_frames(10.0)
     for bad in ("episode=99", "episode=-1"):
         proc = run_cli("replay.py", f"study_dir={study}", bad, check=False)
         lines = proc.stderr.strip().splitlines()

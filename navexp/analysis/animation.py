@@ -20,7 +20,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
-from matplotlib.patches import Circle
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch
 
 from navexp.analysis.styles import controller_style
 from navexp.kernels import records as R
@@ -30,6 +31,14 @@ from navexp.registry import CONTROLLERS, resolve
 from navexp.sim.batch import batch_kernel
 from navexp.sim.scenario import scenario_of
 from navexp.study.atomic_files import replace_atomically
+
+HOLD_SECONDS = 1.5  # the last frame (the outcome) stays this long
+DPI = 110  # about 770 px per panel
+
+
+def hold_frames(fps: float) -> int:
+    """Frames that repeat the last one, so that the outcome can be read."""
+    return max(1, round(HOLD_SECONDS * fps))
 
 
 class View:
@@ -122,12 +131,48 @@ class View:
 
 
 def extent(views: list[View]) -> tuple[float, float, float, float]:
-    """Axis limits that hold every robot path and target, and the scan range around them."""
+    """Axis limits that hold the scenario's region, every robot path and target, and a
+    margin of 1 m."""
     robots = [v.rep.robot for v in views]
     xs = np.concatenate([np.r_[r.x, r.target_x] for r in robots])
     ys = np.concatenate([np.r_[r.y, r.target_y] for r in robots])
-    pad = max(v.rep.cfg.sensor.range for v in views)
-    return np.nanmin(xs) - pad, np.nanmax(xs) + pad, np.nanmin(ys) - pad, np.nanmax(ys) + pad
+    x_min, x_max, y_min, y_max = scenario_of(views[0].cfg).bounds
+    finite = [v for v in (x_min, x_max, y_min, y_max) if np.isfinite(v)]
+    if len(finite) == 4:
+        xs, ys = np.r_[xs, x_min, x_max], np.r_[ys, y_min, y_max]
+    return np.nanmin(xs) - 1.0, np.nanmax(xs) + 1.0, np.nanmin(ys) - 1.0, np.nanmax(ys) + 1.0
+
+
+def legend_handles(views: list[View]) -> list:
+    """What the colours mean: the robots, obstacles, scan, target and the overlays."""
+    handles = [
+        Line2D(
+            [],
+            [],
+            color=controller_style(v.name).color,
+            lw=6,
+            label=f"robot: {controller_style(v.name).label}",
+        )
+        for v in views
+    ]
+    handles += [
+        Patch(color="0.45", alpha=0.6, label="obstacle (arrow: 1 s of its velocity)"),
+        Line2D([], [], ls="none", marker=".", color="k", label="scan returns"),
+        Patch(color="tab:green", alpha=0.4, label="target"),
+    ]
+    if any(v.overlay is not None for v in views):
+        handles += [
+            Line2D(
+                [],
+                [],
+                color="tab:red",
+                label="blocked heading / candidate colliding within the horizon",
+            ),
+            Line2D([], [], color="tab:green", lw=2, label="chosen heading / free candidate"),
+        ]
+    if any(v.rep.row.outcome == "collision" for v in views):
+        handles.append(Patch(fill=False, edgecolor="red", lw=2, label="obstacle hit (last frame)"))
+    return handles
 
 
 def _draw(ax, view: View, step: int, k: int, limits) -> None:
@@ -157,8 +202,16 @@ def _draw(ax, view: View, step: int, k: int, limits) -> None:
         width=0.004,
     )
     color = controller_style(view.name).color
-    ax.plot(robot.x, robot.y, color=color, lw=1.5)
-    ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color))
+    ax.plot(robot.x, robot.y, color=color, lw=1.5, zorder=4)
+    ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color, zorder=5))  # over the shading
+    done = k >= len(view.steps) - 1
+    if done and rep.row.outcome == "collision" and present.any():
+        gap = np.hypot(f.x[present] - r.x, f.y[present] - r.y).to_numpy() - view.radius[present]
+        i = int(np.argmin(gap))
+        centre = f[["x", "y"]].to_numpy()[present][i]
+        ax.add_patch(
+            Circle(centre, view.radius[present][i], fill=False, edgecolor="red", lw=2, zorder=6)
+        )
     ranges = view.observe(step)
     hit = ranges < cfg.sensor.range
     angles = r.theta + view.offsets[hit]
@@ -175,10 +228,12 @@ def _draw(ax, view: View, step: int, k: int, limits) -> None:
         color="k",
         width=0.03,
         length_includes_head=True,
+        zorder=6,
     )
     ax.set_xlim(limits[0], limits[1])
     ax.set_ylim(limits[2], limits[3])
-    done = k >= len(view.steps) - 1
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     ax.set_title(
         f"{controller_style(view.name).label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
         + (f", {rep.row.outcome}" if done else ""),
@@ -189,24 +244,31 @@ def _draw(ax, view: View, step: int, k: int, limits) -> None:
 def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path:
     """Write the animation of ``replays`` (one panel each, side by side) to ``path``
     (``.gif`` with Pillow, ``.mp4`` with ffmpeg); one frame per saved step of the
-    longest. ``progress`` is called with 1 per frame written."""
+    longest, then the last held for :data:`HOLD_SECONDS`. ``progress`` is called with 1
+    per frame written."""
     views = [View(r) for r in sorted(replays, key=lambda r: r.cfg.controller.name)]
-    frames = max(len(v.steps) for v in views)
+    frames = max(len(v.steps) for v in views) + hold_frames(fps)
     limits = extent(views)
     aspect = (limits[3] - limits[2]) / (limits[1] - limits[0])
-    width = 6.0
+    width = 7.0
     fig, axes = plt.subplots(
         1,
         len(views),
         squeeze=False,
-        figsize=(width * len(views), min(max(width * aspect, 3.0), 9.0) + 0.6),
+        figsize=(width * len(views), min(max(width * aspect, 3.0), 9.0) + 1.6),
+        dpi=DPI,
+    )
+    fig.legend(
+        handles=legend_handles(views), loc="lower center", ncol=3, fontsize="small", frameon=False
     )
 
     def frame(k):
         for ax, view in zip(axes[0], views, strict=True):
             i = min(k, len(view.steps) - 1)
             _draw(ax, view, int(view.steps[i]), i, limits)
-        fig.tight_layout()
+
+    frame(0)
+    fig.tight_layout(rect=(0, 0.12, 1, 1))  # once: every frame has the same layout
 
     anim = FuncAnimation(fig, frame, frames=frames)
     writer = FFMpegWriter(fps=fps) if path.suffix == ".mp4" else PillowWriter(fps=fps)

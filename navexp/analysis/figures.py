@@ -39,7 +39,12 @@ def _series(df: pd.DataFrame, x: str):
     viridis (its dark 85%: the light end is hard to see on white).
     """
     others = [p for p in swept_parameters(df) if p != x]
-    combos = sorted(df.groupby(others, dropna=False).groups) if others else [()]
+    keys = others if len(others) > 1 else others[:1]
+    combos = (
+        sorted(df.groupby(keys[0] if len(keys) == 1 else keys, dropna=False).groups)
+        if keys
+        else [()]
+    )
     for key, rows in df.groupby(["controller"] + others, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
         controller, rest = key[0], key[1:]

@@ -3,15 +3,23 @@
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def run_cli(script, *args, env=None, check=True):
-    """Run ``python pipelines/<script> args...`` from the project root."""
+    """Run ``python pipelines/<script> args...`` from the project root; Hydra's run and
+    sweep folders go to a temporary folder unless the test names them (no test writes
+    into the project's ``outputs/runs``)."""
+    args = [str(a) for a in args]
+    scratch = Path(tempfile.mkdtemp(prefix="navexp-test-hydra-"))
+    for key in ("hydra.run.dir", "hydra.sweep.dir"):
+        if not any(a.startswith(f"{key}=") for a in args) and "--help" not in args:
+            args.append(f"{key}={scratch / key.rsplit('.', 2)[1]}")
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "pipelines" / script), *map(str, args)],
+        [sys.executable, str(ROOT / "pipelines" / script), *args],
         cwd=ROOT,
         capture_output=True,
         text=True,
