@@ -10,6 +10,7 @@ study_episodes: 10000 # the study-point measurement (100 s max time)
 study_obstacles: 16   # the default crowd (density 0.05)
 crowd_agents: [5, 20, 50, 200]  # reactive crowds alone vs pyrvo / PySocialForce (1 thread)
 crowd_only: false     # true: only the crowd records
+stages_only: false    # true: only the stage records (each stage timed in a kernel variant)
 
 hydra:
   run:

@@ -4,6 +4,7 @@
     python pipelines/benchmark.py obstacles=[50] beams=[360] study_episodes=1000
     python pipelines/benchmark.py out=/tmp/bench.json
     python pipelines/benchmark.py crowd_only=true     # reactive crowds vs pyrvo, PySocialForce
+    python pipelines/benchmark.py stages_only=true    # where a robot step's time goes
 
 Prints a table and writes JSON records to ``out``. Numbers only: nothing is asserted.
 """
@@ -20,6 +21,7 @@ from omegaconf import DictConfig
 from navexp import registry
 from navexp.bench import benchmark as B
 from navexp.bench import crowd_benchmark as CB
+from navexp.bench.stages import stage_records
 from navexp.cli.hydra_store import one_line_errors, run_cli
 
 
@@ -57,6 +59,19 @@ def write(out: Path, records: dict) -> None:
     print(f"\nwrote {out}")
 
 
+def stages_table(cfg: DictConfig) -> list[dict]:
+    """The ``stages`` records (1 thread), printed as one table."""
+    print("\nwhere a robot step's time goes, 1 thread (us per step; each stage run twice in a")
+    print("variant of the kernel, its extra time is the stage's):")
+    records = stage_records(list(cfg.controllers), cfg.episodes, cfg.max_time)
+    keys = ["controller", "scenario", "step_us", "place_us", "observe_us", "decide_us"]
+    keys += ["react_us", "contact_us", "bookkeeping_us"]
+    for r in records:
+        cells = [f"{r[k]:.2f}" if isinstance(r[k], float) else str(r[k]) for k in keys]
+        print("  " + "  ".join(cells))
+    return records
+
+
 @hydra.main(config_path="../conf", config_name="benchmark", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
@@ -64,6 +79,9 @@ def main(cfg: DictConfig) -> None:
         registry.controller(controller)  # an unknown one is refused, never another measured
     if cfg.crowd_only:
         write(Path(cfg.out), {"crowd": crowd_table(cfg)})
+        return
+    if cfg.stages_only:
+        write(Path(cfg.out), {"stages": stages_table(cfg)})
         return
     with tempfile.TemporaryDirectory() as cache:
         cold, warm = B.compile_times(cache, cfg.controllers)
@@ -122,6 +140,7 @@ def main(cfg: DictConfig) -> None:
         print(f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB")
     print()
     crowd = crowd_table(cfg)
+    stages = stages_table(cfg)
     write(
         Path(cfg.out),
         {
@@ -130,6 +149,7 @@ def main(cfg: DictConfig) -> None:
             "study_point": studies,
             "compile": {"cold": cold, "warm": warm},
             "crowd": crowd,
+            "stages": stages,
         },
     )
 

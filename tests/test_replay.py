@@ -1,5 +1,5 @@
 """Replays: a stored episode re-simulated from its part reproduces its row exactly, and
-its animation has one frame per saved step."""
+its animation has one frame per saved step, the last held."""
 
 import glob
 
@@ -73,7 +73,11 @@ def test_replay_cli_animates_one_frame_per_saved_step_and_refuses_missing_episod
     assert "identical to the stored row" in proc.stdout
     (gif,) = glob.glob(str(study / "_replays" / "episode-2-vo-*.gif"))
     ((cfg, stored),) = locate(study, 2, {"controller": "vo"})
-    assert Image.open(gif).n_frames == len(replay(cfg, stored).robot) + hold_frames(10.0)
+    image = Image.open(gif)
+    # one frame per saved step; Pillow merges the held copies of the last into its duration
+    assert image.n_frames == len(replay(cfg, stored).robot)
+    image.seek(image.n_frames - 1)
+    assert image.info["duration"] == 100 * (1 + hold_frames(10.0))  # ms at 10 fps
     for bad in ("episode=99", "episode=-1"):
         proc = run_cli("replay.py", f"study_dir={study}", bad, check=False)
         lines = proc.stderr.strip().splitlines()

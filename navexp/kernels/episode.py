@@ -31,7 +31,7 @@ from numba import prange
 
 from navexp.config.groups import COLLISION_RULES
 from navexp.config.scenarios import ROBOT_VELOCITY_RULES
-from navexp.kernels import contact
+from navexp.kernels import contact, stage_twice
 from navexp.kernels.binding import bind, unbound
 from navexp.kernels.contact import crowdnav_contact
 from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry, heading_velocity
@@ -317,7 +317,10 @@ def _run_episode(
 
 @functools.cache
 def episode_kernel(
-    controller: types.ModuleType, crowd_model: types.ModuleType, robot_model: types.ModuleType
+    controller: types.ModuleType,
+    crowd_model: types.ModuleType,
+    robot_model: types.ModuleType,
+    twice: str | None = None,
 ):
     """The compiled batch kernel for one controller, crowd model and robot model.
 
@@ -329,6 +332,9 @@ def episode_kernel(
         A crowd-model kernel module (:data:`navexp.contracts.CROWD_MODEL`).
     robot_model : module
         A robot-model kernel module (:data:`navexp.contracts.ROBOT_MODEL`).
+    twice : str, optional
+        A stage of :data:`navexp.kernels.stage_twice.STAGES` to run twice per period:
+        the benchmark's variant for timing that stage (the rows are the same).
 
     Returns
     -------
@@ -343,7 +349,7 @@ def episode_kernel(
         vy``); ``abort`` (1,) int64, nonzero to end every episode at its next period.
     """
     short = [m.__name__.rsplit(".", 1)[-1] for m in (controller, crowd_model, robot_model)]
-    name = f"run_episodes_{short[0]}_{short[1]}_{short[2]}"
+    name = f"run_episodes_{short[0]}_{short[1]}_{short[2]}" + (f"_x2_{twice}" if twice else "")
     first_contact, attribute_contact = contact_kernels(crowd_model)
     bound = dict(
         _run_episodes.__globals__,
@@ -362,6 +368,11 @@ def episode_kernel(
         robot_motion=robot_model.motion,
         robot_constant_speed=robot_model.CONSTANT_SPEED,
     )
+    if twice is not None:
+        hook = stage_twice.HOOKS[twice]
+        template = stage_twice.TEMPLATES[twice]
+        doubled = bind(template, dict(vars(stage_twice), stage_hook=bound[hook]), f"{name}_{hook}")
+        bound[hook] = jit(doubled)
     episode = jit(bind(_run_episode, bound, f"{name}_one"))
     return jit_parallel(bind(_run_episodes, dict(bound, run_episode=episode), name))
 
