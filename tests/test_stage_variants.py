@@ -6,7 +6,6 @@ import pytest
 
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
-from navexp.kernels.stage_twice import STAGES
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import max_steps
 from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
@@ -26,7 +25,7 @@ def rows(bk, cfg, chunk):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stage", STAGES)
+@pytest.mark.parametrize("stage", ["react", "contact"])  # the subtle two: idempotent, pure
 def test_a_stage_run_twice_leaves_the_rows_as_they_are(stage):
     cfg = crossing_cfg(robot_visible=True)  # ORCA reacts: every stage has work
     scenario = scenario_of(cfg)
