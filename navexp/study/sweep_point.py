@@ -139,7 +139,9 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tup
             "navexp.rows_digest": rows_digest(table.to_pandas()),
         }
         write_parquet_atomic(with_metadata(table, meta), path)
-        log.info("wrote %s (%d episodes, %d new)", path, len(rows), len(rows) - first)
+        # debug: the shell prints one "navexp: computed <path>" line per job itself (an INFO
+        # line here landed on a concurrent job's progress bar and looked missing)
+        log.debug("wrote %s (%d episodes, %d new)", path, len(rows), len(rows) - first)
     if need_traces:  # rows were there: run the traced episodes again (their rows are the same)
         wanted = min(cfg.sim.trace_episodes, cfg.sim.episodes, cfg.sim.chunk_size)
         traced = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, episodes=wanted))
