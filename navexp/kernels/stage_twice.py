@@ -15,8 +15,8 @@ stage_hook = unbound  # the hook that runs twice (bound per variant)
 
 STAGES = ("place", "observe", "decide", "react", "contact")
 """The stages, by the loop's hook: the crowd's placement at the sample, the controller's
-observation (a scan and the blocked set, or the discs given to VO), its decision (the
-law, or VO's candidate test), the crowd's reaction (ORCA, social force) and the exact
+observation (the scan, or the discs given to VO), its decision (the free-target test,
+the blocked set, the heading rule and the law, or VO's candidate test), the crowd's reaction (ORCA, social force) and the exact
 contact search of the period."""
 HOOKS = {
     "place": "crowd_place",
