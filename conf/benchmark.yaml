@@ -11,6 +11,11 @@ study_obstacles: 16   # the default crowd (density 0.05)
 crowd_agents: [5, 20, 50, 200]  # reactive crowds alone vs pyrvo / PySocialForce (1 thread)
 crowd_only: false     # true: only the crowd records
 stages_only: false    # true: only the stage records (each stage timed in a kernel variant)
+end_to_end_only: false  # true: only the end-to-end record (not in the full run: about 20 min)
+end_to_end:           # one study point through the pipeline: sampling, kernel, rows, writing
+  controller: integrated
+  obstacles: 200
+  episodes: 1000000
 
 hydra:
   run:

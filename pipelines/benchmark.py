@@ -5,6 +5,7 @@
     python pipelines/benchmark.py out=/tmp/bench.json
     python pipelines/benchmark.py crowd_only=true     # reactive crowds vs pyrvo, PySocialForce
     python pipelines/benchmark.py stages_only=true    # where a robot step's time goes
+    python pipelines/benchmark.py end_to_end_only=true  # 1 million episodes, stage by stage
 
 Prints a table and writes JSON records to ``out``. Numbers only: nothing is asserted.
 """
@@ -21,6 +22,7 @@ from omegaconf import DictConfig
 from navexp import registry
 from navexp.bench import benchmark as B
 from navexp.bench import crowd_benchmark as CB
+from navexp.bench.end_to_end import end_to_end
 from navexp.bench.stages import stage_records
 from navexp.cli.hydra_store import one_line_errors, run_cli
 
@@ -72,6 +74,20 @@ def stages_table(cfg: DictConfig) -> list[dict]:
     return records
 
 
+def end_to_end_table(cfg: DictConfig) -> list[dict]:
+    """The ``end_to_end`` record: one study point through the pipeline, every core."""
+    e = cfg.end_to_end
+    print(f"\nend to end: {e.episodes:,} episodes, {e.controller}, {e.obstacles} obstacles,")
+    print(f"{numba.config.NUMBA_NUM_THREADS} threads, compiling excluded (seconds):")
+    record = end_to_end(e.controller, e.obstacles, e.episodes)
+    for key in ("sample_s", "kernel_s", "rows_s", "write_s", "total_s"):
+        print(f"  {key[:-2]:>7}: {record[key]:8.1f}")
+    print(
+        f"  {record['episodes_per_s']:,.0f} episodes/s, peak memory {record['peak_rss_mb']:,.0f} MB"
+    )
+    return [record]
+
+
 @hydra.main(config_path="../conf", config_name="benchmark", version_base="1.3")
 @one_line_errors
 def main(cfg: DictConfig) -> None:
@@ -82,6 +98,9 @@ def main(cfg: DictConfig) -> None:
         return
     if cfg.stages_only:
         write(Path(cfg.out), {"stages": stages_table(cfg)})
+        return
+    if cfg.end_to_end_only:
+        write(Path(cfg.out), {"end_to_end": end_to_end_table(cfg)})
         return
     with tempfile.TemporaryDirectory() as cache:
         cold, warm = B.compile_times(cache, cfg.controllers)

@@ -8,6 +8,7 @@ import pytest
 
 from navexp import reference
 from navexp.kernels.controllers import integrated
+from navexp.kernels.controllers.heading_rules import ahead_index
 from navexp.kernels.dubins import dubins_step
 from navexp.kernels.sensing import beam_offsets
 from tests.helpers.kernel_records import integrated_params, obstacles, setup
@@ -30,6 +31,7 @@ def choose(rule, target_deg, blocked, side):
         OFFSETS,
         blocked,
         side,
+        ahead_index(OFFSETS),
     )
     return round(float(np.degrees(OFFSETS[k])), 6)
 

@@ -8,20 +8,30 @@ import pytest
 
 from navexp import reference
 from navexp.kernels.controllers import integrated
-from navexp.kernels.controllers.integrated import (
+from navexp.kernels.controllers.blocked_set import (
+    TABLE_BINS,
+    UNSURE,
     blocked_half_width,
     blocked_headings,
-    choose_free_heading,
-    decide,
+    change_range,
+    half_steps,
+    half_steps_table,
+    no_table,
+    tabled_half_steps,
 )
+from navexp.kernels.controllers.integrated import choose_free_heading, decide
 from navexp.kernels.sensing import beam_offsets
 from tests.helpers.kernel_records import integrated_params, setup
 
 
-def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe):
+def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe, tabled=True):
+    """The kernel's blocked set: with the lookup of half-widths where the kernel uses one
+    (a full field of view), else computing each."""
     k = len(ranges)
     out = np.zeros(k, dtype=np.bool_)
-    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, np.zeros(k + 1, np.int64), out)
+    lookup = half_steps_table(look_ahead, d_safe, fov / k) if tabled else no_table()
+    diff = np.zeros(k + 1, np.int64)
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, out, lookup)
     return out
 
 
@@ -34,19 +44,10 @@ def random_ranges(rng, beams, max_range=5.0, p_return=0.3):
 
 def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **params):
     """The kernel's turn rate on a given scan (records and workspace built here)."""
-    beams = len(offsets)
-    ws = integrated.Workspace(
-        ranges,
-        np.zeros(beams + 1, np.int64),
-        np.zeros(beams, np.bool_),
-        offsets,
-        np.cos(offsets),
-        np.sin(offsets),
-        np.zeros(1, np.int64),
-    )
-    return decide(
-        integrated_params(**params), setup(u_max=u_max, fov=fov), x, y, theta, tx, ty, 1, 0, ws
-    )
+    p, s = integrated_params(**params), setup(u_max=u_max, fov=fov)
+    ws = integrated.workspace(p, s, (offsets, np.cos(offsets), np.sin(offsets)), None)
+    ws.ranges[:] = ranges
+    return decide(p, s, x, y, theta, tx, ty, 1, 0, ws)
 
 
 def test_half_width_cases_agree_where_they_meet():
@@ -163,3 +164,40 @@ def test_choose_free_heading_prefers_current_heading_on_ties():
     # target at 1.0: offsets 0.0 and 2.0 are equally near; 0.0 is nearer the heading
     assert choose_free_heading(1.0, offsets, blocked) == 1
     assert choose_free_heading(1.0, offsets, np.ones(4, dtype=np.bool_)) == -1
+
+
+@pytest.mark.parametrize(
+    ("look_ahead", "d_safe", "beams"),
+    [(3.0, 0.5, 360), (1.0, 0.3, 36), (5.0, 1.0, 1440), (0.4, 2.0, 360), (2.0, 0.05, 90)],
+)
+def test_half_width_lookup_gives_the_computed_steps_at_every_change(rng, look_ahead, d_safe, beams):
+    # the lookup must give the m that asin / acos give, also a few ulps either side of
+    # every range where m changes and of the branch points; a table off by one bin, or
+    # with no margin, fails here
+    step = 2 * math.pi / beams
+    lookup = half_steps_table(look_ahead, d_safe, step)
+    assert (lookup.table != UNSURE).mean() > 0.8  # the lookup does look up
+    far = look_ahead + d_safe
+    points = [d_safe, math.hypot(look_ahead, d_safe), far]
+    for j in range(beams):
+        theta = (j + 1e-9) * step
+        if theta >= math.pi / 2:
+            break
+        points.append(change_range(theta, look_ahead, d_safe))
+    probes = []
+    for rho in points:
+        near = rho
+        for _ in range(4):
+            near = np.nextafter(near, -np.inf)
+            probes.append(near)
+        near = rho
+        for _ in range(4):
+            near = np.nextafter(near, np.inf)
+            probes.append(near)
+        probes += [rho, rho * (1 + 1e-12), rho * (1 - 1e-12)]
+    edges = d_safe + np.arange(TABLE_BINS + 1) * (look_ahead / TABLE_BINS)
+    probes += list(edges) + list(rng.uniform(0.5 * d_safe, 1.2 * far, 20_000))
+    for rho in probes:
+        want = half_steps(rho, look_ahead, d_safe, step)
+        got = tabled_half_steps(rho, look_ahead, d_safe, step, lookup)
+        assert got == want, (rho, got, want)

@@ -43,9 +43,11 @@ def test_same_seed_same_crowd():
 
 
 def test_placement_reports_how_many_fit():
-    bodies = [(np.zeros((1, 2)), np.array([1.0]))] * 50
+    offsets, radii, start = np.zeros((50, 2)), np.ones(50), np.arange(51)
     with pytest.raises(CrowdTooDense) as err:
-        place_bodies(np.random.default_rng(0), bodies, (0, 5, 0, 5), np.zeros((0, 2)), 0.0)
+        place_bodies(
+            np.random.default_rng(0), offsets, radii, start, (0, 5, 0, 5), np.zeros((0, 2)), 0.0
+        )
     assert 0 < err.value.placed < 50
 
 
@@ -66,3 +68,63 @@ def test_the_wall_disc_count_of_the_memory_plan_is_what_sampling_gives(spacing):
     walls = wall_segments("corridor", 20.0, 16.0, 0.5)
     walls = np.vstack([walls, [[1.0, 1.0, 1.0, 1.0]]])  # a zero-length wall: one disc pair
     assert wall_disc_count(walls, spacing) == len(wall_discs(walls, spacing))
+
+
+def reference_placement(rng, offsets, radii, start, bounds, keep_out, keep_out_radius):
+    """Sequential rejection in plain NumPy: each body at its first candidate that keeps
+    all its discs clear of every disc placed before and of the keep-out points (the
+    same candidate draws as ``place_bodies``)."""
+    n = len(start) - 1
+    x_min, x_max, y_min, y_max = bounds
+    centres = np.zeros((n, 2))
+    placed_xy, placed_r = np.zeros((0, 2)), np.zeros(0)
+    placed, stuck = 0, 0
+    while placed < n:
+        cand = np.empty((n, 64, 2))
+        cand[placed:, :, 0] = rng.uniform(x_min, x_max, (n - placed, 64))
+        cand[placed:, :, 1] = rng.uniform(y_min, y_max, (n - placed, 64))
+        reached = placed
+        for b in range(placed, n):
+            members = slice(start[b], start[b + 1])
+            for c in range(64):
+                xy = cand[b, c] + offsets[members]
+                r = radii[members]
+                near = np.hypot(*(xy[:, None, :] - keep_out[None]).transpose(2, 0, 1))
+                gaps = np.hypot(*(xy[:, None, :] - placed_xy[None]).transpose(2, 0, 1))
+                if (
+                    not (near - r[:, None] < keep_out_radius).any()
+                    and not (gaps < r[:, None] + placed_r[None]).any()
+                ):
+                    centres[b] = cand[b, c]
+                    placed_xy = np.vstack([placed_xy, xy])
+                    placed_r = np.concatenate([placed_r, r])
+                    reached = b + 1
+                    break
+            else:
+                break
+        stuck = stuck + 1 if reached == placed else 0
+        assert stuck < 32
+        placed = reached
+    return centres
+
+
+@pytest.mark.parametrize(
+    ("bodies", "sizes", "radius", "spread"),
+    [(90, 1, (0.25, 0.5), 0.0), (40, 4, (0.1, 0.3), 0.8), (60, 1, (1e-3, 2e-3), 0.0)],
+)
+def test_placement_matches_plain_sequential_rejection(bodies, sizes, radius, spread):
+    # the grid of placed discs must change no decision: same centres as checking every
+    # pair, for rigid discs, for bodies of several discs reaching beyond the bounds, and
+    # for discs far smaller than the region
+    rng = np.random.default_rng(3)
+    count = rng.integers(1, sizes + 1, bodies)
+    start = np.concatenate([[0], np.cumsum(count)])
+    offsets = rng.uniform(-spread, spread, (start[-1], 2))
+    radii = rng.uniform(*radius, start[-1])
+    keep_out = np.array([[0.0, 0.0], [12.0, 0.0]])
+    bounds = (0.0, 12.0, -5.0, 5.0)
+    got = place_bodies(np.random.default_rng(9), offsets, radii, start, bounds, keep_out, 1.0)
+    want = reference_placement(
+        np.random.default_rng(9), offsets, radii, start, bounds, keep_out, 1.0
+    )
+    np.testing.assert_array_equal(got, want)

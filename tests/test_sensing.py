@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from navexp import reference
+from navexp.kernels.geometry import ray_disc_distance
+from navexp.kernels.jit import jit
 from navexp.kernels.sensing import beam_offsets, clearance, corrupt_scan, scan_exact
 
 
@@ -97,3 +99,54 @@ def test_noise_and_dropout_are_reproducible_and_bounded():
     assert 0.03 < dropped.mean() < 0.2  # about the dropout probability
     noise = (a - base)[~dropped & (base < 4.8)]
     assert 0.03 < noise.std() < 0.07
+
+
+@jit
+def every_beam_every_disc(x, y, theta, beam_cos, beam_sin, max_range, ox, oy, orad, out):
+    """The scan with no culling at all: each beam against each disc (the kernel's own
+    ray-disc test and beam directions), the nearest kept."""
+    c, s = math.cos(theta), math.sin(theta)
+    out[:] = max_range
+    for k in range(out.shape[0]):
+        ux = c * beam_cos[k] - s * beam_sin[k]
+        uy = s * beam_cos[k] + c * beam_sin[k]
+        for i in range(ox.shape[0]):
+            out[k] = min(out[k], ray_disc_distance(x, y, ux, uy, ox[i], oy[i], orad[i]))
+
+
+@pytest.mark.parametrize("beams", [90, 360, 1440])
+def test_scan_culls_change_no_range(rng, beams):
+    # angular, range and occlusion culling skip tests whose answer is known: the ranges
+    # must equal, bit for bit, those of testing every beam against every disc; crowded
+    # scenes (many occluded beams, beams grazing discs) and discs of 1 mm to 2 m
+    offsets = beam_offsets(beams, 2 * math.pi)
+    bc, bs = np.cos(offsets), np.sin(offsets)
+    got, want = np.empty(beams), np.empty(beams)
+    for n, radii in [(200, (0.25, 0.5)), (60, (1e-3, 2e-3)), (40, (0.5, 2.0))]:
+        for _ in range(30):
+            ox, oy = rng.uniform(-7, 7, n), rng.uniform(-7, 7, n)
+            orad = rng.uniform(*radii, n)
+            x, y = rng.uniform(-2, 2, 2)
+            gaps = np.hypot(ox - x, oy - y) - orad
+            orad[gaps <= 0.05] = 0.0  # the robot outside every disc: ranges above 0
+            keep = orad > 0
+            ox, oy, orad = ox[keep], oy[keep], orad[keep]
+            theta = rng.uniform(-math.pi, math.pi)
+            scan_exact(
+                x,
+                y,
+                theta,
+                bc,
+                bs,
+                2 * math.pi,
+                5.0,
+                ox,
+                oy,
+                orad,
+                len(ox),
+                np.zeros((0, 4)),
+                0,
+                got,
+            )
+            every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
+            np.testing.assert_array_equal(got, want)

@@ -25,6 +25,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty(21),
         np.empty(21, dtype=np.bool_),
         np.array([n]),
+        np.empty((21, 2)),
     )
     ws.discs[:n] = discs
     return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
@@ -32,7 +33,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
 
 def vo_discs(obs, shape):
     """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
-    ws = Workspace(np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64))
+    ws = Workspace(np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64), None)
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
     return ws.discs[: ws.count[0]]
 

@@ -33,6 +33,7 @@ from navexp.kernels.jit import jit
 CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
 FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its positions
 MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
+BEYOND_MARGIN = 1e-9  # relative and in m: squared culls keep this far from their boundary
 
 
 # the crowd model's hooks the templates below call (bound by episode.contact_kernels)
@@ -48,6 +49,16 @@ def _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau):
         return math.hypot(xr - cx, yr - cy) - r - radius if r > 0.0 else math.inf
     w = obs.walls[i - obs.count]
     return point_segment_distance(xr, yr, w[0], w[1], w[2], w[3]) - radius
+
+
+@jit
+def surely_beyond(dx, dy, distance):
+    """Whether ``|(dx, dy)|`` exceeds ``distance`` (m) by more than ``BEYOND_MARGIN``, from
+    squares alone: then ``hypot(dx, dy)`` less any parts of ``distance`` exceeds the
+    rest, as computed in floating point (the margin is far above its rounding), so a
+    cull by this test decides as the hypot would. False when unsure."""
+    bound = distance * (1.0 + BEYOND_MARGIN) + BEYOND_MARGIN
+    return distance >= 0.0 and dx * dx + dy * dy > bound * bound
 
 
 def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz):
@@ -100,7 +111,11 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
         if i < obs.count:
             if obs.radius[i] <= 0.0:
                 continue
-            gap0 = math.hypot(obs.x[i] - x, obs.y[i] - y) - obs.radius[i] - radius
+            dx = obs.x[i] - x
+            dy = obs.y[i] - y
+            if surely_beyond(dx, dy, reach + obs.radius[i] + radius):
+                continue  # gap0 > reach as computed below, without its hypot
+            gap0 = math.hypot(dx, dy) - obs.radius[i] - radius
             if gap0 > reach:
                 continue
             lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)

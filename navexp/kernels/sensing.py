@@ -11,7 +11,11 @@ The true clearance is ``d(t) = min(min_i |x - c_i| - r_i, min_w dist(x, w))``, a
 
 The scan is exact: each beam's range is the nearest ray-disc or ray-segment
 intersection. Only the beams inside the angular interval an obstacle subtends
-are tested (angular culling), so a scan costs O(obstacles + beams hit).
+are tested (angular culling), so a scan costs O(obstacles + beams hit); a beam
+that already holds a range shorter than the disc's nearest point by more than the
+rounding of a range is not tested against it (occlusion), and a disc surely out of
+range is culled by squared distances. Neither changes a range: the culls keep
+margins far above the rounding of the tests they replace.
 """
 
 import math
@@ -27,6 +31,9 @@ from navexp.kernels.geometry import (
 )
 from navexp.kernels.jit import jit
 from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, uniform
+
+CULL_MARGIN = 1e-9  # relative and in m: squared range culls keep this far from their boundary
+OCCLUSION_MARGIN = 1e-7  # relative and in m: above the rounding of a ray-disc range
 
 
 def beam_offsets(beams, fov):
@@ -44,10 +51,15 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
-def _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
+def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
+    """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     dx = cx - x
     dy = cy - y
-    dist = math.sqrt(dx * dx + dy * dy)
+    d2 = dx * dx + dy * dy
+    beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
+    if d2 > beyond * beyond:
+        return  # surely out of range: the test below would say so, without its sqrt
+    dist = math.sqrt(d2)
     if dist - r >= max_range:
         return
     if dist <= r:
@@ -56,11 +68,14 @@ def _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
     rel = wrap_angle(math.atan2(dy, dx) - theta)
     half = math.asin(r / dist)
     beams = beam_cos.shape[0]
-    c = math.cos(theta)
-    s = math.sin(theta)
+    # no beam meets the disc nearer than dist - r; its computed range is less than that
+    # by at most OCCLUSION_MARGIN (dist + r) (rounding, most near a tangent beam)
+    occluded = dist - r - OCCLUSION_MARGIN * (dist + r) - OCCLUSION_MARGIN
     for shift in (-TWO_PI, 0.0, TWO_PI):
         k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
         for k in range(k_lo, k_hi + 1):
+            if out[k] <= occluded:
+                continue  # a nearer obstacle already holds this beam
             ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
             uy = s * beam_cos[k] + c * beam_sin[k]
             t = ray_disc_distance(x, y, ux, uy, cx, cy, r)
@@ -69,7 +84,8 @@ def _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
 
 
 @jit
-def _scan_segment(x, y, theta, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
+def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
+    """Segment ``[a, b]`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
         return
     rel_a = wrap_angle(math.atan2(ay - y, ax - x) - theta)
@@ -77,8 +93,6 @@ def _scan_segment(x, y, theta, beam_cos, beam_sin, fov, max_range, ax, ay, bx, b
     lo = rel_a if span >= 0.0 else rel_a + span
     hi = lo + abs(span)
     beams = beam_cos.shape[0]
-    c = math.cos(theta)
-    s = math.sin(theta)
     for shift in (-TWO_PI, 0.0, TWO_PI):
         k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams)
         for k in range(k_lo, k_hi + 1):
@@ -113,14 +127,20 @@ def scan_exact(
         Ranges, m.
     """
     out[:] = max_range
+    c = math.cos(theta)
+    s = math.sin(theta)
     for i in range(n_obs):
         if orad[i] > 0.0:
-            _scan_disc(x, y, theta, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out)
+            _scan_disc(
+                x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out
+            )
     for w in range(n_walls):
         _scan_segment(
             x,
             y,
             theta,
+            c,
+            s,
             beam_cos,
             beam_sin,
             fov,

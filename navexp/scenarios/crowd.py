@@ -74,29 +74,33 @@ class CrowdScenario(Scenario):
         self.walls = wall_segments(cfg.walls, cfg.length, cfg.width, cfg.radius_max)
         self.pose = np.array([0.0, 0.0, 0.0, cfg.length, 0.0])
 
-    def bodies(self, rng: np.random.Generator) -> list[np.ndarray]:
-        """Discs of each obstacle, rows as in ``EpisodeSample.discs`` (offsets from its centre)."""
+    def bodies(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """The discs of all obstacles, rows as in ``EpisodeSample.discs`` (offsets from their
+        obstacle's centre, one obstacle's discs consecutive), and each obstacle's disc count."""
         cfg = self.cfg
         discs = np.zeros((self.count, N_DISC))
         discs[:, D_RADIUS] = rng.uniform(cfg.radius_min, cfg.radius_max, self.count)
-        return [discs[i : i + 1] for i in range(self.count)]
+        return discs, np.ones(self.count, dtype=np.int64)
 
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw obstacle shapes, then positions without overlaps, then velocities."""
         cfg = self.cfg
-        bodies = self.bodies(rng)
+        discs, sizes = self.bodies(rng)
+        start = np.concatenate([[0], np.cumsum(sizes)])
         keep_out = self.pose[[0, 1, 3, 4]].reshape(2, 2)
         try:
             centres = place_bodies(
                 rng,
-                [(initial_offsets(b), b[:, D_RADIUS]) for b in bodies],
+                initial_offsets(discs),
+                discs[:, D_RADIUS],
+                start,
                 self.bounds,
                 keep_out,
                 cfg.start_clearance,
             )
         except CrowdTooDense as err:
             reached = err.placed / (cfg.length * cfg.width)
-            if cfg.start_clearance > 0 and self._fits_without_clearance(bodies):
+            if cfg.start_clearance > 0 and self._fits_without_clearance(discs, start):
                 raise ConfigError(
                     f"scenario.start_clearance={cfg.start_clearance!r}: keeps too much of the "
                     f"region free; placed {err.placed} of {err.wanted} obstacles"
@@ -105,14 +109,13 @@ class CrowdScenario(Scenario):
                 f"scenario.density={cfg.density!r}: too dense to place without overlaps; "
                 f"placed {err.placed} of {err.wanted} obstacles (density {reached:.3g} per m^2)"
             ) from None
-        n = len(bodies)
+        n = len(sizes)
         speed = rng.uniform(0.0, cfg.obstacle_speed_max, n)
         heading = rng.uniform(-np.pi, np.pi, n)
         anchors = np.column_stack(
             [centres, speed * np.cos(heading), speed * np.sin(heading)]
         ).reshape(n, 4)
-        discs = np.vstack(bodies) if bodies else np.zeros((0, N_DISC))
-        group = np.repeat(np.arange(n), [len(b) for b in bodies]).astype(np.int64)
+        group = np.repeat(np.arange(n), sizes).astype(np.int64)
         sample = EpisodeSample(
             pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
         )
@@ -138,11 +141,18 @@ class CrowdScenario(Scenario):
         agents[:, G_SPEED] = speed
         return agents
 
-    def _fits_without_clearance(self, bodies: list[np.ndarray]) -> bool:
+    def _fits_without_clearance(self, discs: np.ndarray, start: np.ndarray) -> bool:
         """Whether the bodies can be placed with no start clearance (to blame the right key)."""
-        shapes = [(initial_offsets(b), b[:, D_RADIUS]) for b in bodies]
         try:
-            place_bodies(np.random.default_rng(0), shapes, self.bounds, np.zeros((0, 2)), 0.0)
+            place_bodies(
+                np.random.default_rng(0),
+                initial_offsets(discs),
+                discs[:, D_RADIUS],
+                start,
+                self.bounds,
+                np.zeros((0, 2)),
+                0.0,
+            )
         except CrowdTooDense:
             return False
         return True
@@ -152,8 +162,8 @@ class GroupsScenario(CrowdScenario):
     """Groups of 2-6 discs moving together; each member jitters on a small circle,
     so the group is one non-convex obstacle whose shape changes over time."""
 
-    def bodies(self, rng: np.random.Generator) -> list[np.ndarray]:
-        """Member discs of each group with their offsets and jitter."""
+    def bodies(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Member discs of each group with their offsets and jitter, and each group's size."""
         cfg = self.cfg
         bodies = []
         for _ in range(self.count):
@@ -168,4 +178,5 @@ class GroupsScenario(CrowdScenario):
             discs[:, D_PHASE] = rng.uniform(-np.pi, np.pi, size)
             discs[:, D_RADIUS] = rng.uniform(cfg.radius_min, cfg.radius_max, size)
             bodies.append(discs)
-        return bodies
+        sizes = np.array([len(b) for b in bodies], dtype=np.int64)
+        return (np.vstack(bodies) if bodies else np.zeros((0, N_DISC))), sizes

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import time
 from dataclasses import asdict, dataclass
 from typing import Any, NamedTuple
 
@@ -221,7 +222,9 @@ def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trac
     )
 
 
-def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchResult:
+def run_batch_with_traces(
+    cfg: Config, progress=None, first: int = 0, clock: dict | None = None
+) -> BatchResult:
     """Run the episodes ``first, ..., sim.episodes - 1`` of ``cfg``: their rows (as
     :func:`run_batch`) and, from episode 0, the traces of the first ``sim.trace_episodes``.
 
@@ -232,6 +235,9 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
         Called with the number of episodes finished after each chunk.
     first : int
         The first episode to run: a row never depends on which others ran with it.
+    clock : dict, optional
+        Seconds spent are added to its ``sample_s`` (scenario sampling), ``kernel_s``
+        (the episode kernel) and ``rows_s`` (the result frame) (the benchmark's).
 
     Returns
     -------
@@ -254,20 +260,29 @@ def run_batch_with_traces(cfg: Config, progress=None, first: int = 0) -> BatchRe
     seeds = np.empty(len(episodes), dtype=np.int64)
     redraws = np.empty(len(episodes), dtype=np.int64)
     robot_trace = obstacle_trace = pd.DataFrame()
+    clock = {} if clock is None else clock
+    for key in ("sample_s", "kernel_s", "rows_s"):
+        clock.setdefault(key, 0.0)
     for start in range(0, len(episodes), cfg.sim.chunk_size):
         stop = min(start + cfg.sim.chunk_size, len(episodes))
+        began = time.perf_counter()
         chunk = sample_chunk(cfg, scenario, episodes[start:stop])
+        sampled = time.perf_counter()
+        clock["sample_s"] += sampled - began
         seeds[start:stop] = chunk.seeds
         redraws[start:stop] = chunk.redraws
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
         trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
         run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
+        clock["kernel_s"] += time.perf_counter() - sampled
         if traced:
             robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
             progress(stop - start)
+    began = time.perf_counter()
     rows = episode_frame(cfg, outcomes, metrics, seeds, episodes, redraws)
+    clock["rows_s"] += time.perf_counter() - began
     return BatchResult(rows, robot_trace, obstacle_trace)
 
 

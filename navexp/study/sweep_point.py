@@ -112,6 +112,16 @@ def run_point(
         return _run_point(cfg, resolved or {}, progress, path, before)
 
 
+def write_rows(cfg: Config, resolved: dict, fingerprint: str, rows: pd.DataFrame, path: Path):
+    """Write a part's rows with their provenance and digest, atomically, to ``path``."""
+    table = to_table(rows)
+    meta = {
+        **provenance(cfg, resolved, fingerprint),
+        "navexp.rows_digest": rows_digest(table.to_pandas()),
+    }
+    write_parquet_atomic(with_metadata(table, meta), path)
+
+
 def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tuple[str, Path]:
     fingerprint = part_fingerprint(cfg)
     state, have = ("missing", None) if cfg.sim.overwrite else part_state(cfg, fingerprint)
@@ -133,12 +143,7 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tup
             if have is None
             else pd.concat([have, result.episodes], ignore_index=True)
         )
-        table = to_table(rows)
-        meta = {
-            **provenance(cfg, resolved, fingerprint),
-            "navexp.rows_digest": rows_digest(table.to_pandas()),
-        }
-        write_parquet_atomic(with_metadata(table, meta), path)
+        write_rows(cfg, resolved, fingerprint, rows, path)
         # debug: the shell prints one "navexp: computed <path>" line per job itself (an INFO
         # line here landed on a concurrent job's progress bar and looked missing)
         log.debug("wrote %s (%d episodes, %d new)", path, len(rows), len(rows) - first)

@@ -71,17 +71,23 @@ def nearest_free(target_rel, offsets, blocked, start, length, side):
 
 
 @jit
-def current_free_arc(offsets, blocked):
-    """The free headings the turn law reaches from the current heading without turning
-    across a blocked one: the run of free grid headings around the one nearest the
-    current heading (ties: the left one), as ``(start, length)`` in grid indices. The
-    law turns the shorter way (``wrap``), so the run never passes behind the robot
-    (offset +-pi). ``(-1, 0)`` when the current heading is blocked."""
-    n = offsets.shape[0]
+def ahead_index(offsets):
+    """The grid heading nearest the current heading (offset 0; ties: the left one)."""
     k0 = 0
-    for k in range(1, n):
+    for k in range(1, offsets.shape[0]):
         if abs(offsets[k]) <= abs(offsets[k0]) + TIE_EPS:
             k0 = k
+    return k0
+
+
+@jit
+def current_free_arc(offsets, blocked, k0):
+    """The free headings the turn law reaches from the current heading without turning
+    across a blocked one: the run of free grid headings around ``k0``, the one nearest
+    the current heading (:func:`ahead_index`), as ``(start, length)`` in grid indices.
+    The law turns the shorter way (``wrap``), so the run never passes behind the robot
+    (offset +-pi). ``(-1, 0)`` when the current heading is blocked."""
+    n = offsets.shape[0]
     if blocked[k0]:
         return -1, 0
     start = k0
@@ -94,8 +100,9 @@ def current_free_arc(offsets, blocked):
 
 
 @jit
-def rule_heading(p, setup, target_rel, offsets, blocked, side):
+def rule_heading(p, setup, target_rel, offsets, blocked, side, ahead):
     """Step 3 under ``p.heading_rule``: the chosen free grid heading's index, -1 if none.
+    ``ahead`` is :func:`ahead_index` of ``offsets`` (the same for every period).
 
     ``nearest``: the free heading nearest the target. ``keep_side``: on first use
     after the target was free, the nearest (the nearer boundary of the blocked
@@ -111,7 +118,7 @@ def rule_heading(p, setup, target_rel, offsets, blocked, side):
         if k >= 0:
             return k
     elif rule == RULE_REACHABLE:
-        start, length = current_free_arc(offsets, blocked)
+        start, length = current_free_arc(offsets, blocked, ahead)
         if length > 0:
             return nearest_free(target_rel, offsets, blocked, start, length, 0)
     k = choose_free_heading(target_rel, offsets, blocked)

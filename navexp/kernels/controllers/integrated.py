@@ -45,9 +45,17 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.config.integrated import FALLBACKS as FALLBACK_NAMES
+from navexp.kernels.controllers.blocked_set import (
+    GRID_EPS,
+    blocked_half_width,
+    blocked_headings,
+    half_steps_table,
+    no_table,
+)
 from navexp.kernels.controllers.heading_rules import (
     HEADING_RULES,
     TIE_EPS,
+    ahead_index,
     choose_free_heading,
     rule_heading,
 )
@@ -85,6 +93,8 @@ class Workspace(NamedTuple):
     beam_cos: np.ndarray  # (K,) their cosines
     beam_sin: np.ndarray  # (K,) their sines
     side: np.ndarray  # (1,) int64, the side keep_side holds: +1 left, -1 right, 0 none
+    ahead: int  # the grid heading nearest the current one (heading_rules.ahead_index)
+    lookup: object  # blocked_set.HalfSteps of the blocked set (no_table: none)
 
 
 def params(run) -> np.ndarray:
@@ -99,90 +109,6 @@ def params(run) -> np.ndarray:
         orbit_escape=c.orbit_escape,
         heading_rule=HEADING_RULES[c.heading_rule],
     )
-
-
-GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
-
-
-@jit
-def blocked_half_width(rho, look_ahead, d_safe):
-    """Half-width (rad) of the heading interval a return point at range ``rho`` blocks.
-
-    Zero when the point blocks nothing (it is at ``look_ahead + d_safe`` or beyond).
-    """
-    if rho <= d_safe:
-        return 0.5 * math.pi
-    if rho * rho <= look_ahead * look_ahead + d_safe * d_safe:
-        return math.asin(d_safe / rho)
-    if rho < look_ahead + d_safe:
-        c = (rho * rho + look_ahead * look_ahead - d_safe * d_safe) / (2.0 * rho * look_ahead)
-        return math.acos(min(1.0, c))
-    return 0.0
-
-
-@jit
-def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked):
-    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
-
-    Parameters
-    ----------
-    ranges : ndarray, shape (K,)
-        Scan, m; ``max_range`` means no return.
-    max_range, fov, look_ahead, d_safe : float
-        R_s (m), field of view (rad), C (m), d_safe (m).
-    diff : ndarray of int64, shape (K + 1,)
-        Scratch for the difference array.
-    blocked : ndarray of bool, shape (K,)
-        Output: heading ``k`` (offset of beam ``k``) is blocked.
-    """
-    beams = ranges.shape[0]
-    step = fov / beams
-    full_circle = fov >= 2.0 * math.pi - 1e-12
-    diff[:] = 0
-    for k in range(beams):
-        if ranges[k] >= max_range:
-            continue
-        half = blocked_half_width(ranges[k], look_ahead, d_safe)
-        if half <= 0.0:
-            continue
-        # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
-        m = int(math.ceil(half / step - GRID_EPS)) - 1
-        lo = k - m
-        hi = k + m
-        if full_circle:
-            if 2 * m + 1 >= beams:
-                diff[0] += 1
-                diff[beams] -= 1
-            elif lo < 0:
-                diff[lo + beams] += 1
-                diff[beams] -= 1
-                diff[0] += 1
-                diff[hi + 1] -= 1
-            elif hi >= beams:
-                diff[lo] += 1
-                diff[beams] -= 1
-                diff[0] += 1
-                diff[hi - beams + 1] -= 1
-            else:
-                diff[lo] += 1
-                diff[hi + 1] -= 1
-        else:
-            diff[max(lo, 0)] += 1
-            diff[min(hi, beams - 1) + 1] -= 1
-            # behind the robot the view's two edges are 2 pi - fov apart: an interval
-            # reaching past one edge by more than that continues at the other one
-            wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
-            if wrapped_hi >= 0:
-                diff[0] += 1
-                diff[min(wrapped_hi, beams - 1) + 1] -= 1
-            wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
-            if wrapped_lo <= beams - 1:
-                diff[max(wrapped_lo, 0)] += 1
-                diff[beams] -= 1
-    count = 0
-    for k in range(beams):
-        count += diff[k]
-        blocked[k] = count > 0
 
 
 @jit
@@ -244,8 +170,8 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     ):
         side[0] = 0  # keep_side: the target is free, the side is released
         return target_rel, target_rel, 0.0
-    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked)
-    k = rule_heading(p, setup, target_rel, offsets, blocked, side)
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, ws.lookup)
+    k = rule_heading(p, setup, target_rel, offsets, blocked, side, ws.ahead)
     if k >= 0:
         return offsets[k], target_rel, 0.0
     if p.fallback == FALLBACK_TURN:
@@ -314,7 +240,19 @@ def workspace(p, setup, beams, obs):
         beam_cos,
         beam_sin,
         np.zeros(1, dtype=np.int64),
+        ahead_index(offsets),
+        blocked_lookup(p, setup, k),
     )
+
+
+@jit
+def blocked_lookup(p, setup, beams):
+    """The blocked set's lookup of half-widths (:func:`blocked_set.half_steps_table`): with
+    a full field of view; none otherwise (the lookup would not be used)."""
+    fov = setup.sensor.fov
+    if fov >= TWO_PI - 1e-12:
+        return half_steps_table(p.look_ahead, p.d_safe, fov / beams)
+    return no_table()
 
 
 @jit
@@ -340,4 +278,11 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     corrupt_scan(ws.ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
 
 
-__all__ = ["HEADING_RULES", "TIE_EPS", "choose_free_heading", "rule_heading"]
+__all__ = [
+    "GRID_EPS",
+    "HEADING_RULES",
+    "TIE_EPS",
+    "blocked_half_width",
+    "choose_free_heading",
+    "rule_heading",
+]

@@ -56,6 +56,7 @@ class Workspace(NamedTuple):
     cand_d: np.ndarray  # (M,) candidates' angular distances to the target direction, rad
     cand_done: np.ndarray  # (M,) bool, candidates tried
     count: np.ndarray  # (1,) int64, the number of rows of discs in use
+    cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
 
 
 def params(run) -> np.ndarray:
@@ -317,7 +318,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
     ``ws`` is this module's :class:`Workspace`.
     """
-    work, cand_d, cand_done = ws.work, ws.cand_d, ws.cand_done
+    work, cand_d, cand_done, cand_v = ws.work, ws.cand_d, ws.cand_done, ws.cand_v
     speed = setup.robot.speed
     u_max = setup.robot.max_turn_rate
     dt = setup.sim.dt
@@ -337,6 +338,8 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         u = _candidate_rate(j, m, u_max)
         vx = speed * math.cos(theta + u * dt)
         vy = speed * math.sin(theta + u * dt)
+        cand_v[j, 0] = vx
+        cand_v[j, 1] = vy
         free = True
         for i in range(n):
             w = time_to_collision(
@@ -349,11 +352,8 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
             return u
     best = 0
     best_t = -1.0
-    for j in range(m):
-        u = _candidate_rate(j, m, u_max)
-        vx = speed * math.cos(theta + u * dt)
-        vy = speed * math.sin(theta + u * dt)
-        t_min = first_collision(work, n, vx, vy, horizon)
+    for j in range(m):  # every candidate was tried above: its velocity is in cand_v
+        t_min = first_collision(work, n, cand_v[j, 0], cand_v[j, 1], horizon)
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
             best, best_t = j, t_min
     return _candidate_rate(best, m, u_max)
@@ -365,4 +365,6 @@ def workspace(p, setup, beams, obs):
     discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
     cand_d = np.empty(max(p.candidates, 1))
     done = np.empty(cand_d.shape[0], dtype=np.bool_)
-    return Workspace(discs, np.empty_like(discs), cand_d, done, np.zeros(1, dtype=np.int64))
+    velocities = np.empty((cand_d.shape[0], 2))
+    count = np.zeros(1, dtype=np.int64)
+    return Workspace(discs, np.empty_like(discs), cand_d, done, count, velocities)

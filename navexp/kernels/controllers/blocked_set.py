@@ -1,0 +1,204 @@
+"""The integrated controller's blocked set: the grid headings (one per beam) whose
+look-ahead segment a return point blocks (:mod:`navexp.kernels.controllers.integrated`).
+
+Return point ``k`` at range ``rho`` blocks the headings less than ``h(rho)`` off its
+beam (:func:`blocked_half_width`), i.e. ``m = ceil(h / step - GRID_EPS) - 1`` grid
+steps to each side; the union over the scan is a difference array over the grid.
+
+``h`` costs an ``asin`` or an ``acos`` per return. :func:`half_steps_table` gives
+``m`` by a lookup instead, over bins of ``rho`` in ``(d_safe, C + d_safe)``: ``m``
+changes at known ranges (``h(rho) = (j + GRID_EPS) step``, solved in closed form),
+and a bin holds the ``m`` of all its ranges only when none of these ranges, nor a
+branch point of ``h``, lies within ``TABLE_MARGIN`` of it; elsewhere the bin says
+``UNSURE`` and ``m`` is computed as above. The margin is far above the rounding of
+either computation, so the table gives exactly the computed ``m`` (checked in
+``tests/test_integrated.py`` at and around every such range).
+"""
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from navexp.kernels.geometry import TWO_PI
+from navexp.kernels.jit import jit
+
+GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
+TABLE_BINS = 2048  # bins of rho over (d_safe, look_ahead + d_safe)
+TABLE_MARGIN = 1e-7  # relative to look_ahead + d_safe: a bin this near a change is UNSURE
+UNSURE = -3  # a bin whose m is computed, not looked up (-1 and -2 below are values of m)
+NOTHING = -2  # m of a return point that blocks nothing (half-width 0)
+
+
+class HalfSteps(NamedTuple):
+    """The lookup of ``m`` by ``rho`` (:func:`half_steps_table`); an empty ``table``
+    means none (every ``m`` is computed)."""
+
+    table: np.ndarray  # (TABLE_BINS,) int32: m of the bin, or UNSURE
+    scale: float  # bins per m of rho
+    within: int  # m of rho <= d_safe (half-width pi / 2)
+
+
+@jit
+def blocked_half_width(rho, look_ahead, d_safe):
+    """Half-width (rad) of the heading interval a return point at range ``rho`` blocks.
+
+    Zero when the point blocks nothing (it is at ``look_ahead + d_safe`` or beyond).
+    """
+    if rho <= d_safe:
+        return 0.5 * math.pi
+    if rho * rho <= look_ahead * look_ahead + d_safe * d_safe:
+        return math.asin(d_safe / rho)
+    if rho < look_ahead + d_safe:
+        c = (rho * rho + look_ahead * look_ahead - d_safe * d_safe) / (2.0 * rho * look_ahead)
+        return math.acos(min(1.0, c))
+    return 0.0
+
+
+@jit
+def half_steps(rho, look_ahead, d_safe, step):
+    """``m``: the grid steps of width ``step`` (rad) strictly inside the half-width of a
+    return point at ``rho`` (m), to each side; ``NOTHING`` when it blocks nothing."""
+    half = blocked_half_width(rho, look_ahead, d_safe)
+    if half <= 0.0:
+        return NOTHING
+    # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
+    return int(math.ceil(half / step - GRID_EPS)) - 1
+
+
+@jit
+def change_range(theta, look_ahead, d_safe):
+    """The range (m) at which the half-width is ``theta`` (rad, in (0, pi / 2))."""
+    s = math.sin(theta)
+    if s * math.hypot(look_ahead, d_safe) >= d_safe:  # on the asin branch
+        return d_safe / s
+    return look_ahead * math.cos(theta) + math.sqrt(d_safe * d_safe - (look_ahead * s) ** 2)
+
+
+@jit
+def no_table():
+    """A :class:`HalfSteps` that looks nothing up (every ``m`` is computed)."""
+    return HalfSteps(np.zeros(0, dtype=np.int32), 0.0, 0)
+
+
+@jit
+def half_steps_table(look_ahead, d_safe, step):
+    """The :class:`HalfSteps` lookup for ``look_ahead``, ``d_safe`` (m) and grid ``step``
+    (rad); see the module docstring."""
+    within = int(math.ceil(0.5 * math.pi / step - GRID_EPS)) - 1
+    table = np.full(TABLE_BINS, UNSURE, dtype=np.int32)
+    if not (look_ahead > 0.0 and d_safe > 0.0 and step > 0.0):
+        return HalfSteps(table, 0.0, within)
+    far = look_ahead + d_safe
+    margin = TABLE_MARGIN * far
+    width = look_ahead / TABLE_BINS
+    # the ranges where m changes, decreasing: m(rho) = #{j : rho < changes[j]} - 1
+    changes = []
+    j = 0
+    while (j + GRID_EPS) * step < 0.5 * math.pi:
+        changes.append(change_range((j + GRID_EPS) * step, look_ahead, d_safe))
+        j += 1
+    branch = (d_safe, math.hypot(look_ahead, d_safe), far)
+    above = len(changes)  # changes[:above] lie above the current bin (and its margin)
+    for b in range(TABLE_BINS):
+        lo = d_safe + b * width
+        hi = lo + width
+        while above > 0 and changes[above - 1] <= hi + margin:
+            above -= 1
+        sure = above == len(changes) or changes[above] < lo - margin
+        for point in branch:
+            if lo - margin <= point <= hi + margin:
+                sure = False
+        if sure:
+            table[b] = above - 1
+    return HalfSteps(table, TABLE_BINS / look_ahead, within)
+
+
+@jit
+def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
+    """:func:`half_steps` by the lookup ``lookup`` (:func:`half_steps_table` of these
+    ``look_ahead``, ``d_safe`` and ``step``), computed only in an ``UNSURE`` bin."""
+    if rho <= d_safe:
+        return lookup.within
+    if rho >= look_ahead + d_safe:
+        return NOTHING
+    m = lookup.table[min(int((rho - d_safe) * lookup.scale), TABLE_BINS - 1)]
+    if m == UNSURE:
+        return half_steps(rho, look_ahead, d_safe, step)
+    return m
+
+
+@jit
+def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, lookup):
+    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
+
+    Parameters
+    ----------
+    ranges : ndarray, shape (K,)
+        Scan, m; ``max_range`` means no return.
+    max_range, fov, look_ahead, d_safe : float
+        R_s (m), field of view (rad), C (m), d_safe (m).
+    diff : ndarray of int64, shape (K + 1,)
+        Scratch for the difference array.
+    blocked : ndarray of bool, shape (K,)
+        Output: heading ``k`` (offset of beam ``k``) is blocked.
+    lookup : HalfSteps
+        :func:`half_steps_table` of these ``look_ahead``, ``d_safe`` and ``fov / K``
+        (used with a full field of view only), or :func:`no_table`.
+    """
+    beams = ranges.shape[0]
+    step = fov / beams
+    full_circle = fov >= 2.0 * math.pi - 1e-12
+    tabled = full_circle and lookup.table.shape[0] > 0
+    diff[:] = 0
+    for k in range(beams):
+        rho = ranges[k]
+        if rho >= max_range:
+            continue
+        half = 0.0  # needed below for a partial field of view only (never tabled)
+        if not tabled:
+            half = blocked_half_width(rho, look_ahead, d_safe)
+            if half <= 0.0:
+                continue
+            # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
+            m = int(math.ceil(half / step - GRID_EPS)) - 1
+        else:
+            m = tabled_half_steps(rho, look_ahead, d_safe, step, lookup)
+            if m == NOTHING:
+                continue
+        lo = k - m
+        hi = k + m
+        if full_circle:
+            if 2 * m + 1 >= beams:
+                diff[0] += 1
+                diff[beams] -= 1
+            elif lo < 0:
+                diff[lo + beams] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi + 1] -= 1
+            elif hi >= beams:
+                diff[lo] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi - beams + 1] -= 1
+            else:
+                diff[lo] += 1
+                diff[hi + 1] -= 1
+        else:
+            diff[max(lo, 0)] += 1
+            diff[min(hi, beams - 1) + 1] -= 1
+            # behind the robot the view's two edges are 2 pi - fov apart: an interval
+            # reaching past one edge by more than that continues at the other one
+            wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
+            if wrapped_hi >= 0:
+                diff[0] += 1
+                diff[min(wrapped_hi, beams - 1) + 1] -= 1
+            wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
+            if wrapped_lo <= beams - 1:
+                diff[max(wrapped_lo, 0)] += 1
+                diff[beams] -= 1
+    count = 0
+    for k in range(beams):
+        count += diff[k]
+        blocked[k] = count > 0
