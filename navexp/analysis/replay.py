@@ -20,8 +20,9 @@ import pyarrow.compute as pc
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.run_config import Config, flatten, max_steps
-from navexp.sim.batch import _trace_frames, batch_kernel, episode_frame, run_chunk, sample_chunk
+from navexp.sim.batch import batch_kernel, episode_frame, run_chunk, sample_chunk
 from navexp.sim.scenario import scenario_of
+from navexp.sim.traces import trace_frames
 from navexp.study.store import METRIC_COLUMNS, part_config, part_key, read_part, stale_reason
 
 REPLAY_DIR = "_replays"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
@@ -158,7 +159,7 @@ def replay(cfg: Config, stored: pd.Series) -> Replay:
     """Re-simulate ``stored``'s episode of ``cfg`` with full traces; its row must equal the
     stored one (:class:`ReplayMismatch` names the columns that differ)."""
     chunk, trace_r, trace_o = resimulate(cfg, stored.to_frame().T)
-    robot, obstacles = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
+    robot, obstacles = trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
     robot["episode"] = obstacles["episode"] = int(stored["episode"])
     return Replay(cfg, stored, robot, obstacles, chunk)
 

@@ -42,6 +42,7 @@ from navexp.sim.interrupt import abort_flag, call_abortable
 from navexp.sim.memory_plan import check_memory
 from navexp.sim.outcome import Outcome
 from navexp.sim.scenario import scenario_of
+from navexp.sim.traces import trace_frames
 
 
 @dataclass
@@ -261,14 +262,12 @@ def run_batch_with_traces(
     redraws = np.empty(len(episodes), dtype=np.int64)
     robot_trace = obstacle_trace = pd.DataFrame()
     clock = {} if clock is None else clock
-    for key in ("sample_s", "kernel_s", "rows_s"):
-        clock.setdefault(key, 0.0)
+    clock.update({k: clock.get(k, 0.0) for k in ("sample_s", "kernel_s", "rows_s")})
     for start in range(0, len(episodes), cfg.sim.chunk_size):
         stop = min(start + cfg.sim.chunk_size, len(episodes))
         began = time.perf_counter()
         chunk = sample_chunk(cfg, scenario, episodes[start:stop])
-        sampled = time.perf_counter()
-        clock["sample_s"] += sampled - began
+        clock["sample_s"] += (sampled := time.perf_counter()) - began
         seeds[start:stop] = chunk.seeds
         redraws[start:stop] = chunk.redraws
         traced = n_traced if start == 0 else 0
@@ -277,7 +276,7 @@ def run_batch_with_traces(
         run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
         clock["kernel_s"] += time.perf_counter() - sampled
         if traced:
-            robot_trace, obstacle_trace = _trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
+            robot_trace, obstacle_trace = trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
             progress(stop - start)
     began = time.perf_counter()
@@ -355,49 +354,3 @@ def episode_frame(cfg: Config, outcomes, metrics, seeds, episodes, redraws) -> p
         data[name] = values.astype(np.int64) if BY_NAME[name].arrow == "int64" else values
     data["scene_redraws"] = redraws
     return pd.DataFrame(data, index=pd.RangeIndex(n))
-
-
-def _trace_frames(trace_r, trace_o, chunk, dt):
-    """Long-format trace frames of the traced episodes (rows up to each episode's end)."""
-    robot_rows = []
-    obstacle_rows = []
-    for e in range(trace_r.shape[0]):
-        valid = ~np.isnan(trace_r[e, :, R.T_X])
-        steps = np.flatnonzero(valid)
-        robot_rows.append(
-            pd.DataFrame(
-                {
-                    "episode": e,
-                    "step": steps,
-                    "t": steps * dt,
-                    "x": trace_r[e, steps, R.T_X],
-                    "y": trace_r[e, steps, R.T_Y],
-                    "theta": trace_r[e, steps, R.T_THETA],
-                    "u": trace_r[e, steps, R.T_U],
-                    "clearance": trace_r[e, steps, R.T_CLEARANCE],
-                    "target_x": chunk.poses[e, R.S_TARGET_X],
-                    "target_y": chunk.poses[e, R.S_TARGET_Y],
-                }
-            )
-        )
-        n_discs = chunk.crowd.counts[e, R.C_DISCS]
-        xy = trace_o[e][steps][:, :n_discs]
-        s_idx, o_idx = np.meshgrid(steps, np.arange(n_discs), indexing="ij")
-        obstacle_rows.append(
-            pd.DataFrame(
-                {
-                    "episode": e,
-                    "step": s_idx.ravel(),
-                    "t": s_idx.ravel() * dt,
-                    "obstacle": o_idx.ravel(),
-                    "x": xy[:, :, 0].ravel(),
-                    "y": xy[:, :, 1].ravel(),
-                    "vx": xy[:, :, 2].ravel(),
-                    "vy": xy[:, :, 3].ravel(),
-                    "radius": np.broadcast_to(
-                        chunk.crowd.discs[e, :n_discs, R.D_RADIUS], s_idx.shape
-                    ).ravel(),
-                }
-            )
-        )
-    return pd.concat(robot_rows, ignore_index=True), pd.concat(obstacle_rows, ignore_index=True)
