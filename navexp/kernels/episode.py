@@ -79,6 +79,13 @@ crowd_separation_tracked = unbound  # a constant: does the crowd model track its
 first_contact = attribute_contact = run_episode = unbound
 
 
+@jit
+def beam_trig(offsets):
+    """Cosines and sines of the beam offsets (outside the parallel kernel: there each
+    array expression would become a parallel loop of its own, compiled apart)."""
+    return np.cos(offsets), np.sin(offsets)
+
+
 def _run_episodes(
     setups,
     all_params,
@@ -108,11 +115,10 @@ def _run_episodes(
     (one int64, set by another thread) ends every episode at its next period: the
     outputs are then incomplete and the caller discards them.
     """
-    beam_cos = np.cos(offsets)  # once per batch: per episode it cost 12% of the speed
-    beam_sin = np.sin(offsets)
+    beam_cos, beam_sin = beam_trig(offsets)  # once per batch: per episode it cost 12%
     for e in prange(seeds.shape[0]):
         run_episode(
-            e,
+            np.int64(e),  # one type: typing sees int64, the parallel loop uint64 (two compiles)
             setups,
             all_params,
             offsets,

@@ -97,7 +97,7 @@ def _search_episodes(
             anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
         )
         search_episode(
-            e,
+            np.int64(e),  # one type (see episode._run_episodes)
             setups,
             controls,
             search,

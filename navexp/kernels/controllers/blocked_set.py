@@ -93,19 +93,20 @@ def half_steps_table(look_ahead, d_safe, step):
     margin = TABLE_MARGIN * far
     width = look_ahead / TABLE_BINS
     # the ranges where m changes, decreasing: m(rho) = #{j : rho < changes[j]} - 1
-    changes = []
-    j = 0
-    while (j + GRID_EPS) * step < 0.5 * math.pi:
-        changes.append(change_range((j + GRID_EPS) * step, look_ahead, d_safe))
-        j += 1
+    count = 0
+    while (count + GRID_EPS) * step < 0.5 * math.pi:
+        count += 1
+    changes = np.empty(count)
+    for j in range(count):
+        changes[j] = change_range((j + GRID_EPS) * step, look_ahead, d_safe)
     branch = (d_safe, math.hypot(look_ahead, d_safe), far)
-    above = len(changes)  # changes[:above] lie above the current bin (and its margin)
+    above = count  # changes[:above] lie above the current bin (and its margin)
     for b in range(TABLE_BINS):
         lo = d_safe + b * width
         hi = lo + width
         while above > 0 and changes[above - 1] <= hi + margin:
             above -= 1
-        sure = above == len(changes) or changes[above] < lo - margin
+        sure = above == count or changes[above] < lo - margin
         for point in branch:
             if lo - margin <= point <= hi + margin:
                 sure = False
