@@ -99,7 +99,7 @@ def test_a_docstring_comment_or_layout_edit_leaves_every_part_current(
 def test_changing_one_controllers_law_makes_only_its_parts_stale(tmp_path, original):
     root = copy_project(tmp_path)
     edit(
-        root / "navexp" / "kernels" / "controllers" / "integrated.py",
+        root / "navexp" / "kernels" / "controllers" / "blocked_set.py",
         "GRID_EPS = 1e-9",
         "GRID_EPS = 1e-8",
     )
@@ -187,7 +187,7 @@ def test_numba_compiles_again_only_the_kernels_whose_code_changed(tmp_path):
     assert cold["misses"] > 0
     add_readme_controller(root)  # a new controller, and another's law changed
     edit(
-        root / "navexp" / "kernels" / "controllers" / "integrated.py",
+        root / "navexp" / "kernels" / "controllers" / "blocked_set.py",
         "GRID_EPS = 1e-9",
         "GRID_EPS = 1e-8",
     )

@@ -81,8 +81,7 @@ first_contact = attribute_contact = run_episode = unbound
 
 @jit
 def beam_trig(offsets):
-    """Cosines and sines of the beam offsets (outside the parallel kernel: there each
-    array expression would become a parallel loop of its own, compiled apart)."""
+    """Cosines and sines of the beam offsets (not in the parallel kernel: compiled apart)."""
     return np.cos(offsets), np.sin(offsets)
 
 
