@@ -170,12 +170,11 @@ def test_an_edited_kernel_runs_at_once_without_deleting_caches(tmp_path):
         )
         return out.stdout.split()
 
-    source = package / "kernels" / "controllers" / "integrated.py"
+    source = package / "kernels" / "controllers" / "blocked_set.py"
     original = source.read_text()
     before = rows()
     edited = original.replace(
-        "    if rho <= d_safe:\n        return 0.5 * math.pi\n",
-        "    return 0.0\n    if rho <= d_safe:\n        return 0.5 * math.pi\n",
+        "        blocked[k] = count > 0\n", "        blocked[k] = False  # edited\n"
     )
     assert edited != original
     source.write_text(edited)  # nothing is ever blocked: the robot runs into obstacles
