@@ -3,6 +3,7 @@ determinism across thread counts, and the episode kernel against the NumPy refer
 
 import dataclasses
 import math
+import time
 
 import numba
 import numpy as np
@@ -233,3 +234,20 @@ def test_corridor_walls_are_seen():
     df = run_batch(cfg)
     assert df.success.all()
     assert df.min_clearance.max() == pytest.approx(2.0 + cfg.scenario.radius_max)
+
+
+def test_the_clock_splits_a_batch_into_its_stages():
+    # the end-to-end benchmark's split: every stage is counted over every chunk, the
+    # parts add up to no more than the whole, and timing changes no row
+    cfg = make_config(episodes=48, chunk_size=16)
+    clock = {}
+    began = time.perf_counter()
+    timed = run_batch_with_traces(cfg, clock=clock).episodes
+    wall = time.perf_counter() - began
+    assert set(clock) == {"sample_s", "kernel_s", "rows_s"}
+    assert all(seconds > 0 for seconds in clock.values())
+    assert sum(clock.values()) <= wall
+    pd.testing.assert_frame_equal(timed, run_batch(cfg))
+    again = dict(clock)
+    run_batch_with_traces(cfg, clock=clock)  # a second batch adds to the same clock
+    assert all(clock[key] > again[key] for key in again)
