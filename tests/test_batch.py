@@ -15,7 +15,8 @@ from navexp.errors import ConfigError
 from navexp.kernels import records as R
 from navexp.metrics import METRICS as DECLARED
 from navexp.registry import CONTROLLERS
-from navexp.sim.batch import episode_seeds
+from navexp.kernels.pcg64 import stream_of
+from navexp.sim.batch import episode_seeds, episode_streams, kernel_seed, sample_chunk
 from navexp.sim.scenario import scenario_of
 from tests.helpers.configs import DUBINS_CONTROLLERS, make_config
 from tests.helpers.kernel_records import run_kernel
@@ -251,3 +252,24 @@ def test_the_clock_splits_a_batch_into_its_stages():
     again = dict(clock)
     run_batch_with_traces(cfg, clock=clock)  # a second batch adds to the same clock
     assert all(clock[key] > again[key] for key in again)
+
+
+def test_episode_streams_are_the_episodes_seed_sequences():
+    # the chunk's generators and kernel seeds come from one kernel call, not from
+    # SeedSequence objects: they must be exactly what those objects give
+    cfg = dataclasses.replace(
+        make_config("integrated", density=0.05, episodes=4),
+        sim=dataclasses.replace(make_config("integrated").sim, seed=2**40 + 9),
+    )
+    episodes = np.array([0, 1, 5, 2**32 + 3])
+    streams, seeds = episode_streams(cfg, episodes)
+    for words, seed, seq in zip(streams, seeds, episode_seeds(cfg, episodes), strict=True):
+        np.testing.assert_array_equal(words, stream_of(np.random.default_rng(seq)))
+        assert seed == kernel_seed(seq)
+    chunk = sample_chunk(cfg, scenario_of(cfg), episodes)
+    scenario = scenario_of(cfg)
+    for e, seq in enumerate(episode_seeds(cfg, episodes)):
+        want = scenario.sample(np.random.default_rng(seq))
+        n = len(want.anchors)
+        np.testing.assert_array_equal(chunk.crowd.anchors[e, :n], want.anchors)
+    np.testing.assert_array_equal(chunk.seeds, seeds)

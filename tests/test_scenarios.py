@@ -110,12 +110,19 @@ def reference_placement(rng, offsets, radii, start, bounds, keep_out, keep_out_r
 
 @pytest.mark.parametrize(
     ("bodies", "sizes", "radius", "spread"),
-    [(90, 1, (0.25, 0.5), 0.0), (40, 4, (0.1, 0.3), 0.8), (60, 1, (1e-3, 2e-3), 0.0)],
+    [
+        (90, 1, (0.25, 0.5), 0.0),
+        (40, 4, (0.1, 0.3), 0.8),
+        (60, 1, (1e-3, 2e-3), 0.0),
+        (105, 1, (0.35, 0.5), 0.0),  # so dense that bodies need positions drawn again
+    ],
 )
 def test_placement_matches_plain_sequential_rejection(bodies, sizes, radius, spread):
-    # the grid of placed discs must change no decision: same centres as checking every
-    # pair, for rigid discs, for bodies of several discs reaching beyond the bounds, and
-    # for discs far smaller than the region
+    # the grid of placed discs and the candidates computed only where tried must change
+    # nothing: the same centres as checking every pair against every drawn candidate,
+    # for rigid discs, for bodies of several discs reaching beyond the bounds, for discs
+    # far smaller than the region and for draws repeated; and the generator must end
+    # where drawing every candidate leaves it, its buffered 32-bit half kept
     rng = np.random.default_rng(3)
     count = rng.integers(1, sizes + 1, bodies)
     start = np.concatenate([[0], np.cumsum(count)])
@@ -123,8 +130,10 @@ def test_placement_matches_plain_sequential_rejection(bodies, sizes, radius, spr
     radii = rng.uniform(*radius, start[-1])
     keep_out = np.array([[0.0, 0.0], [12.0, 0.0]])
     bounds = (0.0, 12.0, -5.0, 5.0)
-    got = place_bodies(np.random.default_rng(9), offsets, radii, start, bounds, keep_out, 1.0)
-    want = reference_placement(
-        np.random.default_rng(9), offsets, radii, start, bounds, keep_out, 1.0
-    )
+    ours, plain = np.random.default_rng(9), np.random.default_rng(9)
+    if sizes > 1:
+        ours.integers(0, 5), plain.integers(0, 5)  # a buffered 32-bit half
+    got = place_bodies(ours, offsets, radii, start, bounds, keep_out, 1.0)
+    want = reference_placement(plain, offsets, radii, start, bounds, keep_out, 1.0)
     np.testing.assert_array_equal(got, want)
+    assert ours.bit_generator.state == plain.bit_generator.state

@@ -43,9 +43,10 @@ def initial_offsets(discs: np.ndarray) -> np.ndarray:
     """Offsets of discs from their anchor at ``t = 0`` (offset plus jitter), shape (n, 2)."""
     amp = discs[:, D_AMP]
     phase = discs[:, D_PHASE]
-    return np.column_stack(
-        [discs[:, D_OFF_X] + amp * np.cos(phase), discs[:, D_OFF_Y] + amp * np.sin(phase)]
-    )
+    offsets = np.empty((len(discs), 2))
+    offsets[:, 0] = discs[:, D_OFF_X] + amp * np.cos(phase)
+    offsets[:, 1] = discs[:, D_OFF_Y] + amp * np.sin(phase)
+    return offsets
 
 
 class CrowdScenario(Scenario):
@@ -73,6 +74,7 @@ class CrowdScenario(Scenario):
         )
         self.walls = wall_segments(cfg.walls, cfg.length, cfg.width, cfg.radius_max)
         self.pose = np.array([0.0, 0.0, 0.0, cfg.length, 0.0])
+        self.keep_out = self.pose[[0, 1, 3, 4]].reshape(2, 2)  # start and target
 
     def bodies(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """The discs of all obstacles, rows as in ``EpisodeSample.discs`` (offsets from their
@@ -86,8 +88,8 @@ class CrowdScenario(Scenario):
         """Draw obstacle shapes, then positions without overlaps, then velocities."""
         cfg = self.cfg
         discs, sizes = self.bodies(rng)
-        start = np.concatenate([[0], np.cumsum(sizes)])
-        keep_out = self.pose[[0, 1, 3, 4]].reshape(2, 2)
+        start = np.zeros(len(sizes) + 1, dtype=np.int64)
+        np.cumsum(sizes, out=start[1:])
         try:
             centres = place_bodies(
                 rng,
@@ -95,7 +97,7 @@ class CrowdScenario(Scenario):
                 discs[:, D_RADIUS],
                 start,
                 self.bounds,
-                keep_out,
+                self.keep_out,
                 cfg.start_clearance,
             )
         except CrowdTooDense as err:
@@ -112,10 +114,11 @@ class CrowdScenario(Scenario):
         n = len(sizes)
         speed = rng.uniform(0.0, cfg.obstacle_speed_max, n)
         heading = rng.uniform(-np.pi, np.pi, n)
-        anchors = np.column_stack(
-            [centres, speed * np.cos(heading), speed * np.sin(heading)]
-        ).reshape(n, 4)
-        group = np.repeat(np.arange(n), sizes).astype(np.int64)
+        anchors = np.empty((n, 4))
+        anchors[:, :2] = centres
+        anchors[:, 2] = speed * np.cos(heading)
+        anchors[:, 3] = speed * np.sin(heading)
+        group = np.repeat(np.arange(n, dtype=np.int64), sizes)
         sample = EpisodeSample(
             pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
         )

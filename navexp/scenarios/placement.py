@@ -2,8 +2,11 @@
 
 Body ``b`` goes to the first of its random candidate positions that keeps all its
 discs clear of the bodies placed before it and of the start and target; the
-candidates come from the episode's NumPy generator, the checking from a numba
-kernel (:func:`navexp.kernels.placement.place_sequential`).
+candidates are the episode's NumPy generator's draws, the checking a numba
+kernel's (``_place_sequential``). Most bodies fit at their first few candidates,
+so the kernel computes only the candidates it tries, from the generator's PCG64
+stream (:mod:`navexp.kernels.pcg64`), and the generator is then moved on as if it
+had drawn them all: the centres and every later draw are as before.
 """
 
 from __future__ import annotations
@@ -13,7 +16,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from navexp.kernels import pcg64
 from navexp.kernels.jit import jit
+from navexp.kernels.pcg64 import skip_draws, skip_words, stream_of
 
 CANDIDATES = 64  # positions drawn at once per body
 MAX_DRAWS = 32  # draws per body before giving up: 2,048 positions
@@ -79,10 +84,12 @@ def place_bodies(
     start = np.ascontiguousarray(start, dtype=np.int64)
     keep_out = np.ascontiguousarray(keep_out, dtype=np.float64).reshape(-1, 2)
     grid = DiscGrid.over(bounds, offsets, radii)
+    stream = stream_of(rng)
+    drawn = 0  # doubles drawn from the stream
+    x_range, y_range = float(x_max) - float(x_min), float(y_max) - float(y_min)
     placed, stuck = 0, 0
     while placed < n:
-        cand_x = rng.uniform(x_min, x_max, (n - placed, CANDIDATES))  # bodies placed, ...
-        cand_y = rng.uniform(y_min, y_max, (n - placed, CANDIDATES))
+        rows = n - placed  # bodies placed, ..., n - 1 get CANDIDATES positions, x then y
         reached = placed
         while True:  # as one call over all bodies, in blocks (huge crowds take minutes)
             stop = min(reached + BLOCK, n)
@@ -90,8 +97,11 @@ def place_bodies(
                 reached,
                 stop,
                 placed,
-                cand_x,
-                cand_y,
+                stream,
+                float(x_min),
+                x_range,
+                float(y_min),
+                y_range,
                 offsets,
                 radii,
                 start,
@@ -104,10 +114,15 @@ def place_bodies(
                 reached = got
                 break
             reached = got
+        drawn += 2 * rows * CANDIDATES  # as if all had been drawn
         stuck = stuck + 1 if reached == placed else 0
         if stuck >= MAX_DRAWS:
+            skip_draws(rng, drawn)
             raise CrowdTooDense(placed, n)
+        if reached < n:
+            skip_words(stream, 2 * rows * CANDIDATES)
         placed = reached
+    skip_draws(rng, drawn)
     return centres
 
 
@@ -130,50 +145,72 @@ class DiscGrid(NamedTuple):
     def over(cls, bounds, offsets: np.ndarray, radii: np.ndarray) -> DiscGrid:
         """An empty grid for the discs ``offsets, radii`` of bodies centred in ``bounds``."""
         x_min, x_max, y_min, y_max = bounds
-        reach = float(np.abs(offsets).max(initial=0.0)) + float(radii.max(initial=0.0))
-        lo = np.array([x_min - reach, y_min - reach])
-        extent = np.array([x_max - x_min, y_max - y_min]) + 2.0 * reach
-        largest = float(radii.max(initial=0.0))
-        cell = max(2.0 * largest, float(extent.max()) / MAX_CELLS, 1e-9)
-        shape = np.clip(np.ceil(extent / cell), 1, MAX_CELLS).astype(np.int64)
-        d = len(radii)
         return cls(
-            lo,
-            cell,
-            shape,
-            np.full(int(shape[0] * shape[1]), -1, dtype=np.int64),
-            np.full(d, -1, dtype=np.int64),
-            np.zeros(d),
-            np.zeros(d),
-            largest,
+            *_empty_grid(float(x_min), float(x_max), float(y_min), float(y_max), offsets, radii)
         )
 
 
 @jit
-def _cell(grid_origin, grid_cell, grid_shape, axis, value):
-    """The cell index of ``value`` (m) along ``axis``, clamped to the grid."""
-    i = int(math.floor((value - grid_origin[axis]) / grid_cell))
-    return min(max(i, 0), grid_shape[axis] - 1)
+def _empty_grid(x_min, x_max, y_min, y_max, offsets, radii):
+    """The fields of an empty :class:`DiscGrid` (see :meth:`DiscGrid.over`)."""
+    largest = 0.0
+    for k in range(radii.shape[0]):
+        largest = max(largest, radii[k])
+    reach = largest
+    for k in range(offsets.shape[0]):
+        reach = max(reach, largest + max(abs(offsets[k, 0]), abs(offsets[k, 1])))
+    width = x_max - x_min + 2.0 * reach
+    height = y_max - y_min + 2.0 * reach
+    cell = max(2.0 * largest, max(width, height) / MAX_CELLS, 1e-9)
+    nx = min(max(math.ceil(width / cell), 1), MAX_CELLS)
+    ny = min(max(math.ceil(height / cell), 1), MAX_CELLS)
+    d = radii.shape[0]
+    origin = np.array([x_min - reach, y_min - reach])
+    shape = np.array([nx, ny], dtype=np.int64)
+    return (
+        origin,
+        cell,
+        shape,
+        np.full(nx * ny, -1),
+        np.full(d, -1),
+        np.zeros(d),
+        np.zeros(d),
+        largest,
+    )
+
+
+@jit
+def _cell(value, low, cell, count):
+    """The index of the cell of ``value`` (m) on an axis of ``count`` cells of side
+    ``cell`` from ``low``, clamped to the grid."""
+    return min(max(int(math.floor((value - low) / cell)), 0), count - 1)
+
+
+@jit
+def _surely_apart(dx, dy, reach):
+    """Whether points ``(dx, dy)`` apart are surely at least ``reach`` apart, from the
+    squares (no ``hypot``); False when only ``hypot`` can tell."""
+    return reach > CLEAR_MIN and dx * dx + dy * dy > reach * reach * CLEAR_FACTOR
 
 
 @jit
 def _overlaps_placed(mx, my, r, radii, origin, cell, shape, head, nxt, px, py, largest):
     """Whether the disc ``(mx, my, r)`` overlaps a placed disc (``hypot < r + r_k``)."""
     span = r + largest
-    i_lo = _cell(origin, cell, shape, 0, mx - span)
-    i_hi = _cell(origin, cell, shape, 0, mx + span)
-    j_lo = _cell(origin, cell, shape, 1, my - span)
-    j_hi = _cell(origin, cell, shape, 1, my + span)
+    x_low, y_low, nx, ny = origin[0], origin[1], shape[0], shape[1]
+    i_lo = _cell(mx - span, x_low, cell, nx)
+    i_hi = _cell(mx + span, x_low, cell, nx)
+    j_lo = _cell(my - span, y_low, cell, ny)
+    j_hi = _cell(my + span, y_low, cell, ny)
     for i in range(i_lo, i_hi + 1):
         for j in range(j_lo, j_hi + 1):
-            k = head[i * shape[1] + j]
+            k = head[i * ny + j]
             while k >= 0:
                 dx = mx - px[k]
                 dy = my - py[k]
                 reach = r + radii[k]
-                if not (reach > CLEAR_MIN and dx * dx + dy * dy > reach * reach * CLEAR_FACTOR):
-                    if math.hypot(dx, dy) < reach:
-                        return True
+                if not _surely_apart(dx, dy, reach) and math.hypot(dx, dy) < reach:
+                    return True
                 k = nxt[k]
     return False
 
@@ -183,8 +220,11 @@ def _place_sequential(
     first,
     last,
     drawn,
-    cand_x,
-    cand_y,
+    stream,
+    x_min,
+    x_range,
+    y_min,
+    y_range,
     offsets,
     radii,
     start,
@@ -209,9 +249,14 @@ def _place_sequential(
     last : int
         One past the last body to place in this call.
     drawn : int
-        The first body with candidates in ``cand_x, cand_y``.
-    cand_x, cand_y : ndarray, shape (n - drawn, C)
-        Candidate centres of bodies ``drawn, ...``, tried in order.
+        The first body of this draw: the stream from PCG64 ``stream`` holds
+        ``CANDIDATES`` x positions of each body ``drawn, ..., n - 1``, then their y
+        positions (as ``Generator.uniform(x_min, x_max, (n - drawn, CANDIDATES))``
+        and the same for y would draw them); only those tried are computed.
+    stream : ndarray of uint64, shape (4,)
+        The PCG64 state before the draw, and its increment (``pcg64.stream_of``).
+    x_min, x_range, y_min, y_range : float
+        Candidates are ``x_min + x_range * u``, ``y_min + y_range * u``, m.
     offsets : ndarray, shape (D, 2)
         Member discs' offsets from their body's centre (members of body ``b`` are
         rows ``start[b]:start[b + 1]``).
@@ -230,19 +275,31 @@ def _place_sequential(
     int
         The first body that found no clear candidate (``last`` when all are placed).
     """
+    s_hi, s_lo, inc_hi, inc_lo = stream[0], stream[1], stream[2], stream[3]
+    rows = centres.shape[0] - drawn
+    per_body = pcg64.stride(inc_hi, inc_lo, np.uint64(CANDIDATES))
+    x_to_y = pcg64.stride(inc_hi, inc_lo, np.uint64(rows * CANDIDATES))
+    bx_hi, bx_lo = pcg64.skip(s_hi, s_lo, inc_hi, inc_lo, np.uint64((first - drawn) * CANDIDATES))
     for b in range(first, last):
         placed = False
-        for c in range(cand_x.shape[1]):
-            cx = cand_x[b - drawn, c]
-            cy = cand_y[b - drawn, c]
+        x_hi, x_lo = bx_hi, bx_lo
+        y_hi, y_lo = pcg64.moved(bx_hi, bx_lo, *x_to_y)
+        bx_hi, bx_lo = pcg64.moved(bx_hi, bx_lo, *per_body)
+        for _ in range(CANDIDATES):
+            x_hi, x_lo = pcg64.step(x_hi, x_lo, inc_hi, inc_lo)
+            y_hi, y_lo = pcg64.step(y_hi, y_lo, inc_hi, inc_lo)
+            cx = x_min + x_range * pcg64.double(x_hi, x_lo)
+            cy = y_min + y_range * pcg64.double(y_hi, y_lo)
             ok = True
             for m in range(start[b], start[b + 1]):
                 mx = cx + offsets[m, 0]
                 my = cy + offsets[m, 1]
                 for p in range(keep_out.shape[0]):
+                    dx = mx - keep_out[p, 0]
+                    dy = my - keep_out[p, 1]
                     if (
-                        math.hypot(mx - keep_out[p, 0], my - keep_out[p, 1]) - radii[m]
-                        < keep_out_radius
+                        not _surely_apart(dx, dy, keep_out_radius + radii[m])
+                        and math.hypot(dx, dy) - radii[m] < keep_out_radius
                     ):
                         ok = False
                         break
@@ -259,8 +316,8 @@ def _place_sequential(
                 for m in range(start[b], start[b + 1]):  # into the grid
                     px[m] = cx + offsets[m, 0]
                     py[m] = cy + offsets[m, 1]
-                    i = _cell(origin, cell, shape, 0, px[m])
-                    j = _cell(origin, cell, shape, 1, py[m])
+                    i = _cell(px[m], origin[0], cell, shape[0])
+                    j = _cell(py[m], origin[1], cell, shape[1])
                     nxt[m] = head[i * shape[1] + j]
                     head[i * shape[1] + j] = m
                 placed = True

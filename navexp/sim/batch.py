@@ -25,6 +25,8 @@ from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES, ROBOT_VE
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.jit import check_kernel_cache
+from navexp.kernels.pcg64 import set_stream
+from navexp.kernels.seed_sequence import run_entropy, spawned_streams
 from navexp.kernels.sensing import beam_offsets
 from navexp.metrics import BY_NAME, KERNEL_METRICS
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
@@ -149,6 +151,15 @@ def kernel_seed(seq: np.random.SeedSequence) -> int:
     return int(seq.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
+def episode_streams(cfg: Config, episodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """What :func:`episode_seeds` and :func:`kernel_seed` give, computed in one kernel call:
+    each episode's PCG64 stream (``default_rng(seq)``, as ``pcg64.stream_of`` words,
+    shape (E, 4)) and its kernel seed (E,)."""
+    entropy = run_entropy([cfg.sim.seed, scenario_key(cfg)])
+    streams, first = spawned_streams(entropy, np.asarray(episodes, dtype=np.int64))
+    return streams, (first >> np.uint64(1)).astype(np.int64)
+
+
 class Chunk(NamedTuple):
     """The kernel inputs of a chunk of episodes."""
 
@@ -192,9 +203,12 @@ def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.C
 
 def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
     """Seeds and padded kernel inputs of the episodes ``idx``."""
-    seqs = episode_seeds(cfg, idx)
-    samples = [scenario.sample(np.random.default_rng(s)) for s in seqs]
-    seeds = np.array([kernel_seed(s) for s in seqs], dtype=np.int64)
+    streams, seeds = episode_streams(cfg, idx)
+    rng = np.random.Generator(np.random.PCG64(0))  # put at each episode's stream in turn
+    samples = []
+    for words in streams:
+        set_stream(rng, words)
+        samples.append(scenario.sample(rng))
     poses = np.stack([s.pose for s in samples])
     redraws = np.array([s.redraws for s in samples], dtype=np.int64)
     return Chunk(seeds, poses, _stack(samples, cfg, scenario), redraws)
