@@ -12,6 +12,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -23,7 +24,7 @@ from navexp.config.scenarios import ScenarioConfig
 from navexp.config.vo import VOControllerConfig
 from navexp.errors import StudyError
 from navexp.kernels import geometry
-from navexp.kernels.jit import kernel_cache_dir, kernel_digest
+from navexp.kernels.jit import jit, kernel_cache_dir, kernel_digest
 from navexp.sim.scenario import build_scenario
 from navexp.study.store import part_path, read_study
 from navexp.study.sweep_point import run_point
@@ -79,6 +80,20 @@ def test_any_cache_root_holds_one_folder_per_kernel_digest(tmp_path, monkeypatch
     monkeypatch.setenv(variable, str(tmp_path))
     func = geometry.wrap_angle.py_func
     assert kernel_cache_dir(func) == tmp_path / f"numba-{kernel_digest(func)}"
+
+
+def _wrap_outside_the_package(angle):
+    return geometry.wrap_angle(angle)
+
+
+def test_a_kernel_outside_the_package_is_compiled_without_a_cache():
+    # a test's helper kernel: its folder's digest cannot follow its imports, so, cached,
+    # it would go on running a navexp kernel's old code after that kernel is edited
+    helper = jit(_wrap_outside_the_package)
+    assert helper(7.0) == geometry.wrap_angle(7.0)
+    assert helper.stats.cache_path is None
+    inside = geometry.wrap_angle.stats.cache_path
+    assert Path(inside).is_relative_to(kernel_cache_dir(geometry.wrap_angle.py_func))
 
 
 # 3. the envelope is one controller's

@@ -11,6 +11,10 @@ folders lie under ``$NAVEXP_CACHE_DIR`` (default ``~/.cache/navexp``); a
 ``NUMBA_CACHE_DIR`` set by the user is the root instead. Old folders are not
 removed (each is a few MB at most).
 
+A function outside the package (a test's helper kernel) is compiled without a
+cache: its imports are not followed, so its folder could not tell when a navexp
+kernel it calls changes, and numba would load the old code.
+
 A cache root that cannot be written is never silently replaced: numba would
 fall back to ``__pycache__`` beside the source, whose entries outlive an edit of
 another file. The kernels are then compiled without a cache, and
@@ -23,7 +27,7 @@ from pathlib import Path
 
 import numba
 
-from navexp.code_digest import code_digest
+from navexp.code_digest import code_digest, module_file
 from navexp.errors import ConfigError
 
 
@@ -94,9 +98,10 @@ def check_kernel_cache() -> None:
 
 
 def _compile(func, **options):
-    if CACHE:
+    cache = CACHE and module_file(func.__module__) is not None  # see the module docstring
+    if cache:
         numba.config.CACHE_DIR = str(kernel_cache_dir(func))  # read as it is decorated
-    return numba.njit(cache=CACHE, nogil=True, **options)(func)
+    return numba.njit(cache=cache, nogil=True, **options)(func)
 
 
 def jit(func):
