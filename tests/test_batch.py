@@ -238,8 +238,9 @@ def test_corridor_walls_are_seen():
 
 
 def test_the_clock_splits_a_batch_into_its_stages():
-    # the end-to-end benchmark's split: every stage is counted over every chunk, the
-    # parts add up to no more than the whole, and timing changes no row
+    # the end-to-end benchmark's split: every stage is counted over every chunk, each
+    # stage takes no more than the whole (sampling overlaps the kernel's calls, which
+    # with the result frame take no more than the whole), and timing changes no row
     cfg = make_config(episodes=48, chunk_size=16)
     clock = {}
     began = time.perf_counter()
@@ -247,7 +248,8 @@ def test_the_clock_splits_a_batch_into_its_stages():
     wall = time.perf_counter() - began
     assert set(clock) == {"sample_s", "kernel_s", "rows_s"}
     assert all(seconds > 0 for seconds in clock.values())
-    assert sum(clock.values()) <= wall
+    assert clock["kernel_s"] + clock["rows_s"] <= wall
+    assert clock["sample_s"] <= wall
     pd.testing.assert_frame_equal(timed, run_batch(cfg))
     again = dict(clock)
     run_batch_with_traces(cfg, clock=clock)  # a second batch adds to the same clock

@@ -9,6 +9,7 @@ returns one row per episode.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import time
@@ -214,13 +215,17 @@ def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
     return Chunk(seeds, poses, _stack(samples, cfg, scenario), redraws)
 
 
-def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trace_obstacles):
+def run_chunk(
+    bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trace_obstacles, meanwhile=None
+):
     """Call the episode kernel on one chunk; outputs go into the given arrays.
 
     Ctrl-C stops it within a period (:func:`navexp.sim.interrupt.call_abortable`).
+    ``meanwhile()``, if given, runs in this thread while the kernel runs; its result is
+    returned.
     """
     abort = abort_flag()
-    call_abortable(
+    return call_abortable(
         bk.kernel,
         bk.setup,
         bk.params,
@@ -234,6 +239,7 @@ def run_chunk(bk: BatchKernel, chunk: Chunk, outcome, metrics, trace_robot, trac
         trace_obstacles,
         abort,
         abort=abort,
+        meanwhile=meanwhile,
     )
 
 
@@ -252,7 +258,10 @@ def run_batch_with_traces(
         The first episode to run: a row never depends on which others ran with it.
     clock : dict, optional
         Seconds spent are added to its ``sample_s`` (scenario sampling), ``kernel_s``
-        (the episode kernel) and ``rows_s`` (the result frame) (the benchmark's).
+        (the episode kernel's calls) and ``rows_s`` (the result frame) (the
+        benchmark's). Each chunk but the first is sampled while the kernel runs on the
+        one before, so ``sample_s`` overlaps ``kernel_s`` by all but the first
+        chunk's sampling.
 
     Returns
     -------
@@ -277,22 +286,35 @@ def run_batch_with_traces(
     robot_trace = obstacle_trace = pd.DataFrame()
     clock = {} if clock is None else clock
     clock.update({k: clock.get(k, 0.0) for k in ("sample_s", "kernel_s", "rows_s")})
-    for start in range(0, len(episodes), cfg.sim.chunk_size):
-        stop = min(start + cfg.sim.chunk_size, len(episodes))
+    chunks = [
+        (a, min(a + cfg.sim.chunk_size, len(episodes)))
+        for a in range(0, len(episodes), cfg.sim.chunk_size)
+    ]
+
+    def sample(start: int, stop: int) -> Chunk:
         began = time.perf_counter()
-        chunk = sample_chunk(cfg, scenario, episodes[start:stop])
-        clock["sample_s"] += (sampled := time.perf_counter()) - began
+        sampled = sample_chunk(cfg, scenario, episodes[start:stop])
+        clock["sample_s"] += time.perf_counter() - began
+        return sampled
+
+    chunk = sample(*chunks[0]) if chunks else None
+    for i, (start, stop) in enumerate(chunks):
         seeds[start:stop] = chunk.seeds
         redraws[start:stop] = chunk.redraws
         traced = n_traced if start == 0 else 0
         trace_r = np.full((traced, steps + 1, R.N_TRACE), np.nan)
         trace_o = np.full((traced, steps + 1, chunk.crowd.discs.shape[1], 4), np.nan)
-        run_chunk(bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o)
-        clock["kernel_s"] += time.perf_counter() - sampled
+        following = functools.partial(sample, *chunks[i + 1]) if i + 1 < len(chunks) else None
+        began = time.perf_counter()  # the next chunk is sampled while the kernel runs
+        sampled = run_chunk(
+            bk, chunk, outcomes[start:stop], metrics[start:stop], trace_r, trace_o, following
+        )
+        clock["kernel_s"] += time.perf_counter() - began
         if traced:
             robot_trace, obstacle_trace = trace_frames(trace_r, trace_o, chunk, cfg.sim.dt)
         if progress is not None:
             progress(stop - start)
+        chunk = sampled
     began = time.perf_counter()
     rows = episode_frame(cfg, outcomes, metrics, seeds, episodes, redraws)
     clock["rows_s"] += time.perf_counter() - began

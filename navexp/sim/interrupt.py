@@ -4,9 +4,11 @@ SIGTERM / SIGHUP handled as Ctrl-C.
 A numba kernel holds the interpreter until it returns, so Python's SIGINT handler
 would wait for the whole chunk (minutes, for a slow controller). :func:`call_abortable`
 runs the kernel in a helper thread (the kernels release the GIL) while the calling
-thread waits; on ``KeyboardInterrupt`` it sets the kernel's ``abort`` flag, which every
-episode reads once per period, waits for the kernel to return and re-raises. Nothing
-the kernel wrote is kept: the caller's outputs are simply never used.
+thread waits, or meanwhile does other work (a batch samples its next chunk); on
+``KeyboardInterrupt``, or an error of that other work, it sets the kernel's ``abort``
+flag, which every episode reads once per period, waits for the kernel to return and
+re-raises. Nothing the kernel wrote is kept: the caller's outputs are simply never
+used.
 """
 
 from __future__ import annotations
@@ -27,12 +29,19 @@ def abort_flag() -> np.ndarray:
     return np.zeros(1, dtype=np.int64)
 
 
-def call_abortable(kernel: Callable[..., Any], *args: Any, abort: np.ndarray) -> None:
+def call_abortable(
+    kernel: Callable[..., Any],
+    *args: Any,
+    abort: np.ndarray,
+    meanwhile: Callable[[], Any] | None = None,
+) -> Any:
     """``kernel(*args)`` (``abort`` among them), stoppable by ``KeyboardInterrupt``.
 
     The kernel runs in a helper thread with the caller's numba thread count and
     ``parallel_chunksize(1)`` (episodes handed to threads one at a time, as their
-    lengths differ widely); an exception it raises is raised here.
+    lengths differ widely); an exception it raises is raised here. The calling thread
+    runs ``meanwhile()``, if given, while the kernel runs, and returns its result once
+    both are done; an exception of ``meanwhile`` stops the kernel and is raised.
     """
     threads = numba.get_num_threads()  # thread-local in numba: pass it on
     failure: list[BaseException] = []
@@ -48,14 +57,16 @@ def call_abortable(kernel: Callable[..., Any], *args: Any, abort: np.ndarray) ->
     worker = threading.Thread(target=run, name="navexp-kernel", daemon=True)
     worker.start()
     try:
+        result = meanwhile() if meanwhile is not None else None
         while worker.is_alive():
             worker.join(POLL)
-    except KeyboardInterrupt:
+    except BaseException:
         abort[0] = 1
         worker.join()
         raise
     if failure:
         raise failure[0]
+    return result
 
 
 def _interrupt(signum: int, frame: Any) -> None:

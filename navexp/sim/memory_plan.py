@@ -21,8 +21,9 @@ ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy
 def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]]:
     """What a run allocates, as ``(bytes, key, what)``: the key whose value sets the size.
 
-    Every array a run allocates is here: rows; one chunk of inputs (``min(chunk_size,
-    episodes)`` episodes, sampled and stacked) and the placement's candidates; traces;
+    Every array a run allocates is here: rows; the inputs of two chunks
+    (``min(chunk_size, episodes)`` episodes each: the one running, and the next one,
+    sampled and stacked meanwhile) and the placement's candidates; traces;
     and, once per running thread, the controller's workspace, the crowd model's
     buffers and the crowd's contact bookkeeping. The
     sizes are rough but err high.
@@ -49,7 +50,7 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
             8.0
             * discs
             * (
-                2 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2)
+                3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2)
                 + threads * 16
                 + 2 * PLACEMENT_CANDIDATES
             )
@@ -58,7 +59,7 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
             f"crowds of up to {discs} discs",
         ),
         (
-            8.0 * wall_points * (2 * chunk + 10 * threads),
+            8.0 * wall_points * (3 * chunk + 10 * threads),
             f"controller.wall_disc_radius={spacing!r}",
             f"{wall_points:.3g} discs along the walls",
         ),
