@@ -31,7 +31,8 @@ try:  # test dependencies: the references are optional here
     import pyrvo
 except ImportError:  # pragma: no cover
     pyrvo = None
-try:
+try:  # it sets the root logger to DEBUG and then imports pyplot: pyplot comes first
+    import matplotlib.pyplot  # noqa: F401
     import pysocialforce
 except ImportError:  # pragma: no cover
     pysocialforce = None
