@@ -12,7 +12,6 @@ from navexp.kernels import records as R
 from navexp.registry import CROWD_MODELS
 from navexp.run_config import Config, max_steps
 from navexp.scenarios import Scenario
-from navexp.scenarios.placement import CANDIDATES as PLACEMENT_CANDIDATES
 from navexp.scenarios.walls import wall_disc_count, wall_disc_spacing
 
 ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy, pandas, Arrow)
@@ -23,7 +22,7 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
 
     Every array a run allocates is here: rows; the inputs of two chunks
     (``min(chunk_size, episodes)`` episodes each: the one running, and the next one,
-    sampled and stacked meanwhile) and the placement's candidates; traces;
+    sampled and stacked meanwhile); traces;
     and, once per running thread, the controller's workspace, the crowd model's
     buffers and the crowd's contact bookkeeping. The
     sizes are rough but err high.
@@ -47,13 +46,7 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
             f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})",
         ),
         (
-            8.0
-            * discs
-            * (
-                3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2)
-                + threads * 16
-                + 2 * PLACEMENT_CANDIDATES
-            )
+            8.0 * discs * (3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 16)
             + (4.0 * threads * discs**2 if tracked else 0.0),
             sizes or f"scenario={sc.name}",
             f"crowds of up to {discs} discs",
