@@ -85,7 +85,7 @@ def place_bodies(
     keep_out = np.ascontiguousarray(keep_out, dtype=np.float64).reshape(-1, 2)
     grid = DiscGrid.over(bounds, offsets, radii)
     stream = stream_of(rng)
-    drawn = 0  # doubles drawn from the stream
+    doubles = 0  # numbers drawn from the stream, as the generator would have
     x_range, y_range = float(x_max) - float(x_min), float(y_max) - float(y_min)
     placed, stuck = 0, 0
     while placed < n:
@@ -114,15 +114,15 @@ def place_bodies(
                 reached = got
                 break
             reached = got
-        drawn += 2 * rows * CANDIDATES  # as if all had been drawn
+        doubles += 2 * rows * CANDIDATES  # as if all had been drawn
         stuck = stuck + 1 if reached == placed else 0
         if stuck >= MAX_DRAWS:
-            skip_draws(rng, drawn)
+            skip_draws(rng, doubles)
             raise CrowdTooDense(placed, n)
         if reached < n:
             skip_words(stream, 2 * rows * CANDIDATES)
         placed = reached
-    skip_draws(rng, drawn)
+    skip_draws(rng, doubles)
     return centres
 
 
