@@ -16,7 +16,7 @@ from navexp.kernels import records as R
 from navexp.kernels.pcg64 import stream_of
 from navexp.metrics import METRICS as DECLARED
 from navexp.registry import CONTROLLERS
-from navexp.sim.batch import episode_seeds, episode_streams, kernel_seed, sample_chunk
+from navexp.sim.chunk import episode_seeds, episode_streams, kernel_seed, sample_chunk
 from navexp.sim.scenario import scenario_of
 from tests.helpers.configs import DUBINS_CONTROLLERS, make_config
 from tests.helpers.kernel_records import run_kernel

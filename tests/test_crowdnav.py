@@ -10,7 +10,8 @@ from navexp import registry
 from navexp.errors import ConfigError
 from navexp.kernels.crowds import orca as crowd_orca
 from navexp.scenarios import crossing
-from navexp.sim.batch import episode_seeds, run_batch, sample_chunk
+from navexp.sim.batch import run_batch
+from navexp.sim.chunk import episode_seeds, sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import build_scenario, scenario_of
 from tests.helpers.crowds import (

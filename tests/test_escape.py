@@ -16,7 +16,7 @@ from navexp.kernels import escape_geometry as G
 from navexp.kernels import records as R
 from navexp.run_config import config_from_dict, validate
 from navexp.scenarios import EpisodeSample
-from navexp.sim.batch import Chunk, _stack, episode_seeds
+from navexp.sim.chunk import Chunk, episode_seeds, stack_samples
 from navexp.sim.scenario import build_scenario
 
 ROBOT_R, DISC_R = 0.25, 0.5  # m: robot.radius default, the disc of the hand-built scenes
@@ -48,7 +48,9 @@ def disc_ahead_search(cfg, distance, x0=2.0, **settings):
         disc_group=np.zeros(1, dtype=np.int64),
     )
     scenario = build_scenario(cfg.scenario, cfg.sim.max_time, cfg.robot.radius)
-    chunk = Chunk(np.array([1]), sample.pose[None], _stack([sample], cfg, scenario), np.zeros(1))
+    chunk = Chunk(
+        np.array([1]), sample.pose[None], stack_samples([sample], cfg, scenario), np.zeros(1)
+    )
     step = cfg.robot.speed * cfg.sim.dt
     steps = int(math.floor((distance - DISC_R - ROBOT_R) / step + 1e-9)) + 1
     trace = np.zeros((1, 1001, R.N_TRACE))

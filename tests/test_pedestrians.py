@@ -13,7 +13,7 @@ from navexp.kernels import records as R
 from navexp.kernels.crowds.replay import replay_tracks
 from navexp.registry import CONTROLLERS
 from navexp.scenarios.pedestrians import FRAME_DT, PedestrianDataError, dataset_path, load_recording
-from navexp.sim.batch import episode_seeds
+from navexp.sim.chunk import episode_seeds
 from navexp.sim.scenario import build_scenario, scenario_of
 from tests.helpers.configs import make_config
 

@@ -1,5 +1,6 @@
 """Scenario samplers: no overlaps, clear start and target, reproducible from the seed."""
 
+import dataclasses
 import inspect
 
 import numpy as np
@@ -11,7 +12,9 @@ from navexp.config.scenarios import ScenarioConfig
 from navexp.registry import SCENARIOS
 from navexp.scenarios.placement import CrowdTooDense, place_bodies
 from navexp.scenarios.walls import wall_disc_count, wall_discs, wall_segments
+from navexp.sim.chunk import episode_streams, sample_chunk, sample_each
 from navexp.sim.scenario import build_scenario, scenario_of
+from tests.helpers.configs import make_config
 
 
 @pytest.mark.parametrize("name,density", [("crowd", 0.1), ("crowd", 0.5), ("groups", 0.1)])
@@ -137,3 +140,48 @@ def test_placement_matches_plain_sequential_rejection(bodies, sizes, radius, spr
     want = reference_placement(plain, offsets, radii, start, bounds, keep_out, 1.0)
     np.testing.assert_array_equal(got, want)
     assert ours.bit_generator.state == plain.bit_generator.state
+
+
+@pytest.mark.parametrize(
+    "scene",
+    [
+        dict(density=0.05),  # 16 obstacles
+        dict(density=0.05, crowd_model="orca", walls="corridor"),
+        dict(density=0.2, crowd_model="social_force"),
+        dict(density=0.0),  # no obstacles
+        dict(density=0.8, length=6.0, width=5.0),  # bodies drawn again: several draws each
+        dict(density=0.1, radius_min=1, radius_max=1, obstacle_speed_max=2),  # whole numbers
+    ],
+)
+@pytest.mark.parametrize("controller", ["integrated", "vo"])  # two wall-disc spacings
+def test_a_chunk_drawn_at_once_equals_its_episodes_drawn_one_by_one(scene, controller):
+    cfg = make_config(controller, episodes=40)
+    cfg = dataclasses.replace(cfg, scenario=dataclasses.replace(cfg.scenario, **scene))
+    scenario = scenario_of(cfg)
+    episodes = np.arange(5, 45)
+    streams, seeds = episode_streams(cfg, episodes)
+    assert scenario.sample_many(streams, 0.25) is not None  # the kernel draws this scene
+    at_once, one_by_one = (
+        sample_chunk(cfg, scenario, episodes),
+        sample_each(cfg, scenario, streams, seeds),
+    )
+    for name in ("seeds", "poses", "redraws"):
+        np.testing.assert_array_equal(getattr(at_once, name), getattr(one_by_one, name))
+    for name, block in at_once.crowd._asdict().items():
+        expected = getattr(one_by_one.crowd, name)
+        assert block.dtype == expected.dtype, name
+        np.testing.assert_array_equal(block, expected, err_msg=name)
+
+
+@pytest.mark.parametrize(
+    "scene,why",
+    [
+        (dict(name="groups"), "groups are drawn one by one"),
+        (dict(density=1.0, length=6.0, width=5.0), "a body finds no place"),
+    ],
+)
+def test_a_chunk_the_kernel_cannot_draw_is_drawn_one_by_one(scene, why):
+    cfg = make_config(episodes=4)
+    cfg = dataclasses.replace(cfg, scenario=dataclasses.replace(cfg.scenario, **scene))
+    streams, _ = episode_streams(cfg, np.arange(4))
+    assert scenario_of(cfg).sample_many(streams, 0.25) is None, why

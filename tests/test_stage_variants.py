@@ -8,7 +8,8 @@ from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import max_steps
-from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
+from navexp.sim.batch import batch_kernel, run_chunk
+from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
 from tests.helpers.crowds import crossing_cfg
 

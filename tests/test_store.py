@@ -19,7 +19,7 @@ from navexp.config.scenarios import PedestrianScenarioConfig
 from navexp.errors import StudyError
 from navexp.run_config import Config
 from navexp.scenarios.pedestrians import dataset_path
-from navexp.sim.batch import episode_seeds
+from navexp.sim.chunk import episode_seeds
 from navexp.study.store import part_key, part_path, part_state, read_study, trace_paths
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config

@@ -20,7 +20,8 @@ import pyarrow.compute as pc
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.run_config import Config, flatten, max_steps
-from navexp.sim.batch import batch_kernel, episode_frame, run_chunk, sample_chunk
+from navexp.sim.batch import batch_kernel, episode_frame, run_chunk
+from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
 from navexp.sim.traces import trace_frames
 from navexp.study.store import METRIC_COLUMNS, part_config, part_key, read_part, stale_reason
@@ -45,7 +46,7 @@ class Replay:
         The stored row (identical to the re-simulated one).
     robot, obstacles : pandas.DataFrame
         Per-step traces (as ``run_batch_with_traces`` writes them).
-    chunk : navexp.sim.batch.Chunk
+    chunk : navexp.sim.chunk.Chunk
         The kernel inputs of the episode (walls, discs, groups).
     """
 

@@ -21,7 +21,8 @@ from navexp.config.groups import SensorConfig, SimConfig
 from navexp.config.scenarios import ScenarioConfig
 from navexp.kernels import records as R
 from navexp.run_config import Config, max_steps, robot_for
-from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
+from navexp.sim.batch import batch_kernel, run_chunk
+from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
 
 AREA = 20.0 * 16.0  # m^2 of the default crowd region

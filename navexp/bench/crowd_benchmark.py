@@ -23,7 +23,8 @@ from navexp.config.groups import SimConfig
 from navexp.config.scenarios import CrossingScenarioConfig
 from navexp.kernels import records as R
 from navexp.run_config import Config, max_steps, robot_for
-from navexp.sim.batch import batch_kernel, run_chunk, sample_chunk
+from navexp.sim.batch import batch_kernel, run_chunk
+from navexp.sim.chunk import sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
 

@@ -26,7 +26,8 @@ from navexp.kernels.episode import episode_kernel
 from navexp.kernels.stage_twice import STAGES
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import Config, max_steps
-from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk, sample_chunk
+from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk
+from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
 
 

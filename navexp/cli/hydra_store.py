@@ -49,7 +49,7 @@ from navexp.cli.help_page import help_page
 from navexp.cli.schemas import ReplaySchema, RunSchema, _mutable
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
-from navexp.sim.batch import episode_seeds
+from navexp.sim.chunk import episode_seeds
 from navexp.sim.interrupt import terminate_as_interrupt
 from navexp.sim.memory_plan import check_memory
 from navexp.sim.scenario import scenario_of

@@ -148,6 +148,26 @@ class CrowdInputs(NamedTuple):
     agents: np.ndarray
 
 
+def padded_crowd(
+    episodes: int, anchors: int, discs: int, walls: int, wall_discs: int, track_x, track_y
+) -> CrowdInputs:
+    """Zeroed :class:`CrowdInputs` of ``episodes`` episodes, each block padded to the given
+    rows (at least one), with the scenario's tracks."""
+    anchors, discs, walls, wall_discs = (max(k, 1) for k in (anchors, discs, walls, wall_discs))
+    return CrowdInputs(
+        anchors=np.zeros((episodes, anchors, N_ANCHOR)),
+        discs=np.zeros((episodes, discs, N_DISC)),
+        disc_group=np.zeros((episodes, discs), dtype=np.int64),
+        walls=np.zeros((episodes, walls, 4)),
+        wall_discs=np.zeros((episodes, wall_discs, 2)),
+        counts=np.zeros((episodes, N_COUNTS), dtype=np.int64),
+        track_x=track_x,
+        track_y=track_y,
+        t0=np.zeros(episodes),
+        agents=np.zeros((episodes, discs, N_AGENT)),
+    )
+
+
 class Obstacles(NamedTuple):
     """The obstacles of one episode at one instant (structure of arrays, filled in place).
 

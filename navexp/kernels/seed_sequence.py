@@ -119,7 +119,8 @@ def spawned_streams(run_words, episodes):
     """
     n_run = run_words.shape[0]
     entropy = np.zeros(n_run + 2, dtype=np.uint64)
-    entropy[:n_run] = run_words
+    for i in range(n_run):  # a loop: a slice assignment compiles numba's shape-error message
+        entropy[i] = run_words[i]
     streams = np.zeros((episodes.shape[0], 4), dtype=np.uint64)
     first = np.zeros(episodes.shape[0], dtype=np.uint64)
     seed = np.zeros(4, dtype=np.uint64)

@@ -89,3 +89,11 @@ class Scenario:
     def sample(self, rng: np.random.Generator) -> EpisodeSample:
         """Draw one episode's initial state."""
         raise NotImplementedError
+
+    def sample_many(self, streams: np.ndarray, wall_spacing: float) -> tuple | None:
+        """The episodes whose generators start at the PCG64 ``streams`` (E, 4) drawn all at
+        once, exactly as :meth:`sample` draws each: ``(poses, crowd, redraws)``, the
+        poses (E, N_POSE), the :class:`~navexp.kernels.records.CrowdInputs` (walls
+        sampled every ``wall_spacing`` m) and the redraws (E,). None: draw them one by
+        one with :meth:`sample` (the default, and where a scene needs what only it does)."""
+        return None

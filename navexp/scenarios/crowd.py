@@ -30,11 +30,14 @@ from navexp.kernels.records import (
     G_Y,
     GOAL_REDRAW,
     N_AGENT,
+    N_ANCHOR,
     N_DISC,
+    padded_crowd,
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
-from navexp.scenarios.placement import CrowdTooDense, place_bodies
-from navexp.scenarios.walls import wall_segments
+from navexp.scenarios.crowd_draws import draw_crowds
+from navexp.scenarios.placement import BLOCK, CrowdTooDense, place_bodies
+from navexp.scenarios.walls import wall_discs, wall_segments
 
 PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the plane
 
@@ -47,6 +50,32 @@ def initial_offsets(discs: np.ndarray) -> np.ndarray:
     offsets[:, 0] = discs[:, D_OFF_X] + amp * np.cos(phase)
     offsets[:, 1] = discs[:, D_OFF_Y] + amp * np.sin(phase)
     return offsets
+
+
+def moving_anchors(centres: np.ndarray, speed: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """Anchors ``x, y, vx, vy`` (..., N_ANCHOR) at ``centres`` (..., 2), moving at ``speed``
+    along ``heading``."""
+    anchors = np.empty(speed.shape + (N_ANCHOR,))
+    anchors[..., :2] = centres
+    anchors[..., 2] = speed * np.cos(heading)
+    anchors[..., 3] = speed * np.sin(heading)
+    return anchors
+
+
+def walkers(
+    centres: np.ndarray, goals: np.ndarray, speed: np.ndarray, radius: np.ndarray
+) -> np.ndarray:
+    """Reactive agents (..., N_AGENT): each disc walks at its sampled speed to its goal
+    drawn uniformly in the region (the kernel draws the next ones on arrival)."""
+    to_goal = goals - centres
+    dist = np.maximum(np.hypot(to_goal[..., 0], to_goal[..., 1]), 1e-12)
+    agents = np.zeros(speed.shape + (N_AGENT,))
+    agents[..., [G_X, G_Y]] = centres
+    agents[..., [G_VX, G_VY]] = to_goal * (speed / dist)[..., None]
+    agents[..., [G_GOAL_X, G_GOAL_Y]] = goals
+    agents[..., G_RADIUS] = radius
+    agents[..., G_SPEED] = speed
+    return agents
 
 
 class CrowdScenario(Scenario):
@@ -114,35 +143,57 @@ class CrowdScenario(Scenario):
         n = len(sizes)
         speed = rng.uniform(0.0, cfg.obstacle_speed_max, n)
         heading = rng.uniform(-np.pi, np.pi, n)
-        anchors = np.empty((n, 4))
-        anchors[:, :2] = centres
-        anchors[:, 2] = speed * np.cos(heading)
-        anchors[:, 3] = speed * np.sin(heading)
         group = np.repeat(np.arange(n, dtype=np.int64), sizes)
         sample = EpisodeSample(
-            pose=self.pose.copy(), anchors=anchors, discs=discs, disc_group=group, walls=self.walls
+            pose=self.pose.copy(),
+            anchors=moving_anchors(centres, speed, heading),
+            discs=discs,
+            disc_group=group,
+            walls=self.walls,
         )
         if self.motion != "linear":  # drawn after the linear crowd's draws, which stay as they were
-            sample.agents = self.walkers(rng, centres.reshape(n, 2), speed, discs[:, D_RADIUS])
+            x_min, x_max, y_min, y_max = self.bounds
+            goals = np.column_stack([rng.uniform(x_min, x_max, n), rng.uniform(y_min, y_max, n)])
+            sample.agents = walkers(centres, goals, speed, discs[:, D_RADIUS])
         return sample
 
-    def walkers(
-        self, rng: np.random.Generator, centres: np.ndarray, speed: np.ndarray, radius: np.ndarray
-    ) -> np.ndarray:
-        """Reactive agents: each disc walks at its sampled speed to a goal drawn uniformly
-        in the region (the kernel draws the next ones on arrival)."""
-        x_min, x_max, y_min, y_max = self.bounds
-        n = len(centres)
-        goals = np.column_stack([rng.uniform(x_min, x_max, n), rng.uniform(y_min, y_max, n)])
-        to_goal = goals - centres
-        dist = np.maximum(np.hypot(*to_goal.T), 1e-12)
-        agents = np.zeros((n, N_AGENT))
-        agents[:, [G_X, G_Y]] = centres
-        agents[:, [G_VX, G_VY]] = to_goal * (speed / dist)[:, None]
-        agents[:, [G_GOAL_X, G_GOAL_Y]] = goals
-        agents[:, G_RADIUS] = radius
-        agents[:, G_SPEED] = speed
-        return agents
+    def sample_many(self, streams: np.ndarray, wall_spacing: float) -> tuple | None:
+        """All episodes at once (:mod:`navexp.scenarios.crowd_draws`), for crowds of one
+        disc per obstacle and at most ``placement.BLOCK`` of them (see
+        :meth:`Scenario.sample_many`); None where a body found no place, so that
+        :meth:`sample` names what failed."""
+        cfg = self.cfg
+        if self.count > BLOCK:
+            return None
+        low, high = float(cfg.radius_min), float(cfg.radius_max)
+        radii, speed, heading, centres, goals, placed = draw_crowds(
+            streams,
+            self.count,
+            (low, high - low),
+            tuple(float(b) for b in self.bounds),
+            self.keep_out,
+            float(cfg.start_clearance),
+            (0.0, float(cfg.obstacle_speed_max) - 0.0),
+            (-np.pi, np.pi - -np.pi),
+            self.motion != "linear",
+        )
+        if not placed.all():
+            return None
+        episodes, n = radii.shape
+        wall_points = wall_discs(self.walls, wall_spacing)
+        crowd = padded_crowd(
+            episodes, n, n, len(self.walls), len(wall_points), self.track_x, self.track_y
+        )
+        crowd.counts[:] = (n, n, len(self.walls), len(wall_points))
+        crowd.anchors[:, :n] = moving_anchors(centres, speed, heading)
+        crowd.discs[:, :n, D_RADIUS] = radii
+        crowd.disc_group[:, :n] = np.arange(n)
+        crowd.walls[:, : len(self.walls)] = self.walls
+        crowd.wall_discs[:, : len(wall_points)] = wall_points
+        if self.motion != "linear":
+            crowd.agents[:, :n] = walkers(centres, goals, speed, radii)
+        poses = np.tile(self.pose, (episodes, 1))
+        return poses, crowd, np.zeros(episodes, dtype=np.int64)
 
     def _fits_without_clearance(self, discs: np.ndarray, start: np.ndarray) -> bool:
         """Whether the bodies can be placed with no start clearance (to blame the right key)."""
@@ -164,6 +215,10 @@ class CrowdScenario(Scenario):
 class GroupsScenario(CrowdScenario):
     """Groups of 2-6 discs moving together; each member jitters on a small circle,
     so the group is one non-convex obstacle whose shape changes over time."""
+
+    def sample_many(self, streams: np.ndarray, wall_spacing: float) -> None:
+        """None: groups are drawn episode by episode (:meth:`sample`)."""
+        return None
 
     def bodies(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Member discs of each group with their offsets and jitter, and each group's size."""

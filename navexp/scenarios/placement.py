@@ -126,6 +126,56 @@ def place_bodies(
     return centres
 
 
+@jit
+def place_stream(
+    words, x_min, x_max, y_min, y_max, offsets, radii, start, keep_out, keep_out_radius, centres
+):
+    """:func:`place_bodies` in one kernel call (for crowds of at most ``BLOCK`` bodies),
+    from the PCG64 stream ``words`` (``pcg64.stream_of``; not moved) into ``centres``.
+
+    Returns
+    -------
+    placed : int
+        Bodies placed: all of them, unless one found no clear position.
+    doubles : int
+        The doubles the generator would have drawn (``place_bodies`` moves it on so).
+    """
+    n = start.shape[0] - 1
+    if n == 0:
+        return 0, 0
+    grid = _empty_grid(x_min, x_max, y_min, y_max, offsets, radii)
+    stream = words.copy()
+    x_range, y_range = x_max - x_min, y_max - y_min
+    doubles, placed, stuck = 0, 0, 0
+    while placed < n:
+        rows = n - placed
+        reached = _place_sequential(
+            placed,
+            n,
+            placed,
+            stream,
+            x_min,
+            x_range,
+            y_min,
+            y_range,
+            offsets,
+            radii,
+            start,
+            keep_out,
+            keep_out_radius,
+            centres,
+            *grid,
+        )
+        doubles += 2 * rows * CANDIDATES
+        stuck = stuck + 1 if reached == placed else 0
+        if stuck >= MAX_DRAWS:
+            return placed, doubles
+        if reached < n:
+            skip_words(stream, 2 * rows * CANDIDATES)
+        placed = reached
+    return placed, doubles
+
+
 class DiscGrid(NamedTuple):
     """The discs placed so far, by cell of a uniform grid: a disc can overlap only discs
     in the cells within ``radius + largest radius`` of it, so a candidate is checked

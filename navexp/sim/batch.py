@@ -10,10 +10,8 @@ returns one row per episode.
 from __future__ import annotations
 
 import functools
-import hashlib
-import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numba
@@ -22,12 +20,10 @@ import pandas as pd
 
 from navexp.config.groups import COLLISION_RULES
 from navexp.config.rules import field_types
-from navexp.config.scenarios import NOT_IN_SEEDS, ORCA_GOAL_APPROACHES, ROBOT_VELOCITY_RULES
+from navexp.config.scenarios import ORCA_GOAL_APPROACHES, ROBOT_VELOCITY_RULES
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.jit import check_kernel_cache
-from navexp.kernels.pcg64 import set_stream
-from navexp.kernels.seed_sequence import run_entropy, spawned_streams
 from navexp.kernels.sensing import beam_offsets
 from navexp.metrics import BY_NAME, KERNEL_METRICS
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
@@ -39,8 +35,8 @@ from navexp.run_config import (
     max_steps,
     validate,
 )
-from navexp.scenarios import EpisodeSample, Scenario
-from navexp.scenarios.walls import wall_disc_spacing, wall_discs
+from navexp.scenarios import Scenario
+from navexp.sim.chunk import Chunk, sample_chunk
 from navexp.sim.interrupt import abort_flag, call_abortable
 from navexp.sim.memory_plan import check_memory
 from navexp.sim.outcome import Outcome
@@ -129,90 +125,6 @@ def batch_kernel(cfg: Config, scenario: Scenario) -> BatchKernel:
         CONTROLLERS[cfg.controller.name].kernel.params(cfg),
         offsets,
     )
-
-
-def scenario_key(cfg: Config) -> int:
-    """A stable 63-bit number from the scenario parameters (part of every episode seed).
-
-    The crowd-model keys are left out: every crowd model of a scenario starts from the
-    same states (common random numbers across crowd models too)."""
-    keys = {k: v for k, v in asdict(cfg.scenario).items() if k not in NOT_IN_SEEDS}
-    text = json.dumps(keys, sort_keys=True)
-    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
-
-
-def episode_seeds(cfg: Config, episodes: np.ndarray) -> list[np.random.SeedSequence]:
-    """One ``SeedSequence`` per episode from ``(sim.seed, scenario, episode)`` only."""
-    key = scenario_key(cfg)
-    return [np.random.SeedSequence([cfg.sim.seed, key], spawn_key=(int(i),)) for i in episodes]
-
-
-def kernel_seed(seq: np.random.SeedSequence) -> int:
-    """The episode's 63-bit seed for in-kernel noise (also the ``seed`` column)."""
-    return int(seq.generate_state(1, np.uint64)[0] >> np.uint64(1))
-
-
-def episode_streams(cfg: Config, episodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """What :func:`episode_seeds` and :func:`kernel_seed` give, computed in one kernel call:
-    each episode's PCG64 stream (``default_rng(seq)``, as ``pcg64.stream_of`` words,
-    shape (E, 4)) and its kernel seed (E,)."""
-    entropy = run_entropy([cfg.sim.seed, scenario_key(cfg)])
-    streams, first = spawned_streams(entropy, np.asarray(episodes, dtype=np.int64))
-    return streams, (first >> np.uint64(1)).astype(np.int64)
-
-
-class Chunk(NamedTuple):
-    """The kernel inputs of a chunk of episodes."""
-
-    seeds: np.ndarray  # (E,) int64, the episodes' kernel seeds
-    poses: np.ndarray  # (E, N_POSE) start and target
-    crowd: R.CrowdInputs
-    redraws: np.ndarray  # (E,) int64, scenes drawn again before each episode's
-
-
-def _stack(samples: list[EpisodeSample], cfg: Config, scenario: Scenario) -> R.CrowdInputs:
-    """Pad the episodes' variable-size arrays into (E, max, ...) blocks for the kernel."""
-    n = len(samples)
-    spacing = wall_disc_spacing(cfg.controller)
-    wdiscs = [wall_discs(s.walls, spacing) for s in samples]
-    size_a = max([len(s.anchors) for s in samples] + [1])
-    size_d = max([len(s.discs) for s in samples] + [1])
-    size_w = max([len(s.walls) for s in samples] + [1])
-    size_wd = max([len(w) for w in wdiscs] + [1])
-    crowd = R.CrowdInputs(
-        anchors=np.zeros((n, size_a, R.N_ANCHOR)),
-        discs=np.zeros((n, size_d, R.N_DISC)),
-        disc_group=np.zeros((n, size_d), dtype=np.int64),
-        walls=np.zeros((n, size_w, 4)),
-        wall_discs=np.zeros((n, size_wd, 2)),
-        counts=np.zeros((n, R.N_COUNTS), dtype=np.int64),
-        track_x=scenario.track_x,
-        track_y=scenario.track_y,
-        t0=np.array([s.t0 for s in samples], dtype=np.float64),
-        agents=np.zeros((n, size_d, R.N_AGENT)),
-    )
-    for e, (s, wd) in enumerate(zip(samples, wdiscs, strict=True)):
-        crowd.counts[e] = (len(s.anchors), len(s.discs), len(s.walls), len(wd))
-        crowd.anchors[e, : len(s.anchors)] = s.anchors
-        crowd.discs[e, : len(s.discs)] = s.discs
-        crowd.disc_group[e, : len(s.discs)] = s.disc_group
-        crowd.walls[e, : len(s.walls)] = s.walls
-        crowd.wall_discs[e, : len(wd)] = wd
-        crowd.agents[e, : len(s.agents)] = s.agents
-    return crowd
-
-
-def sample_chunk(cfg: Config, scenario: Scenario, idx: np.ndarray) -> Chunk:
-    """Seeds and padded kernel inputs of the episodes ``idx``."""
-    streams, seeds = episode_streams(cfg, idx)
-    rng = np.random.Generator(np.random.PCG64(0))  # put at each episode's stream in turn
-    samples = []
-    for words in streams:
-        set_stream(rng, words)
-        samples.append(scenario.sample(rng))
-    poses = np.stack([s.pose for s in samples])
-    redraws = np.array([s.redraws for s in samples], dtype=np.int64)
-    return Chunk(seeds, poses, _stack(samples, cfg, scenario), redraws)
 
 
 def run_chunk(

@@ -10,7 +10,8 @@ from navexp.kernels.crowd_run import crowd_kernel
 from navexp.registry import CROWD_MODELS
 from navexp.run_config import Config, validate
 from navexp.scenarios import EpisodeSample, Scenario
-from navexp.sim.batch import _stack, kernel_setup
+from navexp.sim.batch import kernel_setup
+from navexp.sim.chunk import stack_samples
 from navexp.sim.scenario import scenario_of
 
 
@@ -47,7 +48,7 @@ def crowd_positions(
     """
     validate(cfg)
     scenario = scenario or scenario_of(cfg)
-    crowd = _stack(samples, cfg, scenario)
+    crowd = stack_samples(samples, cfg, scenario)
     n = len(samples)
     if robot_poses is None:
         robot_poses = np.tile([1e6, 1e6, 0.0], (n, steps, 1))

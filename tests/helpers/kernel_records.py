@@ -8,7 +8,8 @@ from navexp.config.scenarios import ScenarioConfig
 from navexp.kernels import records as R
 from navexp.kernels.controllers import integrated, velocity_obstacle
 from navexp.kernels.records import ROBOT, SENSOR, SETUP, SIM, WORLD, Obstacles, record
-from navexp.sim.batch import Chunk, _stack, batch_kernel, crowd_record, run_chunk
+from navexp.sim.batch import batch_kernel, crowd_record, run_chunk
+from navexp.sim.chunk import Chunk, stack_samples
 from navexp.sim.scenario import build_scenario, scenario_of
 
 
@@ -88,7 +89,9 @@ def run_kernel(cfg, samples):
     bk = batch_kernel(cfg, scenario)
     seeds = np.arange(1, len(samples) + 1, dtype=np.int64)
     poses = np.stack([s.pose for s in samples])
-    chunk = Chunk(seeds, poses, _stack(samples, cfg, scenario), np.zeros(len(samples), np.int64))
+    chunk = Chunk(
+        seeds, poses, stack_samples(samples, cfg, scenario), np.zeros(len(samples), np.int64)
+    )
     outcome = np.empty(len(samples), dtype=np.int64)
     metrics = np.empty((len(samples), R.N_METRICS))
     none = np.empty((0, 1, R.N_TRACE)), np.empty((0, 1, 1, 2))
