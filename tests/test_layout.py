@@ -3,6 +3,7 @@ behind ``TYPE_CHECKING`` or inside a function), configurations import no kernel 
 sampler, no code branches on a controller's name, and modules stay small."""
 
 import ast
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -23,18 +24,37 @@ MODULES = sorted(
 )
 
 
+FORKED_IMPORTS = """
+import importlib, json, os, sys, traceback
+import hydra, matplotlib.pyplot, numba, numpy, omegaconf, pandas, pyarrow.parquet, scipy.stats
+assert not [m for m in sys.modules if m.split(".")[0] == "navexp"]
+children = {}
+for name in sys.argv[1:]:
+    pid = os.fork()
+    if pid == 0:  # a process with no navexp module imported yet
+        try:
+            importlib.import_module(name)
+        except BaseException:
+            print(json.dumps([name, traceback.format_exc().splitlines()[-1]]), flush=True)
+            os._exit(1)
+        os._exit(0)
+    children[pid] = name
+failed = [children[pid] for pid, status in (os.wait() for _ in children) if status]
+print(json.dumps(sorted(failed)))
+"""
+
+
 @pytest.mark.slow
 def test_every_module_imports_in_a_fresh_process():
-    # one process per module: an import circle shows only when its module is imported first
-    code = "import importlib, sys\nfor m in sys.argv[1:]: importlib.import_module(m)"
-    procs = {
-        name: subprocess.Popen(
-            [sys.executable, "-c", code, name], stderr=subprocess.PIPE, text=True
-        )
-        for name in MODULES
-    }
-    failed = {n: p.communicate()[1].strip().splitlines()[-1:] for n, p in procs.items()}
-    assert {n: e for n, e in failed.items() if procs[n].returncode} == {}
+    # one process per module: an import circle shows only when its module is imported
+    # first. Each is forked from one that imported the third-party libraries only (which
+    # the children then need not import again, the slow part of a fresh process).
+    proc = subprocess.run(
+        [sys.executable, "-c", FORKED_IMPORTS, *MODULES], capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    *errors, failed = proc.stdout.strip().splitlines()
+    assert json.loads(failed) == [], errors
 
 
 def import_circles(modules) -> list[list[str]]:
