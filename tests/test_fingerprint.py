@@ -147,7 +147,8 @@ def test_changing_one_plugin_makes_only_its_parts_stale(
         ("kernels/sensing.py", "import math\n", "import math\n\nSENSING_VERSION = 2\n"),
         ("kernels/contact.py", "import math\n", "import math\n\nCONTACT_VERSION = 2\n"),
         ("kernels/episode.py", "import math\n", "import math\n\nLOOP_VERSION = 2\n"),
-        ("sim/batch.py", "import json\n", "import json\n\nBATCH_VERSION = 2\n"),
+        ("sim/batch.py", "import time\n", "import time\n\nBATCH_VERSION = 2\n"),
+        ("sim/chunk.py", "import json\n", "import json\n\nCHUNK_VERSION = 2\n"),
     ],
 )
 def test_changing_shared_machinery_makes_every_part_stale(tmp_path, original, module, old, new):
