@@ -29,6 +29,40 @@ def _generators(seed, buffered):
     return pair
 
 
+@jit
+def _integers_and_doubles(words, has_half, half, span, count):
+    """``count`` rounds of ``bounded(span)`` then one double, from stream ``words``; the
+    draws and the final ``(s_hi, s_lo, has_half, half)``."""
+    s_hi, s_lo, inc_hi, inc_lo = words[0], words[1], words[2], words[3]
+    ints = np.empty(count, dtype=np.uint64)
+    doubles = np.empty(count)
+    for k in range(count):
+        ints[k], s_hi, s_lo, has_half, half = pcg64.bounded(
+            s_hi, s_lo, inc_hi, inc_lo, has_half, half, np.uint64(span)
+        )
+        s_hi, s_lo = pcg64.step(s_hi, s_lo, inc_hi, inc_lo)
+        doubles[k] = pcg64.double(s_hi, s_lo)
+    return ints, doubles, (s_hi, s_lo, has_half, half)
+
+
+# spans: none drawn (0), small, one that rejects half its 32-bit draws (2**31), the largest
+@pytest.mark.parametrize("span", [0, 4, 999, 2**31, 2**32 - 2])
+@pytest.mark.parametrize("buffered", [False, True])
+def test_bounded_draws_are_numpys_integers(span, buffered):
+    rng, ref = _generators(11, buffered)
+    state = rng.bit_generator.state
+    ints, doubles, (s_hi, s_lo, has_half, half) = _integers_and_doubles(
+        pcg64.stream_of(rng), bool(state["has_uint32"]), np.uint64(state["uinteger"]), span, 400
+    )
+    want = [(ref.integers(7, 7 + span + 1), ref.random()) for _ in range(400)]
+    np.testing.assert_array_equal(ints.astype(np.int64) + 7, [w[0] for w in want])
+    np.testing.assert_array_equal(doubles, [w[1] for w in want])
+    end = ref.bit_generator.state
+    assert (int(s_hi) << 64 | int(s_lo)) == end["state"]["state"]
+    assert int(has_half) == end["has_uint32"]
+    assert not has_half or int(half) == end["uinteger"]
+
+
 @pytest.mark.parametrize("buffered", [False, True])
 @pytest.mark.parametrize("seed", [0, 1, 2**40 + 17])
 def test_the_pcg64_stream_gives_numpys_draws_at_any_position(seed, buffered):

@@ -151,6 +151,10 @@ def test_placement_matches_plain_sequential_rejection(bodies, sizes, radius, spr
         dict(density=0.0),  # no obstacles
         dict(density=0.8, length=6.0, width=5.0),  # bodies drawn again: several draws each
         dict(density=0.1, radius_min=1, radius_max=1, obstacle_speed_max=2),  # whole numbers
+        dict(name="groups", density=0.05),
+        dict(name="groups", density=0.03, walls="corridor", group_size_max=3),
+        dict(name="groups", density=0.05, group_size_min=4, group_size_max=4),  # no size drawn
+        dict(name="groups", density=0.4, length=6.0, width=5.0, group_size_max=2),  # redrawn
     ],
 )
 @pytest.mark.parametrize("controller", ["integrated", "vo"])  # two wall-disc spacings
@@ -176,8 +180,9 @@ def test_a_chunk_drawn_at_once_equals_its_episodes_drawn_one_by_one(scene, contr
 @pytest.mark.parametrize(
     "scene,why",
     [
-        (dict(name="groups"), "groups are drawn one by one"),
+        (dict(density=0.001, length=1100.0, width=1000.0), "more bodies than one call places"),
         (dict(density=1.0, length=6.0, width=5.0), "a body finds no place"),
+        (dict(name="groups", density=0.6, length=6.0, width=5.0), "a group finds no place"),
     ],
 )
 def test_a_chunk_the_kernel_cannot_draw_is_drawn_one_by_one(scene, why):

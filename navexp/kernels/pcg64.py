@@ -113,12 +113,49 @@ def seeded(state_hi, state_lo, seq_hi, seq_lo):
 
 
 @jit
-def double(s_hi, s_lo):
-    """The double in [0, 1) drawn at the step that reached state ``s``."""
+def output(s_hi, s_lo):
+    """The 64-bit output of the step that reached state ``s``."""
     x = s_hi ^ s_lo
     rot = s_hi >> _S58
-    out = (x >> rot) | (x << ((_S64 - rot) & _S63))
-    return float(out >> _S11) * _INV53
+    return (x >> rot) | (x << ((_S64 - rot) & _S63))
+
+
+@jit
+def double(s_hi, s_lo):
+    """The double in [0, 1) drawn at the step that reached state ``s``."""
+    return float(output(s_hi, s_lo) >> _S11) * _INV53
+
+
+@jit
+def uint32(s_hi, s_lo, inc_hi, inc_lo, has_half, half):
+    """NumPy's ``next_uint32`` of PCG64: the buffered upper half of the last 64-bit
+    output if there is one, else the lower half of a new one (its upper half buffered).
+    Returns ``(value, s_hi, s_lo, has_half, half)``."""
+    if has_half:
+        return half, s_hi, s_lo, False, _ZERO
+    s_hi, s_lo = step(s_hi, s_lo, inc_hi, inc_lo)
+    out = output(s_hi, s_lo)
+    return out & _M32, s_hi, s_lo, True, out >> _S32
+
+
+@jit
+def bounded(s_hi, s_lo, inc_hi, inc_lo, has_half, half, span):
+    """``Generator.integers(0, span + 1)`` for ``0 <= span < 2**32 - 1`` (Lemire's
+    rejection on 32-bit draws, as NumPy's ``buffered_bounded_lemire_uint32``; no draw
+    when ``span`` is 0). Returns ``(value, s_hi, s_lo, has_half, half)``."""
+    if span == 0:
+        return _ZERO, s_hi, s_lo, has_half, half
+    excl = np.uint64(span) + _ONE
+    x, s_hi, s_lo, has_half, half = uint32(s_hi, s_lo, inc_hi, inc_lo, has_half, half)
+    m = x * excl
+    leftover = m & _M32
+    if leftover < excl:
+        threshold = (_M32 - np.uint64(span)) % excl
+        while leftover < threshold:
+            x, s_hi, s_lo, has_half, half = uint32(s_hi, s_lo, inc_hi, inc_lo, has_half, half)
+            m = x * excl
+            leftover = m & _M32
+    return m >> _S32, s_hi, s_lo, has_half, half
 
 
 def stream_of(rng: np.random.Generator) -> np.ndarray:

@@ -36,6 +36,7 @@ from navexp.kernels.records import (
 )
 from navexp.scenarios.base import EpisodeSample, Scenario
 from navexp.scenarios.crowd_draws import draw_crowds
+from navexp.scenarios.group_draws import draw_members, place_groups
 from navexp.scenarios.placement import BLOCK, CrowdTooDense, place_bodies
 from navexp.scenarios.walls import wall_discs, wall_segments
 
@@ -43,12 +44,13 @@ PACKING = math.pi / (2 * math.sqrt(3))  # densest packing of equal discs in the 
 
 
 def initial_offsets(discs: np.ndarray) -> np.ndarray:
-    """Offsets of discs from their anchor at ``t = 0`` (offset plus jitter), shape (n, 2)."""
-    amp = discs[:, D_AMP]
-    phase = discs[:, D_PHASE]
-    offsets = np.empty((len(discs), 2))
-    offsets[:, 0] = discs[:, D_OFF_X] + amp * np.cos(phase)
-    offsets[:, 1] = discs[:, D_OFF_Y] + amp * np.sin(phase)
+    """Offsets of discs (..., N_DISC) from their anchor at ``t = 0`` (offset plus
+    jitter), shape (..., 2)."""
+    amp = discs[..., D_AMP]
+    phase = discs[..., D_PHASE]
+    offsets = np.empty(discs.shape[:-1] + (2,))
+    offsets[..., 0] = discs[..., D_OFF_X] + amp * np.cos(phase)
+    offsets[..., 1] = discs[..., D_OFF_Y] + amp * np.sin(phase)
     return offsets
 
 
@@ -179,19 +181,36 @@ class CrowdScenario(Scenario):
         )
         if not placed.all():
             return None
-        episodes, n = radii.shape
+        discs = np.zeros(radii.shape + (N_DISC,))
+        discs[..., D_RADIUS] = radii
+        sizes = np.ones(radii.shape, dtype=np.int64)
+        drawn = self._chunk(discs, sizes, moving_anchors(centres, speed, heading), wall_spacing)
+        if self.motion != "linear":
+            n = radii.shape[1]
+            drawn[1].agents[:, :n] = walkers(centres, goals, speed, radii)
+        return drawn
+
+    def _chunk(
+        self, discs: np.ndarray, sizes: np.ndarray, anchors: np.ndarray, wall_spacing: float
+    ) -> tuple:
+        """``sample_many``'s result from the chunk's discs (E, D, N_DISC), each episode's
+        bodies' disc counts (E, n) and the bodies' anchors (E, n, N_ANCHOR), padded as
+        ``navexp.sim.chunk.stack_samples`` pads the episodes' samples."""
+        episodes, n = sizes.shape
+        members = sizes.sum(axis=1)
+        width = int(members.max(initial=0))
         wall_points = wall_discs(self.walls, wall_spacing)
         crowd = padded_crowd(
-            episodes, n, n, len(self.walls), len(wall_points), self.track_x, self.track_y
+            episodes, n, width, len(self.walls), len(wall_points), self.track_x, self.track_y
         )
-        crowd.counts[:] = (n, n, len(self.walls), len(wall_points))
-        crowd.anchors[:, :n] = moving_anchors(centres, speed, heading)
-        crowd.discs[:, :n, D_RADIUS] = radii
-        crowd.disc_group[:, :n] = np.arange(n)
+        crowd.counts[:] = (n, 0, len(self.walls), len(wall_points))
+        crowd.counts[:, 1] = members
+        crowd.anchors[:, :n] = anchors
+        crowd.discs[:, :width] = discs[:, :width]
+        for e in range(episodes):
+            crowd.disc_group[e, : members[e]] = np.repeat(np.arange(n), sizes[e])
         crowd.walls[:, : len(self.walls)] = self.walls
         crowd.wall_discs[:, : len(wall_points)] = wall_points
-        if self.motion != "linear":
-            crowd.agents[:, :n] = walkers(centres, goals, speed, radii)
         poses = np.tile(self.pose, (episodes, 1))
         return poses, crowd, np.zeros(episodes, dtype=np.int64)
 
@@ -216,9 +235,49 @@ class GroupsScenario(CrowdScenario):
     """Groups of 2-6 discs moving together; each member jitters on a small circle,
     so the group is one non-convex obstacle whose shape changes over time."""
 
-    def sample_many(self, streams: np.ndarray, wall_spacing: float) -> None:
-        """None: groups are drawn episode by episode (:meth:`sample`)."""
-        return None
+    def sample_many(self, streams: np.ndarray, wall_spacing: float) -> tuple | None:
+        """All episodes at once (:mod:`navexp.scenarios.group_draws`), for at most
+        ``placement.BLOCK`` groups; None where a group found no place (see
+        :meth:`CrowdScenario.sample_many`)."""
+        cfg = self.cfg
+        if self.count > BLOCK:
+            return None
+        r_low, r_high = float(cfg.radius_min), float(cfg.radius_max)
+        lows = np.array([-np.pi, 0.0, 0.5, 0.5, -np.pi, r_low])  # as bodies() draws them
+        spans = np.array([np.pi - -np.pi, 1.0 - 0.0, 1.0 - 0.5, 1.5 - 0.5, np.pi - -np.pi])
+        spans = np.append(spans, r_high - r_low)
+        sizes, draws, states = draw_members(
+            streams,
+            self.count,
+            int(cfg.group_size_min),
+            int(cfg.group_size_max) - int(cfg.group_size_min),
+            int(cfg.group_size_max),
+            lows,
+            spans,
+        )
+        angle, spread, amplitude, frequency, phase, radius = draws.transpose(1, 0, 2)
+        discs = np.zeros(radius.shape + (N_DISC,))
+        dist = cfg.group_spread * np.sqrt(spread)
+        discs[..., D_OFF_X] = dist * np.cos(angle)
+        discs[..., D_OFF_Y] = dist * np.sin(angle)
+        discs[..., D_AMP] = cfg.jitter_amplitude * amplitude
+        discs[..., D_FREQ] = cfg.jitter_frequency * frequency
+        discs[..., D_PHASE] = phase
+        discs[..., D_RADIUS] = radius
+        centres, speed, heading, placed = place_groups(
+            states,
+            sizes,
+            initial_offsets(discs),
+            np.ascontiguousarray(radius),
+            tuple(float(b) for b in self.bounds),
+            self.keep_out,
+            float(cfg.start_clearance),
+            (0.0, float(cfg.obstacle_speed_max) - 0.0),
+            (-np.pi, np.pi - -np.pi),
+        )
+        if not placed.all():
+            return None
+        return self._chunk(discs, sizes, moving_anchors(centres, speed, heading), wall_spacing)
 
     def bodies(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Member discs of each group with their offsets and jitter, and each group's size."""

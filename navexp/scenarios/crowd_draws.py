@@ -19,7 +19,7 @@ from navexp.scenarios.placement import place_stream
 
 
 @jit
-def _uniform(s_hi, s_lo, inc_hi, inc_lo, low, span, out):
+def uniform_into(s_hi, s_lo, inc_hi, inc_lo, low, span, out):
     """``out[:] = Generator.uniform(low, low + span, len(out))`` from state ``s``; the
     state after the draws."""
     for i in range(out.shape[0]):
@@ -70,7 +70,7 @@ def draw_crowds(streams, count, radius, region, keep_out, keep_out_radius, speed
     column = np.empty(count)
     for e in range(episodes):
         s_hi, s_lo, inc_hi, inc_lo = streams[e, 0], streams[e, 1], streams[e, 2], streams[e, 3]
-        s_hi, s_lo = _uniform(s_hi, s_lo, inc_hi, inc_lo, radius[0], radius[1], radii[e])
+        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, radius[0], radius[1], radii[e])
         words = np.array([s_hi, s_lo, inc_hi, inc_lo])
         done, doubles = place_stream(
             words,
@@ -89,13 +89,13 @@ def draw_crowds(streams, count, radius, region, keep_out, keep_out_radius, speed
             continue
         placed[e] = True
         s_hi, s_lo = pcg64.skip(s_hi, s_lo, inc_hi, inc_lo, np.uint64(doubles))
-        s_hi, s_lo = _uniform(s_hi, s_lo, inc_hi, inc_lo, speed[0], speed[1], speeds[e])
-        s_hi, s_lo = _uniform(s_hi, s_lo, inc_hi, inc_lo, heading[0], heading[1], headings[e])
+        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, speed[0], speed[1], speeds[e])
+        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, heading[0], heading[1], headings[e])
         if goals:  # x of every goal, then y
-            s_hi, s_lo = _uniform(s_hi, s_lo, inc_hi, inc_lo, x_min, x_max - x_min, column)
+            s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, x_min, x_max - x_min, column)
             for i in range(count):
                 targets[e, i, 0] = column[i]
-            s_hi, s_lo = _uniform(s_hi, s_lo, inc_hi, inc_lo, y_min, y_max - y_min, column)
+            s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, y_min, y_max - y_min, column)
             for i in range(count):
                 targets[e, i, 1] = column[i]
     return radii, speeds, headings, centres, targets, placed
