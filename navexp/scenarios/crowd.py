@@ -207,8 +207,9 @@ class CrowdScenario(Scenario):
         crowd.counts[:, 1] = members
         crowd.anchors[:, :n] = anchors
         crowd.discs[:, :width] = discs[:, :width]
-        for e in range(episodes):
-            crowd.disc_group[e, : members[e]] = np.repeat(np.arange(n), sizes[e])
+        inside = np.arange(width) < members[:, None]  # each episode's discs, in order
+        groups = np.repeat(np.tile(np.arange(n), episodes), sizes.ravel())
+        crowd.disc_group[:, :width][inside] = groups
         crowd.walls[:, : len(self.walls)] = self.walls
         crowd.wall_discs[:, : len(wall_points)] = wall_points
         poses = np.tile(self.pose, (episodes, 1))
