@@ -29,6 +29,38 @@ def uniform_into(s_hi, s_lo, inc_hi, inc_lo, low, span, out):
 
 
 @jit
+def place_and_move(
+    words,
+    region,
+    offsets,
+    radii,
+    start,
+    keep_out,
+    keep_out_radius,
+    speed,
+    heading,
+    centres,
+    speeds,
+    headings,
+):
+    """The bodies placed from the stream ``words`` (``placement.place_stream``), then
+    their speeds and headings drawn, as ``CrowdScenario.sample`` goes on after the
+    bodies. Returns ``(placed, s_hi, s_lo)``: whether every body found a place, and then
+    the stream's state after the draws."""
+    x_min, x_max, y_min, y_max = region
+    done, doubles = place_stream(
+        words, x_min, x_max, y_min, y_max, offsets, radii, start, keep_out, keep_out_radius, centres
+    )
+    s_hi, s_lo, inc_hi, inc_lo = words[0], words[1], words[2], words[3]
+    if done < start.shape[0] - 1:
+        return False, s_hi, s_lo
+    s_hi, s_lo = pcg64.skip(s_hi, s_lo, inc_hi, inc_lo, np.uint64(doubles))
+    s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, speed[0], speed[1], speeds)
+    s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, heading[0], heading[1], headings)
+    return True, s_hi, s_lo
+
+
+@jit
 def draw_crowds(streams, count, radius, region, keep_out, keep_out_radius, speed, heading, goals):
     """Every episode's draws of ``CrowdScenario.sample``, in its order.
 
@@ -72,25 +104,23 @@ def draw_crowds(streams, count, radius, region, keep_out, keep_out_radius, speed
         s_hi, s_lo, inc_hi, inc_lo = streams[e, 0], streams[e, 1], streams[e, 2], streams[e, 3]
         s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, radius[0], radius[1], radii[e])
         words = np.array([s_hi, s_lo, inc_hi, inc_lo])
-        done, doubles = place_stream(
+        done, s_hi, s_lo = place_and_move(
             words,
-            x_min,
-            x_max,
-            y_min,
-            y_max,
+            region,
             offsets,
             radii[e],
             start,
             keep_out,
             keep_out_radius,
+            speed,
+            heading,
             centres[e],
+            speeds[e],
+            headings[e],
         )
-        if done < count:
+        if not done:
             continue
         placed[e] = True
-        s_hi, s_lo = pcg64.skip(s_hi, s_lo, inc_hi, inc_lo, np.uint64(doubles))
-        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, speed[0], speed[1], speeds[e])
-        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, heading[0], heading[1], headings[e])
         if goals:  # x of every goal, then y
             s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, x_min, x_max - x_min, column)
             for i in range(count):

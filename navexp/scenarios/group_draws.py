@@ -14,8 +14,7 @@ import numpy as np
 
 from navexp.kernels import pcg64
 from navexp.kernels.jit import jit
-from navexp.scenarios.crowd_draws import uniform_into
-from navexp.scenarios.placement import place_stream
+from navexp.scenarios.crowd_draws import place_and_move, uniform_into
 
 MEMBER_DRAWS = 6  # angle, spread, amplitude, frequency, phase, radius: in this order
 
@@ -98,7 +97,6 @@ def place_groups(states, sizes, offsets, radii, region, keep_out, keep_out_radiu
     placed : ndarray of bool, shape (E,)
     """
     episodes, count = sizes.shape
-    x_min, x_max, y_min, y_max = region
     centres = np.zeros((episodes, count, 2))
     speeds = np.zeros((episodes, count))
     headings = np.zeros((episodes, count))
@@ -108,24 +106,18 @@ def place_groups(states, sizes, offsets, radii, region, keep_out, keep_out_radiu
         for g in range(count):
             start[g + 1] = start[g] + sizes[e, g]
         members = start[count]
-        done, doubles = place_stream(
+        placed[e], _, _ = place_and_move(
             states[e],
-            x_min,
-            x_max,
-            y_min,
-            y_max,
+            region,
             offsets[e, :members],
             radii[e, :members],
             start,
             keep_out,
             keep_out_radius,
+            speed,
+            heading,
             centres[e],
+            speeds[e],
+            headings[e],
         )
-        if done < count:
-            continue
-        placed[e] = True
-        s_hi, s_lo, inc_hi, inc_lo = states[e, 0], states[e, 1], states[e, 2], states[e, 3]
-        s_hi, s_lo = pcg64.skip(s_hi, s_lo, inc_hi, inc_lo, np.uint64(doubles))
-        s_hi, s_lo = uniform_into(s_hi, s_lo, inc_hi, inc_lo, speed[0], speed[1], speeds[e])
-        uniform_into(s_hi, s_lo, inc_hi, inc_lo, heading[0], heading[1], headings[e])
     return centres, speeds, headings, placed
