@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from navexp import reference
-from navexp.kernels.controllers import integrated
+from navexp.kernels.controllers import heading_rules, integrated
 from navexp.kernels.controllers.heading_rules import ahead_index
 from navexp.kernels.dubins import dubins_step
 from navexp.kernels.sensing import beam_offsets
@@ -78,6 +78,37 @@ def test_rules_agree_with_the_reference_on_random_blocked_sets():
                 OFFSETS[reference.rule_choice(free, OFFSETS, math.radians(target), rule, ref)]
             )
             assert got == pytest.approx(want) and ours[0] == ref[0]
+
+
+def _targets(offsets, rng):
+    """Targets that make ties: on grid headings, half-way between two (also across the
+    back, at pi), a little (within and beyond TIE_EPS) off those, and at random."""
+    step = offsets[1] - offsets[0]
+    exact = np.concatenate([offsets, offsets[:-1] + 0.5 * step, [math.pi, -math.pi + 1e-12]])
+    shifts = np.array([0.0, 4e-10, -4e-10, 1.5e-9, -1.5e-9, 3e-9])
+    near = (rng.choice(exact, 60)[:, None] + shifts).ravel()
+    return np.concatenate([near, rng.uniform(-math.pi, math.pi, 60)])
+
+
+@pytest.mark.parametrize(
+    "beams, fov",
+    [(9, 2 * math.pi), (36, 2 * math.pi), (360, 2 * math.pi), (720, 2 * math.pi), (120, 4.0)],
+)
+def test_a_free_run_gives_what_a_scan_of_every_heading_gives(beams, fov):
+    # nearest_in_free_run tries a few headings of the run; nearest_free tries all of them
+    offsets = beam_offsets(beams, fov)
+    free = np.zeros(beams, dtype=np.bool_)
+    rng = np.random.default_rng(beams)
+    runs = [(0, beams), (0, beams // 2), (beams // 2, beams - beams // 2), (1, beams - 2)]
+    runs += [(int(s), int(rng.integers(1, beams - s + 1))) for s in rng.integers(0, beams, 12)]
+    fast = 0
+    for start, length in runs:
+        for target in _targets(offsets, rng):
+            got = heading_rules.nearest_in_free_run(target, offsets, free, start, length)
+            want = heading_rules.nearest_free(target, offsets, free, start, length, 0)
+            assert got == want, (start, length, target)
+            fast += length > 8
+    assert fast > 0  # the few-headings path was taken, not only the full scan
 
 
 def test_a_wide_obstacle_off_the_heading_step_by_step():

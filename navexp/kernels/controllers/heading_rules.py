@@ -71,6 +71,58 @@ def nearest_free(target_rel, offsets, blocked, start, length, side):
 
 
 @jit
+def nearest_in_free_run(target_rel, offsets, blocked, start, length):
+    """As :func:`nearest_free` (either side) over a run of free headings ``start, ...,
+    start + length - 1`` of ``blocked``, trying a few headings instead of all.
+
+    ``offsets`` must be a uniform grid (:func:`navexp.kernels.sensing.beam_offsets`).
+    Then the distance ``d`` to the target falls or rises by one grid ``step`` from one
+    heading to the next, except at the headings on either side of the target and at the
+    run's ends: every other heading has a neighbour nearer the target by about ``step``.
+    So only those (the candidates) can lie within ``near`` of the nearest distance;
+    the others lose to it in :func:`_better`. Among the candidates within ``near``,
+    taken in grid order, :func:`_better` gives what it gives over the whole run: a chain
+    of ties moves the best by at most ``TIE_EPS`` a heading, so some gap of ``3
+    TIE_EPS`` among the distances below ``near`` holds no heading; the first heading
+    below the gap beats whatever came before it, and no heading above it ever wins
+    again. A grid too fine for ``near`` to stay below ``step / 8`` takes every heading.
+    """
+    n = offsets.shape[0]
+    stop = start + length - 1
+    near = 3.0 * (length + 2) * TIE_EPS
+    step = (offsets[n - 1] - offsets[0]) / (n - 1) if n > 1 else 0.0
+    if length <= 8 or not step > 8.0 * near:
+        return nearest_free(target_rel, offsets, blocked, start, length, 0)
+    below = int(math.floor((target_rel - offsets[0]) / step))  # the grid heading below it
+    candidates = (start, start + 1, below - 1, below, below + 1, below + 2, stop - 1, stop)
+    d_min = math.inf
+    for k in candidates:
+        if start <= k <= stop:
+            d_min = min(d_min, abs(wrap_angle(offsets[k] - target_rel)))
+    best = -1
+    best_d = math.inf
+    best_turn = math.inf
+    best_side = -math.inf
+    last = start - 1
+    for _ in range(len(candidates)):  # the candidates in grid order, each once
+        k = stop + 1
+        for c in candidates:
+            if last < c < k:
+                k = c
+        if k > stop:
+            break
+        last = k
+        signed = wrap_angle(offsets[k] - target_rel)
+        d = abs(signed)
+        if d > d_min + near:
+            continue
+        turn = abs(offsets[k])
+        if _better(d, turn, signed, best_d, best_turn, best_side):
+            best, best_d, best_turn, best_side = k, d, turn, signed
+    return best
+
+
+@jit
 def ahead_index(offsets):
     """The grid heading nearest the current heading (offset 0; ties: the left one)."""
     k0 = 0
@@ -120,7 +172,7 @@ def rule_heading(p, setup, target_rel, offsets, blocked, side, ahead):
     elif rule == RULE_REACHABLE:
         start, length = current_free_arc(offsets, blocked, ahead)
         if length > 0:
-            return nearest_free(target_rel, offsets, blocked, start, length, 0)
+            return nearest_in_free_run(target_rel, offsets, blocked, start, length)
     k = choose_free_heading(target_rel, offsets, blocked)
     if rule == RULE_KEEP_SIDE and side[0] == 0 and k >= 0:
         signed = wrap_angle(offsets[k] - target_rel)
