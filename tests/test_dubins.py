@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from navexp import reference
-from navexp.kernels.dubins import dubins_min_distance, dubins_step
+from navexp.kernels.dubins import dubins_min_distance, dubins_step, path_enters
 
 
 def test_straight_segment():
@@ -64,3 +64,26 @@ def test_min_distance_sees_a_target_passed_between_samples():
         0.0, 0.0, 0.0, 1.0, 1.0, math.pi / 2, 1.0, 1.0, 0.7071 * 0.9, 1 - 0.7071 * 0.9
     )
     assert got == pytest.approx(0.1, abs=1e-4)
+
+
+def test_a_path_enters_the_target_exactly_when_its_distance_says_so(rng):
+    # path_enters skips the arc for a target farther than the path is long: it must
+    # agree with the arc's distance everywhere, most of all where the path heads
+    # straight at the target's edge and the bound is tight
+    skipped = 0
+    for _ in range(400):
+        x, y = rng.uniform(-50, 50, 2)
+        theta = rng.uniform(-math.pi, math.pi)
+        u = rng.choice([0.0, 2e-9, -1e-6, 1e-3, rng.uniform(-3, 3)])
+        speed, dt, reach = rng.uniform(0.1, 2), rng.uniform(0.05, 1), rng.uniform(0.1, 1)
+        x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
+        for gap in (-1e-3, -1e-9, 0.0, 1e-12, 1e-10, 3e-9, 1e-6, 1e-3, 1.0, 30.0):
+            for bearing in (theta, theta + u * dt / 2, rng.uniform(-math.pi, math.pi)):
+                out = reach + speed * dt + gap  # from the start, the path's length beyond reach
+                px, py = x + out * math.cos(bearing), y + out * math.sin(bearing)
+                distance = math.hypot(px - x, py - y)
+                want = dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py) <= reach
+                got = path_enters(x, y, theta, u, speed, dt, x1, y1, px, py, reach, distance)
+                assert got == want, (x, y, theta, u, speed, dt, reach, gap, bearing)
+                skipped += distance - speed * dt > reach + 1e-6
+    assert skipped > 1000  # most far targets are decided without the arc

@@ -10,6 +10,7 @@ from navexp.kernels.geometry import wrap_angle
 from navexp.kernels.jit import jit
 
 STRAIGHT_EPS = 1e-9  # rad/s: below this |u| the arc is integrated as a segment
+REACH_MARGIN = 1e-9  # relative: path_enters decides without the arc this far from the edge
 
 
 @jit
@@ -75,6 +76,25 @@ def dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py):
     if rel <= abs(swept):
         return min(end, abs(abs(rad) - math.hypot(px - cx, py - cy)))
     return end
+
+
+@jit
+def path_enters(x, y, theta, u, speed, dt, x1, y1, px, py, reach, distance):
+    """Whether one :func:`dubins_step` from ``(x, y, theta)`` to ``(x1, y1)`` comes within
+    ``reach`` of ``p``: ``dubins_min_distance(...) <= reach``, ``distance`` being
+    ``hypot(px - x, py - y)``.
+
+    The path (``|speed| dt`` long) keeps within that length of its start, so a point
+    farther than ``reach`` plus the length is not entered, and the arc is not computed.
+    The margin, relative to the lengths and coordinates at hand and to the arc's radius
+    (whose rounding the arc's distance carries), is far above any rounding of either.
+    """
+    scale = 1.0 + distance + abs(x) + abs(y) + abs(px) + abs(py)
+    if abs(u) >= STRAIGHT_EPS:
+        scale += abs(speed / u)
+    if distance - abs(speed) * dt > reach + REACH_MARGIN * scale:
+        return False
+    return dubins_min_distance(x, y, theta, u, speed, dt, x1, y1, px, py) <= reach
 
 
 @jit

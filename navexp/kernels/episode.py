@@ -34,7 +34,7 @@ from navexp.config.scenarios import ROBOT_VELOCITY_RULES
 from navexp.kernels import contact, stage_twice
 from navexp.kernels.binding import bind, unbound
 from navexp.kernels.contact import crowdnav_contact
-from navexp.kernels.dubins import dubins_min_distance, dubins_step, first_entry, heading_velocity
+from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity, path_enters
 from navexp.kernels.jit import jit, jit_parallel
 from navexp.kernels.records import (
     M_CONTACT_BEARING,
@@ -244,7 +244,8 @@ def _run_episode(
             collided = True
             if stop:
                 break
-        if math.hypot(tx - x, ty - y) <= target_r:
+        to_target = math.hypot(tx - x, ty - y)
+        if to_target <= target_r:
             result = OUTCOME_SUCCESS
             break
         if step == max_steps:
@@ -276,7 +277,7 @@ def _run_episode(
                 if stop:
                     break
         else:
-            reached = dubins_min_distance(x, y, heading, u, speed, dt, x1, y1, tx, ty) <= target_r
+            reached = path_enters(x, y, heading, u, speed, dt, x1, y1, tx, ty, target_r, to_target)
             touch, touch_clear, hit = first_contact(
                 state, obs, x, y, heading, u, speed, radius, t, dt, speed_cap
             )
@@ -290,8 +291,7 @@ def _run_episode(
                 min_clear = min(min_clear, touch_clear)
                 if stop:
                     break
-        x_before, y_before = x, y
-        x, y, theta = x1, y1, theta1
+        x_before, y_before, x, y, theta = x, y, x1, y1, theta1
         moving = speed
         crowd_advance(state, dt)
     if collided:
