@@ -84,7 +84,10 @@ def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r,
     # no beam meets the disc nearer than dist - r; its computed range is less than that
     # by at most OCCLUSION_MARGIN (dist + r) (rounding, most near a tangent beam)
     occluded = dist - r - OCCLUSION_MARGIN * (dist + r) - OCCLUSION_MARGIN
+    edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
     for shift in (-TWO_PI, 0.0, TWO_PI):
+        if rel + half + shift < -edge or rel - half + shift > edge:
+            continue  # as _beam_window would find, without its divisions
         k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
         n = _note_window(windows, n, k_lo, k_hi)
         for k in range(k_lo, k_hi + 1):
