@@ -13,7 +13,6 @@ from navexp.kernels.controllers.blocked_set import (
     UNSURE,
     blocked_half_width,
     blocked_headings,
-    blocked_in_windows,
     change_range,
     half_steps,
     half_steps_table,
@@ -25,30 +24,14 @@ from navexp.kernels.sensing import beam_offsets
 from tests.helpers.kernel_records import integrated_params, setup
 
 
-def tight_windows(ranges, max_range):
-    """Windows as the scan may note them, but with no beam to spare: each run of returns
-    once, in reverse order, the first run twice (windows may overlap)."""
-    hit = np.concatenate([[False], ranges < max_range, [False]])
-    edges = np.flatnonzero(hit[1:] != hit[:-1]).reshape(-1, 2)
-    runs = np.column_stack([edges[:, 0], edges[:, 1] - 1])[::-1]
-    return np.ascontiguousarray(np.concatenate([runs, runs[-1:]]), dtype=np.int64)
-
-
 def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe, tabled=True):
     """The kernel's blocked set: with the lookup of half-widths where the kernel uses one
-    (a full field of view), else computing each; from every beam and from the tight
-    windows of the returns (both must agree)."""
+    (a full field of view), else computing each."""
     k = len(ranges)
     out = np.zeros(k, dtype=np.bool_)
     lookup = half_steps_table(look_ahead, d_safe, fov / k) if tabled else no_table()
     diff = np.zeros(k + 1, np.int64)
     blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, out, lookup)
-    windows = tight_windows(ranges, max_range)
-    in_windows = np.zeros(k, dtype=np.bool_)
-    blocked_in_windows(
-        ranges, windows, len(windows), max_range, fov, look_ahead, d_safe, diff, in_windows, lookup
-    )
-    np.testing.assert_array_equal(in_windows, out)
     return out
 
 
@@ -64,13 +47,7 @@ def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **
     p, s = integrated_params(**params), setup(u_max=u_max, fov=fov)
     ws = integrated.workspace(p, s, (offsets, np.cos(offsets), np.sin(offsets)), None)
     ws.ranges[:] = ranges
-    u = decide(p, s, x, y, theta, tx, ty, 1, 0, ws)  # looks at every beam
-    windows = tight_windows(ranges, s["sensor"]["range"])
-    ws.windows[: len(windows)] = windows
-    ws.n_windows[0] = len(windows)
-    ws.side[0] = 0
-    assert decide(p, s, x, y, theta, tx, ty, 1, 0, ws) == u  # at the returns' beams only
-    return u
+    return decide(p, s, x, y, theta, tx, ty, 1, 0, ws)
 
 
 def test_half_width_cases_agree_where_they_meet():

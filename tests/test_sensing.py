@@ -8,13 +8,7 @@ import pytest
 from navexp import reference
 from navexp.kernels.geometry import ray_disc_distance
 from navexp.kernels.jit import jit
-from navexp.kernels.sensing import (
-    beam_offsets,
-    clearance,
-    corrupt_scan,
-    scan_exact,
-    scan_windows,
-)
+from navexp.kernels.sensing import beam_offsets, clearance, corrupt_scan, scan_exact
 
 
 def random_scene(rng, n_discs=30, n_walls=3):
@@ -57,51 +51,6 @@ def test_scan_matches_brute_force(rng, fov, beams):
         got = kernel_scan(x, y, theta, offsets, fov, 5.0, discs, walls)
         want = reference.scan(x, y, theta, offsets, 5.0, discs, walls)
         np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
-
-
-def windowed_scan(x, y, theta, offsets, fov, discs, walls, capacity=128):
-    """The kernel's scan with its windows: ``(ranges, windows)``, 5 m range."""
-    out = np.empty(len(offsets))
-    windows = np.full((capacity, 2), -9, dtype=np.int64)
-    d = [np.ascontiguousarray(discs[:, i]) for i in range(3)]
-    c, s = np.cos(offsets), np.sin(offsets)
-    n = scan_windows(x, y, theta, c, s, fov, 5.0, *d, len(discs), walls, len(walls), out, windows)
-    return out, windows[:n]
-
-
-@pytest.mark.parametrize("fov", [2 * math.pi, math.pi, 1.0])
-@pytest.mark.parametrize("beams", [7, 90, 360])
-def test_every_return_lies_in_a_window_the_scan_notes(rng, fov, beams):
-    # the controller looks only at the beams of the windows: one it missed would
-    # hide a return from the free-target test and the blocked set
-    offsets = beam_offsets(beams, fov)
-    tight = 0
-    for n_discs, n_walls in [(30, 3), (4, 0), (0, 2)]:
-        for _ in range(20):
-            discs, walls = random_scene(rng, n_discs, n_walls)
-            x, y = rng.uniform(-3, 3, 2)
-            theta = rng.uniform(-math.pi, math.pi)
-            got, windows = windowed_scan(x, y, theta, offsets, fov, discs, walls)
-            want = kernel_scan(x, y, theta, offsets, fov, 5.0, discs, walls)
-            np.testing.assert_array_equal(got, want)
-            assert ((windows[:, 0] >= 0) & (windows[:, 0] <= windows[:, 1])).all()
-            assert (windows[:, 1] < beams).all()
-            inside = np.zeros(beams, dtype=bool)
-            for lo, hi in windows:
-                inside[lo : hi + 1] = True
-            assert not (got < 5.0)[~inside].any()
-            tight += not inside.all()
-    assert tight > 0  # the windows leave beams out, else they would save nothing
-
-
-def test_windows_that_do_not_fit_become_one_of_every_beam(rng):
-    offsets = beam_offsets(90, 2 * math.pi)
-    discs = np.array([[1.0 + i, 0.2 * i, 0.3] for i in range(4)])
-    _, windows = windowed_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, discs, np.zeros((0, 4)), 2)
-    assert windows.tolist() == [[0, 89]]
-    inside = np.array([[0.1, 0.0, 0.5]])  # the robot inside a disc: every beam is 0
-    got, windows = windowed_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, inside, np.zeros((0, 4)))
-    assert windows.tolist() == [[0, 89]] and (got == 0).all()
 
 
 def test_scan_hand_case():

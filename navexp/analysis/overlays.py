@@ -15,7 +15,6 @@ import math
 import numpy as np
 
 from navexp.kernels.controllers import integrated, velocity_obstacle
-from navexp.kernels.controllers.blocked_set import blocked_headings
 
 FREE, BLOCKED = "tab:green", "tab:red"
 
@@ -29,7 +28,7 @@ def integrated_overlay(ax, view, step: int, pose) -> None:
     x, y, theta, tx, ty = pose
     ws, s, c = view.ws, view.cfg.sensor, view.cfg.controller
     desired, _, _ = integrated.desired_heading(view.params, view.setup, x, y, theta, tx, ty, ws)
-    blocked_headings(
+    integrated.blocked_headings(
         ws.ranges, s.range, s.fov, c.look_ahead, c.d_safe, ws.diff, ws.blocked, ws.lookup
     )
     for a in theta + view.offsets[ws.blocked]:

@@ -51,33 +51,20 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
-def _note_window(windows, n, k_lo, k_hi):
-    """Note the beams ``k_lo, ..., k_hi`` as window ``n`` of ``windows`` (none if empty);
-    the count goes on past the capacity (:func:`scan_windows` then notes every beam)."""
-    if k_lo > k_hi:
-        return n
-    if n < windows.shape[0]:
-        windows[n, 0] = k_lo
-        windows[n, 1] = k_hi
-    return n + 1
-
-
-@jit
-def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out, windows, n):
-    """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine.
-    Returns the count of ``windows`` after noting those of the beams it tested."""
+def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
+    """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     dx = cx - x
     dy = cy - y
     d2 = dx * dx + dy * dy
     beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
     if d2 > beyond * beyond:
-        return n  # surely out of range: the test below would say so, without its sqrt
+        return  # surely out of range: the test below would say so, without its sqrt
     dist = math.sqrt(d2)
     if dist - r >= max_range:
-        return n
+        return
     if dist <= r:
         out[:] = 0.0
-        return _note_window(windows, n, 0, out.shape[0] - 1)
+        return
     rel = wrap_angle(math.atan2(dy, dx) - theta)
     half = math.asin(r / dist)
     beams = beam_cos.shape[0]
@@ -89,7 +76,6 @@ def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r,
         if rel + half + shift < -edge or rel - half + shift > edge:
             continue  # as _beam_window would find, without its divisions
         k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
-        n = _note_window(windows, n, k_lo, k_hi)
         for k in range(k_lo, k_hi + 1):
             if out[k] <= occluded:
                 continue  # a nearer obstacle already holds this beam
@@ -98,17 +84,13 @@ def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r,
             t = ray_disc_distance(x, y, ux, uy, cx, cy, r)
             if t < out[k]:
                 out[k] = t
-    return n
 
 
 @jit
-def _scan_segment(
-    x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out, windows, n
-):
-    """Segment ``[a, b]`` into the ranges ``out``; ``c, s``: the heading's cosine and sine.
-    Returns the count of ``windows`` after noting those of the beams it tested."""
+def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
+    """Segment ``[a, b]`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
-        return n
+        return
     rel_a = wrap_angle(math.atan2(ay - y, ax - x) - theta)
     span = wrap_angle(math.atan2(by - y, bx - x) - math.atan2(ay - y, ax - x))
     lo = rel_a if span >= 0.0 else rel_a + span
@@ -116,86 +98,12 @@ def _scan_segment(
     beams = beam_cos.shape[0]
     for shift in (-TWO_PI, 0.0, TWO_PI):
         k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams)
-        n = _note_window(windows, n, k_lo, k_hi)
         for k in range(k_lo, k_hi + 1):
             ux = c * beam_cos[k] - s * beam_sin[k]
             uy = s * beam_cos[k] + c * beam_sin[k]
             t = ray_segment_distance(x, y, ux, uy, ax, ay, bx, by)
             if t < out[k]:
                 out[k] = t
-    return n
-
-
-@jit
-def scan_windows(
-    x,
-    y,
-    theta,
-    beam_cos,
-    beam_sin,
-    fov,
-    max_range,
-    ox,
-    oy,
-    orad,
-    n_obs,
-    walls,
-    n_walls,
-    out,
-    windows,
-):
-    """:func:`scan_exact`, noting the windows of beams it tested: beams outside them
-    return nothing (``max_range``).
-
-    ``windows`` (capacity, 2) int64 receives ``(k_lo, k_hi)`` per window, in no
-    particular order and possibly overlapping. Returns their count; when they do not
-    fit, the one window of every beam.
-    """
-    out[:] = max_range
-    c = math.cos(theta)
-    s = math.sin(theta)
-    n = 0
-    for i in range(n_obs):
-        if orad[i] > 0.0:
-            n = _scan_disc(
-                x,
-                y,
-                theta,
-                c,
-                s,
-                beam_cos,
-                beam_sin,
-                fov,
-                max_range,
-                ox[i],
-                oy[i],
-                orad[i],
-                out,
-                windows,
-                n,
-            )
-    for w in range(n_walls):
-        n = _scan_segment(
-            x,
-            y,
-            theta,
-            c,
-            s,
-            beam_cos,
-            beam_sin,
-            fov,
-            max_range,
-            walls[w, 0],
-            walls[w, 1],
-            walls[w, 2],
-            walls[w, 3],
-            out,
-            windows,
-            n,
-        )
-    if n > windows.shape[0]:
-        n = _note_window(windows, 0, 0, out.shape[0] - 1)
-    return n
 
 
 @jit
@@ -221,24 +129,31 @@ def scan_exact(
     out : ndarray, shape (K,)
         Ranges, m.
     """
-    no_windows = np.empty((0, 2), dtype=np.int64)
-    scan_windows(
-        x,
-        y,
-        theta,
-        beam_cos,
-        beam_sin,
-        fov,
-        max_range,
-        ox,
-        oy,
-        orad,
-        n_obs,
-        walls,
-        n_walls,
-        out,
-        no_windows,
-    )
+    out[:] = max_range
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for i in range(n_obs):
+        if orad[i] > 0.0:
+            _scan_disc(
+                x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out
+            )
+    for w in range(n_walls):
+        _scan_segment(
+            x,
+            y,
+            theta,
+            c,
+            s,
+            beam_cos,
+            beam_sin,
+            fov,
+            max_range,
+            walls[w, 0],
+            walls[w, 1],
+            walls[w, 2],
+            walls[w, 3],
+            out,
+        )
 
 
 @jit

@@ -131,30 +131,12 @@ def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
 
 @jit
 def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, lookup):
-    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``, from
-    the returns of every beam (:func:`blocked_in_windows`)."""
-    every = np.empty((1, 2), dtype=np.int64)
-    every[0, 0] = 0
-    every[0, 1] = ranges.shape[0] - 1
-    blocked_in_windows(ranges, every, 1, max_range, fov, look_ahead, d_safe, diff, blocked, lookup)
-
-
-@jit
-def blocked_in_windows(
-    ranges, windows, n_windows, max_range, fov, look_ahead, d_safe, diff, blocked, lookup
-):
-    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``, from
-    the returns of the beams in ``windows`` (the others return nothing).
+    """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
 
     Parameters
     ----------
     ranges : ndarray, shape (K,)
         Scan, m; ``max_range`` means no return.
-    windows : ndarray of int64, shape (>= n_windows, 2)
-        Beams ``k_lo, ..., k_hi`` per row (:func:`navexp.kernels.sensing.scan_windows`):
-        no beam outside them returns. They may overlap: a return's interval is then
-        added twice, which leaves the union the same.
-    n_windows : int
     max_range, fov, look_ahead, d_safe : float
         R_s (m), field of view (rad), C (m), d_safe (m).
     diff : ndarray of int64, shape (K + 1,)
@@ -170,54 +152,53 @@ def blocked_in_windows(
     full_circle = fov >= 2.0 * math.pi - 1e-12
     tabled = full_circle and lookup.table.shape[0] > 0
     diff[:] = 0
-    for w in range(n_windows):
-        for k in range(windows[w, 0], windows[w, 1] + 1):
-            rho = ranges[k]
-            if rho >= max_range:
+    for k in range(beams):
+        rho = ranges[k]
+        if rho >= max_range:
+            continue
+        half = 0.0  # needed below for a partial field of view only (never tabled)
+        if not tabled:
+            half = blocked_half_width(rho, look_ahead, d_safe)
+            if half <= 0.0:
                 continue
-            half = 0.0  # needed below for a partial field of view only (never tabled)
-            if not tabled:
-                half = blocked_half_width(rho, look_ahead, d_safe)
-                if half <= 0.0:
-                    continue
-                # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
-                m = int(math.ceil(half / step - GRID_EPS)) - 1
+            # |j - k| * step < half  <=>  |j - k| <= m (exact multiples of step are not inside)
+            m = int(math.ceil(half / step - GRID_EPS)) - 1
+        else:
+            m = tabled_half_steps(rho, look_ahead, d_safe, step, lookup)
+            if m == NOTHING:
+                continue
+        lo = k - m
+        hi = k + m
+        if full_circle:
+            if 2 * m + 1 >= beams:
+                diff[0] += 1
+                diff[beams] -= 1
+            elif lo < 0:
+                diff[lo + beams] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi + 1] -= 1
+            elif hi >= beams:
+                diff[lo] += 1
+                diff[beams] -= 1
+                diff[0] += 1
+                diff[hi - beams + 1] -= 1
             else:
-                m = tabled_half_steps(rho, look_ahead, d_safe, step, lookup)
-                if m == NOTHING:
-                    continue
-            lo = k - m
-            hi = k + m
-            if full_circle:
-                if 2 * m + 1 >= beams:
-                    diff[0] += 1
-                    diff[beams] -= 1
-                elif lo < 0:
-                    diff[lo + beams] += 1
-                    diff[beams] -= 1
-                    diff[0] += 1
-                    diff[hi + 1] -= 1
-                elif hi >= beams:
-                    diff[lo] += 1
-                    diff[beams] -= 1
-                    diff[0] += 1
-                    diff[hi - beams + 1] -= 1
-                else:
-                    diff[lo] += 1
-                    diff[hi + 1] -= 1
-            else:
-                diff[max(lo, 0)] += 1
-                diff[min(hi, beams - 1) + 1] -= 1
-                # behind the robot the view's two edges are 2 pi - fov apart: an interval
-                # reaching past one edge by more than that continues at the other one
-                wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
-                if wrapped_hi >= 0:
-                    diff[0] += 1
-                    diff[min(wrapped_hi, beams - 1) + 1] -= 1
-                wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
-                if wrapped_lo <= beams - 1:
-                    diff[max(wrapped_lo, 0)] += 1
-                    diff[beams] -= 1
+                diff[lo] += 1
+                diff[hi + 1] -= 1
+        else:
+            diff[max(lo, 0)] += 1
+            diff[min(hi, beams - 1) + 1] -= 1
+            # behind the robot the view's two edges are 2 pi - fov apart: an interval
+            # reaching past one edge by more than that continues at the other one
+            wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
+            if wrapped_hi >= 0:
+                diff[0] += 1
+                diff[min(wrapped_hi, beams - 1) + 1] -= 1
+            wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
+            if wrapped_lo <= beams - 1:
+                diff[max(wrapped_lo, 0)] += 1
+                diff[beams] -= 1
     count = 0
     for k in range(beams):
         count += diff[k]

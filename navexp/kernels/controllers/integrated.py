@@ -48,7 +48,7 @@ from navexp.config.integrated import FALLBACKS as FALLBACK_NAMES
 from navexp.kernels.controllers.blocked_set import (
     GRID_EPS,
     blocked_half_width,
-    blocked_in_windows,
+    blocked_headings,
     half_steps_table,
     no_table,
 )
@@ -62,12 +62,11 @@ from navexp.kernels.controllers.heading_rules import (
 from navexp.kernels.geometry import TWO_PI, wrap_angle
 from navexp.kernels.jit import jit
 from navexp.kernels.records import record
-from navexp.kernels.sensing import corrupt_scan, scan_windows
+from navexp.kernels.sensing import corrupt_scan, scan_exact
 
 FALLBACKS = {name: code for code, name in enumerate(FALLBACK_NAMES)}
 FALLBACK_LONGEST_RANGE = FALLBACKS["longest_range"]
 FALLBACK_TURN = FALLBACKS["turn"]
-WINDOWS = 128  # the scan's windows a workspace holds (more: one window of every beam)
 
 
 PARAMS = np.dtype(
@@ -94,8 +93,6 @@ class Workspace(NamedTuple):
     beam_cos: np.ndarray  # (K,) their cosines
     beam_sin: np.ndarray  # (K,) their sines
     side: np.ndarray  # (1,) int64, the side keep_side holds: +1 left, -1 right, 0 none
-    windows: np.ndarray  # (WINDOWS, 2) int64, beams k_lo..k_hi the scan tested
-    n_windows: np.ndarray  # (1,) int64, their count (no beam outside them returns)
     ahead: int  # the grid heading nearest the current one (heading_rules.ahead_index)
     lookup: object  # blocked_set.HalfSteps of the blocked set (no_table: none)
 
@@ -115,30 +112,27 @@ def params(run) -> np.ndarray:
 
 
 @jit
-def heading_is_free(rel, length, ranges, windows, n_windows, beam_cos, beam_sin, max_range, d_safe):
+def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe):
     """Whether the heading ``rel`` (rad, relative to the robot's heading) is clear for a
     look-ahead segment of ``length`` m: no return point within ``d_safe`` of the segment,
-    and none within ``d_safe`` of the robot less than 90 degrees off it. Only the beams
-    in ``windows`` (:func:`navexp.kernels.sensing.scan_windows`) are looked at: no other
-    returns."""
+    and none within ``d_safe`` of the robot less than 90 degrees off it."""
     hx = math.cos(rel)
     hy = math.sin(rel)
     d2 = d_safe * d_safe
-    for w in range(n_windows):
-        for k in range(windows[w, 0], windows[w, 1] + 1):
-            rho = ranges[k]
-            if rho >= max_range or rho >= length + d_safe:
-                continue
-            s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
-            if rho <= d_safe:
-                if s > 0.0:
+    for k in range(ranges.shape[0]):
+        rho = ranges[k]
+        if rho >= max_range or rho >= length + d_safe:
+            continue
+        s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
+        if rho <= d_safe:
+            if s > 0.0:
+                return False
+        elif s > 0.0:
+            if s <= length:
+                if rho * rho - s * s < d2:
                     return False
-            elif s > 0.0:
-                if s <= length:
-                    if rho * rho - s * s < d2:
-                        return False
-                elif rho * rho + length * length - 2.0 * s * length < d2:
-                    return False
+            elif rho * rho + length * length - 2.0 * s * length < d2:
+                return False
     return True
 
 
@@ -171,15 +165,12 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     target_rel = wrap_angle(math.atan2(target_y - y, target_x - x) - theta)
     in_view = abs(target_rel) <= 0.5 * fov
     length = min(look_ahead, dist)
-    windows, n_windows = ws.windows, ws.n_windows[0]
     if in_view and heading_is_free(
-        target_rel, length, ranges, windows, n_windows, beam_cos, beam_sin, max_range, d_safe
+        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
     ):
         side[0] = 0  # keep_side: the target is free, the side is released
         return target_rel, target_rel, 0.0
-    blocked_in_windows(
-        ranges, windows, n_windows, max_range, fov, look_ahead, d_safe, diff, blocked, ws.lookup
-    )
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, ws.lookup)
     k = rule_heading(p, setup, target_rel, offsets, blocked, side, ws.ahead)
     if k >= 0:
         return offsets[k], target_rel, 0.0
@@ -249,21 +240,9 @@ def workspace(p, setup, beams, obs):
         beam_cos,
         beam_sin,
         np.zeros(1, dtype=np.int64),
-        every_beam(k),
-        np.ones(1, dtype=np.int64),
         ahead_index(offsets),
         blocked_lookup(p, setup, k),
     )
-
-
-@jit
-def every_beam(beams):
-    """The scan windows of a workspace before any scan: one, of every beam (ranges set
-    by hand are then all looked at)."""
-    windows = np.empty((WINDOWS, 2), dtype=np.int64)
-    windows[0, 0] = 0
-    windows[0, 1] = beams - 1
-    return windows
 
 
 @jit
@@ -280,7 +259,7 @@ def blocked_lookup(p, setup, beams):
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """Scan the obstacles into ``ws.ranges``: exact ranges, then noise and dropout."""
     sensor = setup.sensor
-    ws.n_windows[0] = scan_windows(
+    scan_exact(
         x,
         y,
         theta,
@@ -295,7 +274,6 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
         obs.walls,
         obs.n_walls,
         ws.ranges,
-        ws.windows,
     )
     corrupt_scan(ws.ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
 
