@@ -40,9 +40,18 @@ def module_file(name: str) -> Path | None:
     return None
 
 
-@functools.cache
-def _tree(name: str) -> ast.Module:
-    return ast.parse(module_file(name).read_text(), filename=str(module_file(name)))
+_BLOCKS = ("body", "orelse", "finalbody", "handlers", "cases")
+"""The fields of a statement (or of an ``except`` or ``case`` clause) that hold statements."""
+
+
+def _statements(body: list) -> Iterable[ast.stmt]:
+    """Every statement of ``body``, nested ones included. Imports, classes and functions
+    are statements, so this finds all of them without visiting any expression."""
+    for node in body:
+        if isinstance(node, ast.stmt):
+            yield node
+        for block in _BLOCKS:
+            yield from _statements(getattr(node, block, ()))
 
 
 def _absolute(name: str, module: str | None, level: int) -> str:
@@ -53,19 +62,9 @@ def _absolute(name: str, module: str | None, level: int) -> str:
     return ".".join(base + ([module] if module else []))
 
 
-@functools.cache
 def imports_of(name: str) -> tuple[str, ...]:
     """The navexp modules that module ``name`` imports (anywhere in its source)."""
-    found: set[str] = set()
-    for node in ast.walk(_tree(name)):
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            source = _absolute(name, node.module, node.level)
-            for alias in node.names:
-                sub = f"{source}.{alias.name}"
-                found.add(sub if module_file(sub) else source)
-    return tuple(sorted(m for m in found if module_file(m) is not None))
+    return _read(name)[0]
 
 
 def closure(roots: Iterable[str]) -> tuple[str, ...]:
@@ -83,21 +82,42 @@ def closure(roots: Iterable[str]) -> tuple[str, ...]:
     return tuple(sorted(seen - BOUNDARY))
 
 
-def _without_docstrings(tree: ast.Module) -> ast.Module:
-    for node in ast.walk(tree):
+def _imports(name: str, tree: ast.Module) -> tuple[str, ...]:
+    found: set[str] = set()
+    for node in _statements(tree.body):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            source = _absolute(name, node.module, node.level)
+            for alias in node.names:
+                sub = f"{source}.{alias.name}"
+                found.add(sub if module_file(sub) else source)
+    return tuple(sorted(m for m in found if module_file(m) is not None))
+
+
+def _drop_docstrings(tree: ast.Module) -> None:
+    for node in (tree, *_statements(tree.body)):
         if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
             body = node.body
             if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
                 if isinstance(body[0].value.value, str):
                     node.body = body[1:] or [ast.Pass()]
-    return tree
 
 
 @functools.cache
+def _read(name: str) -> tuple[tuple[str, ...], str]:
+    """Module ``name``'s imports (:func:`imports_of`) and normalised source
+    (:func:`normalised_source`), from one parse of its file."""
+    path = module_file(name)
+    tree = ast.parse(path.read_text(), filename=str(path))
+    imports = _imports(name, tree)
+    _drop_docstrings(tree)
+    return imports, ast.dump(tree, annotate_fields=False, include_attributes=False)
+
+
 def normalised_source(name: str) -> str:
     """Module ``name``'s syntax tree without docstrings, as text (no comments, no layout)."""
-    tree = _without_docstrings(ast.parse(module_file(name).read_text()))
-    return ast.dump(tree, annotate_fields=False, include_attributes=False)
+    return _read(name)[1]
 
 
 def code_digest(roots: Iterable[str], *extra: str) -> str:
