@@ -35,7 +35,7 @@ for name, point in points.items():
     kernel = episode_kernel(CONTROLLERS[cfg.controller.name].kernel,
                             CROWD_MODELS[cfg.scenario.crowd_model].kernel,
                             ROBOT_MODELS[cfg.robot.model].kernel)
-    out[name] = {"part": part_fingerprint(cfg), "kernel": kernel_digest(kernel.py_func)}
+    out[name] = {"part": part_fingerprint(cfg), "kernel": kernel_digest(kernel.episode.py_func)}
 print(json.dumps(out))
 """
 
@@ -68,7 +68,11 @@ def test_adding_a_controller_leaves_every_existing_part_and_kernel_current(tmp_p
 @pytest.mark.parametrize(
     "module, old, new",
     [
-        ("kernels/episode.py", '"""The episode loop:', '"""The loop over episodes:'),
+        (
+            "kernels/episode.py",
+            '"""One episode, period by period',
+            '"""One episode, a period at a time',
+        ),
         (
             "kernels/controllers/integrated.py",
             "    sensor = setup.sensor\n",
@@ -147,6 +151,7 @@ def test_changing_one_plugin_makes_only_its_parts_stale(
         ("kernels/sensing.py", "import math\n", "import math\n\nSENSING_VERSION = 2\n"),
         ("kernels/contact.py", "import math\n", "import math\n\nCONTACT_VERSION = 2\n"),
         ("kernels/episode.py", "import math\n", "import math\n\nLOOP_VERSION = 2\n"),
+        ("kernels/parallel_loop.py", "import numba\n", "import numba\n\nPARALLEL_VERSION = 2\n"),
         ("sim/batch.py", "import time\n", "import time\n\nBATCH_VERSION = 2\n"),
         ("sim/chunk.py", "import json\n", "import json\n\nCHUNK_VERSION = 2\n"),
     ],
@@ -169,9 +174,10 @@ from navexp.sim.scenario import scenario_of
 cfg = validate(config_from_dict({"controller": {"name": sys.argv[1]}, "sensor": {"beams": 30},
                                  "sim": {"episodes": 4, "max_time": 5.0, "progress": False}}))
 rows = run_batch(cfg)
-stats = batch_kernel(cfg, scenario_of(cfg)).kernel.stats
-print(json.dumps({"misses": sum(stats.cache_misses.values()),
-                  "hits": sum(stats.cache_hits.values()), "steps": int(rows.steps.sum())}))
+kernels = batch_kernel(cfg, scenario_of(cfg)).kernel.dispatchers()  # the episode, the loop
+print(json.dumps({"misses": sum(sum(k.stats.cache_misses.values()) for k in kernels),
+                  "hits": sum(sum(k.stats.cache_hits.values()) for k in kernels),
+                  "steps": int(rows.steps.sum())}))
 """
 
 

@@ -123,10 +123,10 @@ for controller in sys.argv[1:]:
     t0 = time.perf_counter()
     cfg = bench_config(controller, 10, 90, 2, 1.0)
     run_batch(cfg)
-    stats = batch_kernel(cfg, scenario_of(cfg)).kernel.stats
+    kernels = batch_kernel(cfg, scenario_of(cfg)).kernel.dispatchers()
     out[controller] = {"first_call_s": time.perf_counter() - t0,
-                       "cache_hits": sum(stats.cache_hits.values()),
-                       "cache_misses": sum(stats.cache_misses.values())}
+                       "cache_hits": sum(sum(k.stats.cache_hits.values()) for k in kernels),
+                       "cache_misses": sum(sum(k.stats.cache_misses.values()) for k in kernels)}
 print(json.dumps(out))
 """
 

@@ -1,4 +1,6 @@
-"""The episode loop: all episodes of a batch in parallel (``prange`` over episodes).
+"""One episode, period by period (the batch loop,
+:func:`navexp.kernels.parallel_loop.run_episodes`, runs every episode of a chunk in
+parallel).
 
 Each sampling period ``dt``: the crowd model places the obstacles at ``t = step *
 dt``; the true clearance ``d(t) = min_i (|x - c_i| - r_i)`` (and walls) and the
@@ -17,9 +19,9 @@ speeds times ``dt`` for a robot of varying speed), path efficiency (straight-lin
 distance to the target circle / path length), ``min_t d(t)``, time with ``d(t) <
 d_safe``, mean ``|u|`` (NaN for a robot without a turn rate).
 
-One kernel is compiled per (controller, crowd model, robot model) by
-:func:`episode_kernel`: their kernels are globals of the compiled loop, so nothing
-is dispatched per step, and numba caches each combination on disk.
+One episode function is compiled per (controller, crowd model, robot model) by
+:func:`episode_kernel`: their kernels are globals of it, so nothing is dispatched
+per step, and numba caches each combination on disk.
 """
 
 import functools
@@ -27,7 +29,6 @@ import math
 import types
 
 import numpy as np
-from numba import prange
 
 from navexp.config.groups import COLLISION_RULES
 from navexp.config.scenarios import ROBOT_VELOCITY_RULES
@@ -35,7 +36,8 @@ from navexp.kernels import contact, stage_twice
 from navexp.kernels.binding import bind, unbound
 from navexp.kernels.contact import crowdnav_contact
 from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity, path_enters
-from navexp.kernels.jit import jit, jit_parallel
+from navexp.kernels.jit import jit
+from navexp.kernels.parallel_loop import EpisodeLoop, episode_types, run_episodes
 from navexp.kernels.records import (
     M_CONTACT_BEARING,
     M_CROWD_COLLISIONS,
@@ -76,71 +78,7 @@ robot_start_speed = robot_motion = unbound
 robot_constant_speed = unbound  # a constant: path length = periods x speed x dt
 crowd_start = crowd_place = crowd_react = crowd_advance = crowd_max_speed = unbound
 crowd_separation_tracked = unbound  # a constant: does the crowd model track its separation
-first_contact = attribute_contact = run_episode = unbound
-
-
-@jit
-def beam_trig(offsets):
-    """Cosines and sines of the beam offsets (not in the parallel kernel: compiled apart)."""
-    return np.cos(offsets), np.sin(offsets)
-
-
-def _run_episodes(
-    setups,
-    all_params,
-    offsets,
-    anchors,
-    discs,
-    disc_group,
-    walls,
-    wall_discs,
-    counts,
-    track_x,
-    track_y,
-    t0,
-    agents,
-    poses,
-    seeds,
-    outcome,
-    metrics,
-    trace_robot,
-    trace_obstacles,
-    abort,
-):
-    """Template of the batch kernel: every episode in parallel (``run_episode`` is bound).
-
-    Only arrays cross into the ``prange`` region (numba passes no tuples there):
-    the records come as one-element arrays and the crowd as its arrays. ``abort``
-    (one int64, set by another thread) ends every episode at its next period: the
-    outputs are then incomplete and the caller discards them.
-    """
-    beam_cos, beam_sin = beam_trig(offsets)  # once per batch: per episode it cost 12%
-    for e in prange(seeds.shape[0]):
-        run_episode(
-            np.int64(e),  # one type: typing sees int64, the parallel loop uint64 (two compiles)
-            setups,
-            all_params,
-            offsets,
-            beam_cos,
-            beam_sin,
-            anchors,
-            discs,
-            disc_group,
-            walls,
-            wall_discs,
-            counts,
-            track_x,
-            track_y,
-            t0,
-            agents,
-            poses,
-            seeds,
-            outcome,
-            metrics,
-            trace_robot,
-            trace_obstacles,
-            abort,
-        )
+first_contact = attribute_contact = unbound
 
 
 def _run_episode(
@@ -327,7 +265,8 @@ def episode_kernel(
     robot_model: types.ModuleType,
     twice: str | None = None,
 ):
-    """The compiled batch kernel for one controller, crowd model and robot model.
+    """The batch kernel for one controller, crowd model and robot model: the batch loop
+    bound to their compiled episode function (:class:`~navexp.kernels.parallel_loop.EpisodeLoop`).
 
     Parameters
     ----------
@@ -357,7 +296,7 @@ def episode_kernel(
     name = f"run_episodes_{short[0]}_{short[1]}_{short[2]}" + (f"_x2_{twice}" if twice else "")
     first_contact, attribute_contact = contact_kernels(crowd_model)
     bound = dict(
-        _run_episodes.__globals__,
+        _run_episode.__globals__,
         first_contact=first_contact,
         attribute_contact=attribute_contact,
         controller_workspace=controller.workspace,
@@ -379,7 +318,7 @@ def episode_kernel(
         doubled = bind(template, dict(vars(stage_twice), stage_hook=bound[hook]), f"{name}_{hook}")
         bound[hook] = jit(doubled)
     episode = jit(bind(_run_episode, bound, f"{name}_one"))
-    return jit_parallel(bind(_run_episodes, dict(bound, run_episode=episode), name))
+    return EpisodeLoop(run_episodes, episode, episode_types)
 
 
 @functools.cache

@@ -31,7 +31,6 @@ import functools
 import types
 
 import numpy as np
-from numba import prange
 
 from navexp.kernels.binding import bind, unbound
 from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity
@@ -44,7 +43,8 @@ from navexp.kernels.escape_geometry import (
     nearest_obstacle,
     surface_distance,
 )
-from navexp.kernels.jit import jit, jit_parallel
+from navexp.kernels.jit import jit
+from navexp.kernels.parallel_loop import EpisodeLoop, search_episode_types, search_episodes
 from navexp.kernels.records import S_TARGET_X, S_TARGET_Y, T_THETA, T_U, T_X, T_Y, CrowdInputs
 
 # columns of the search's output (E, N_ESCAPE)
@@ -65,10 +65,20 @@ PROBE_SWITCHES = np.array([1, 3, 6, 10, 15, 1_000_000])  # periods before a prob
 
 # the hooks the templates below call, bound per crowd model (escape_kernel)
 crowd_start = crowd_place = crowd_react = crowd_advance = crowd_max_speed = unbound
-first_contact = period_fate = escapes_from = search_episode = unbound
+first_contact = period_fate = escapes_from = unbound
 
 
-def _search_episodes(
+def _walk_crowd(state, obs, setup, traces, e, steps):
+    """Move the crowd ``steps`` periods on from its start, beside the traced robot."""
+    for j in range(steps):
+        crowd_place(state, obs, j * setup.sim.dt)
+        rvx, rvy = heading_velocity(setup.robot.speed, traces[e, j, T_THETA])
+        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], rvx, rvy)
+        crowd_advance(state, setup.sim.dt)
+
+
+def _search_episode(
+    e,
     setups,
     controls,
     search,
@@ -90,40 +100,6 @@ def _search_episodes(
     horizon,
     out,
 ):
-    """Template: every episode's search in parallel (``search_episode`` is bound); only
-    arrays cross into the ``prange`` region, as in the episode kernel."""
-    for e in prange(seeds.shape[0]):
-        crowd = CrowdInputs(
-            anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
-        )
-        search_episode(
-            np.int64(e),  # one type (see episode._run_episodes)
-            setups,
-            controls,
-            search,
-            crowd,
-            seeds,
-            poses,
-            traces,
-            steps_taken,
-            lookback,
-            horizon,
-            out,
-        )
-
-
-def _walk_crowd(state, obs, setup, traces, e, steps):
-    """Move the crowd ``steps`` periods on from its start, beside the traced robot."""
-    for j in range(steps):
-        crowd_place(state, obs, j * setup.sim.dt)
-        rvx, rvy = heading_velocity(setup.robot.speed, traces[e, j, T_THETA])
-        crowd_react(state, obs, setup, traces[e, j, T_X], traces[e, j, T_Y], rvx, rvy)
-        crowd_advance(state, setup.sim.dt)
-
-
-def _search_episode(
-    e, setups, controls, search, crowd, seeds, poses, traces, steps_taken, lookback, horizon, out
-):
     """Template of one episode's searches; ``crowd_*`` and ``first_contact`` are bound.
 
     ``search`` = ``(cell_xy, cell_theta, max_frontier)``; ``traces`` (E, steps + 1,
@@ -135,6 +111,9 @@ def _search_episode(
     setup = setups[0]
     dt = setup.sim.dt
     n_steps = steps_taken[e]
+    crowd = CrowdInputs(
+        anchors, discs, disc_group, walls, wall_discs, counts, track_x, track_y, t0, agents
+    )
     # 1. the obstacle touched: walk the episode to its contact
     obs, state = crowd_start(crowd, setup, e, seeds[e])
     speed_cap = crowd_max_speed(state, obs)
@@ -381,6 +360,4 @@ def escape_kernel(crowd_model: types.ModuleType):
     ):
         bound[name] = jit(bind(template, bound, f"{name.lstrip('_')}_{short}"))
     one = jit(bind(_search_episode, bound, f"search_escape_{short}_one"))
-    return jit_parallel(
-        bind(_search_episodes, dict(bound, search_episode=one), f"search_escape_{short}")
-    )
+    return EpisodeLoop(search_episodes, one, search_episode_types)

@@ -97,11 +97,12 @@ def check_kernel_cache() -> None:
         raise ConfigError(CACHE_PROBLEM)
 
 
-def _compile(func, **options):
+def _compile(func, signature=None, **options):
     cache = CACHE and module_file(func.__module__) is not None  # see the module docstring
     if cache:
         numba.config.CACHE_DIR = str(kernel_cache_dir(func))  # read as it is decorated
-    return numba.njit(cache=cache, nogil=True, **options)(func)
+    signatures = () if signature is None else (signature,)
+    return numba.njit(*signatures, cache=cache, nogil=True, **options)(func)
 
 
 def jit(func):
@@ -109,6 +110,7 @@ def jit(func):
     return _compile(func)
 
 
-def jit_parallel(func):
-    """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes)."""
-    return _compile(func, parallel=True)
+def jit_parallel(func, signature=None):
+    """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes); with a
+    ``signature``, for those argument types alone, now (numba compiles no other)."""
+    return _compile(func, signature, parallel=True)

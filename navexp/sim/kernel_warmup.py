@@ -17,7 +17,7 @@ def compile_kernels(cfg: Config, say=print) -> float | None:
     """Compile the run's episode kernel now if numba has not cached it, saying so first, so
     that a progress bar started afterwards counts episodes, not compilation (a first run
     after a change compiles for 20-60 s). The seconds it took, None if it was cached."""
-    if is_cached(batch_kernel(cfg, scenario_of(cfg)).kernel):
+    if is_cached(batch_kernel(cfg, scenario_of(cfg)).kernel.episode):  # the loop is quick
         return None
     say("navexp: compiling the kernels of this run (the first run after a change: 20-60 s)")
     start = time.perf_counter()
