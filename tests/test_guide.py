@@ -116,4 +116,4 @@ def test_a_run_compiles_first_only_where_the_kernel_is_not_cached(tmp_path, monk
     said = []
     assert compile_kernels(cfg, say=said.append) is None and said == []  # cached: silent
     monkeypatch.setenv("NAVEXP_CACHE_DIR", str(tmp_path))  # an empty cache
-    assert not is_cached(batch_kernel(cfg, scenario_of(cfg)).kernel)
+    assert not is_cached(batch_kernel(cfg, scenario_of(cfg)).kernel.episode)
