@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from navexp import run_batch
+from navexp.cli.hydra_store import preflight
 from navexp.cli.hydra_store import run_cli as navexp_cli
 from navexp.errors import ConfigError
 from tests.helpers.configs import make_config
@@ -77,25 +78,48 @@ BAD_INPUTS = [
 ]
 
 
-@pytest.mark.parametrize("override,message", BAD_INPUTS)
-def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, override, message):
-    study = tmp_path / "study"
-    proc = run_cli(
-        "simulate.py",
+def bad_input_argv(tmp_path, override):
+    return [
         "-m",
         "controller=integrated,vo",
         "debug=smoke",
         *override.split(),
-        f"study_dir={study}",
+        f"study_dir={tmp_path / 'study'}",
         f"hydra.sweep.dir={tmp_path / 'multirun'}",
-        check=False,
-    )
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
+    ]
+
+
+def refused_in_one_line(tmp_path, stderr, message):
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("navexp: error: "), stderr
     assert message in lines[0]
+    assert not (tmp_path / "study").exists() and not (tmp_path / "multirun").exists()
+
+
+@pytest.mark.parametrize("override,message", BAD_INPUTS)
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, override, message):
+    # simulate.py's own call (pipelines/simulate.py), in this process: a bad input is
+    # refused by the pre-flight check, so the sweep itself must never start
+    def sweep():
+        raise AssertionError("the sweep started")
+
+    argv = bad_input_argv(tmp_path, override)
+    assert navexp_cli(sweep, check=lambda: preflight(argv)) == 2  # any other error: raised
+    refused_in_one_line(tmp_path, capsys.readouterr().err, message)
+
+
+FRESH_PROCESS_CASES = ["robot.speed=0", "controller=pid", "robot.speed=fast"]
+FRESH_PROCESS_CASES += ["scenario.density=3", "sim.episodes=1000000000"]
+"""One bad input of each kind (a value's rule, Hydra's group, OmegaConf's type, the
+scene's placement, memory), refused by ``simulate.py`` in a process of its own."""
+
+
+@pytest.mark.parametrize("override", FRESH_PROCESS_CASES)
+def test_bad_input_exits_2_with_one_line_in_a_fresh_process(tmp_path, override):
+    proc = run_cli("simulate.py", *bad_input_argv(tmp_path, override), check=False)
+    assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr + proc.stdout
-    assert not study.exists() and not (tmp_path / "multirun").exists()
+    refused_in_one_line(tmp_path, proc.stderr, dict(BAD_INPUTS)[override])
 
 
 @pytest.mark.parametrize("flag", [["--config-name", "config"], ["--config-name=config"]])
