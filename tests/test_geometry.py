@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 
 from navexp import reference
 from navexp.kernels.geometry import (
+    ATAN2_ERROR,
+    bounded_atan2,
     point_segment_distance,
     ray_disc_distance,
     ray_segment_distance,
@@ -34,6 +36,26 @@ def test_wrap_angle_matches_numpy(a):
     assert math.cos(w) == pytest.approx(math.cos(a), abs=1e-9)
     assert math.sin(w) == pytest.approx(math.sin(a), abs=1e-9)
     assert w == pytest.approx(float(reference.wrap(a)), abs=1e-9)
+
+
+def test_bounded_atan2_within_its_error():
+    # every 1.3e-4 rad around the circle, at three scales, plus the axes and diagonals
+    # (octant edges), signed zeros and extreme magnitudes; a wrong coefficient or octant
+    # rule shows as an error of 1e-3 or more
+    angles = np.concatenate(
+        [np.linspace(-math.pi, math.pi, 50_001), np.arange(-4, 5) * math.pi / 4]
+    )
+    worst = 0.0
+    for scale in (1e-6, 3.0, 1e8):
+        for a in angles:
+            y, x = scale * math.sin(a), scale * math.cos(a)
+            got = bounded_atan2(y, x)
+            assert -math.pi <= got <= math.pi
+            worst = max(worst, abs(got - math.atan2(y, x)) if abs(a) < math.pi else 0.0)
+    assert worst <= ATAN2_ERROR
+    for y, x in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1e-300, -1e300)]:
+        assert abs(bounded_atan2(y, x) - math.atan2(y, x)) <= ATAN2_ERROR
+    assert bounded_atan2(0.0, 0.0) == 0.0
 
 
 def test_ray_disc_hand_cases():

@@ -26,6 +26,8 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty(21, dtype=np.bool_),
         np.array([n]),
         np.empty((21, 2)),
+        np.empty(21, dtype=np.int64),
+        np.empty(21),
     )
     ws.discs[:n] = discs
     return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
@@ -33,7 +35,9 @@ def vo_control(theta, target_x, target_y, discs, params=None):
 
 def vo_discs(obs, shape):
     """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
-    ws = Workspace(np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64), None)
+    ws = Workspace(
+        np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64), None, None, None
+    )
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
     return ws.discs[: ws.count[0]]
 
@@ -105,6 +109,49 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
             reference.vo_control(0, 0, theta, (10, 0), discs, 1.0, 1.0, 0.1, 5.0, 21, 0.5)
         )
     assert found_free > 50
+
+
+def test_dense_crowds_choose_as_every_candidate_against_every_disc(rng):
+    # crowds where every candidate mostly collides: the latest collision is chosen with
+    # most times left uncomputed, the near discs tried first, the far ones culled by
+    # squares; inside inflated discs (time 0) many candidates tie, and groups of discs
+    # share one time (copies), so ties on time are decided by the target direction; a
+    # ring closing in gives times of a few ms
+    all_collide = tied = 0
+    for _ in range(300):
+        n = int(rng.integers(20, 120))
+        discs = np.column_stack(
+            [
+                rng.uniform(-9, 9, (n, 2)),
+                rng.uniform(-1.5, 1.5, (n, 2)),
+                rng.uniform(0.2, 0.6, n),
+            ]
+        )
+        copies = rng.integers(0, n, n // 4)
+        discs[rng.integers(0, n, n // 4)] = discs[copies]
+        # a ring of discs just beyond reach, closing in: times of a few ms to tell apart
+        ring = rng.uniform(-math.pi, math.pi, 6)
+        gap = discs[:6, 4] + 0.5 + rng.uniform(0.0, 0.02, 6)
+        discs[:6, 0], discs[:6, 1] = gap * np.cos(ring), gap * np.sin(ring)
+        discs[:6, 2], discs[:6, 3] = -1.5 * np.cos(ring), -1.5 * np.sin(ring)
+        theta = rng.uniform(-math.pi, math.pi)
+        target = rng.uniform(-10, 10, 2)
+        want = reference.vo_control(0, 0, theta, target, discs, 1.0, 1.0, 0.1, 5.0, 21, 0.5)
+        assert vo_control(theta, target[0], target[1], discs) == pytest.approx(want, abs=1e-12)
+        us = np.linspace(-1, 1, 21)
+        w = np.column_stack([np.cos(theta + us * 0.1), np.sin(theta + us * 0.1)])
+        times = np.array(
+            [
+                reference.time_to_collision(
+                    discs[:, :2], wj - discs[:, 2:4], discs[:, 4] + 0.5, 5.0
+                ).min()
+                for wj in w
+            ]
+        )
+        if np.isfinite(times).all():
+            all_collide += 1
+            tied += (times == times.max()).sum() > 1
+    assert all_collide > 150 and tied > 30
 
 
 def test_no_obstacles_heads_to_target():

@@ -10,6 +10,15 @@ import math
 from navexp.kernels.jit import jit
 
 TWO_PI = 2.0 * math.pi
+ATAN2_ERROR = 2e-5  # rad: bound on |bounded_atan2(y, x) - atan2(y, x)| (tested; 1.3e-5 found)
+# atan(z) ~ z (A1 + A3 z^2 + ... + A9 z^8) on [0, 1]: a least-squares fit at 4,000 Chebyshev nodes
+ATAN_COEFFICIENTS = (
+    0.9998787288884124,
+    -0.33040531687016417,
+    0.1804115509412638,
+    -0.08540652844222102,
+    0.02093090360529898,
+)
 
 
 @jit
@@ -17,6 +26,30 @@ def wrap_angle(a):
     """Wrap an angle to (-pi, pi]."""
     w = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
     return math.pi if w <= -math.pi else w
+
+
+@jit
+def bounded_atan2(y, x):
+    """``atan2(y, x)`` within ``ATAN2_ERROR`` (rad), in [-pi, pi]; 0 at the origin.
+
+    For culls that widen their interval by the error (the scan's beam windows): about a
+    third of the cost of ``math.atan2``. The octant's ratio ``z <= 1`` goes through an
+    odd polynomial of degree 9 (``ATAN_COEFFICIENTS``).
+    """
+    ax = abs(x)
+    ay = abs(y)
+    big = max(ax, ay)
+    if big == 0.0:
+        return 0.0
+    z = min(ax, ay) / big
+    z2 = z * z
+    a1, a3, a5, a7, a9 = ATAN_COEFFICIENTS
+    a = z * (a1 + z2 * (a3 + z2 * (a5 + z2 * (a7 + z2 * a9))))
+    if ay > ax:
+        a = 0.5 * math.pi - a
+    if x < 0.0:
+        a = math.pi - a
+    return -a if y < 0.0 else a
 
 
 @jit

@@ -11,11 +11,13 @@ The true clearance is ``d(t) = min(min_i |x - c_i| - r_i, min_w dist(x, w))``, a
 
 The scan is exact: each beam's range is the nearest ray-disc or ray-segment
 intersection. Only the beams inside the angular interval an obstacle subtends
-are tested (angular culling), so a scan costs O(obstacles + beams hit); a beam
+are tested (angular culling, the interval from angles within ``WINDOW_SLACK``
+and widened by it), so a scan costs O(obstacles + beams hit); a beam
 that already holds a range shorter than the disc's nearest point by more than the
 rounding of a range is not tested against it (occlusion), and a disc surely out of
-range is culled by squared distances. Neither changes a range: the culls keep
-margins far above the rounding of the tests they replace.
+range is culled by squared distances. None changes a range: the culls keep
+margins far above the rounding of the tests they replace (a window's angles are off
+by at most ``2 ATAN2_ERROR``, far less than its slack; the beams it adds miss the disc).
 """
 
 import math
@@ -23,7 +25,9 @@ import math
 import numpy as np
 
 from navexp.kernels.geometry import (
+    ATAN2_ERROR,
     TWO_PI,
+    bounded_atan2,
     point_segment_distance,
     ray_disc_distance,
     ray_segment_distance,
@@ -34,6 +38,7 @@ from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, unifo
 
 CULL_MARGIN = 1e-9  # relative and in m: squared range culls keep this far from their boundary
 OCCLUSION_MARGIN = 1e-7  # relative and in m: above the rounding of a ray-disc range
+WINDOW_SLACK = 5.0 * ATAN2_ERROR  # rad: a disc's beam window is widened by this each side
 
 
 def beam_offsets(beams, fov):
@@ -65,8 +70,12 @@ def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r,
     if dist <= r:
         out[:] = 0.0
         return
-    rel = wrap_angle(math.atan2(dy, dx) - theta)
-    half = math.asin(r / dist)
+    # the disc's bearing and half-width (asin(r / dist)) to within WINDOW_SLACK, so that
+    # its windows hold every beam that exact angles would give (the others miss it)
+    rel = wrap_angle(bounded_atan2(dy, dx) - theta)
+    tangent2 = d2 - r * r
+    half = bounded_atan2(r, math.sqrt(tangent2)) if tangent2 > 0.0 else 0.5 * math.pi
+    half += WINDOW_SLACK
     beams = beam_cos.shape[0]
     # no beam meets the disc nearer than dist - r; its computed range is less than that
     # by at most OCCLUSION_MARGIN (dist + r) (rounding, most near a tangent beam)

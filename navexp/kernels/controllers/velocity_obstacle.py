@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.config.vo import SHAPES as SHAPE_NAMES
+from navexp.kernels.contact import surely_beyond
 from navexp.kernels.geometry import wrap_angle
 from navexp.kernels.jit import jit
 from navexp.kernels.records import record
@@ -32,6 +33,7 @@ from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
 SHAPES = {name: code for code, name in enumerate(SHAPE_NAMES)}
 SHAPE_ENCLOSING = SHAPES["enclosing"]
 SHAPE_MEMBERS = SHAPES["members"]
+NEAR_FRACTION = 0.2  # reachable: discs that could reach the robot this early in the horizon first
 
 
 PARAMS = np.dtype(
@@ -57,6 +59,8 @@ class Workspace(NamedTuple):
     cand_done: np.ndarray  # (M,) bool, candidates tried
     count: np.ndarray  # (1,) int64, the number of rows of discs in use
     cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
+    cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
+    cand_t: np.ndarray  # (M,) s, its time to collision with that disc
 
 
 def params(run) -> np.ndarray:
@@ -248,12 +252,18 @@ def _candidate_rate(j, m, u_max):
 def reachable(p, setup, x, y, seed, step, ws):
     """The observed discs that could come within reach inside the horizon (distance
     culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
-    ``work`` (``x, y, vx, vy, r + d_safe``); their number."""
+    ``work`` (``x, y, vx, vy, r + d_safe``); their number.
+
+    Those that could come within reach in the first ``NEAR_FRACTION`` of the horizon come
+    first: a candidate that collides is most often told so by one of them, which ends
+    :func:`decide`'s look at it. The order changes no time to collision and no choice.
+    """
     discs, work, count = ws.discs, ws.work, ws.count
     speed = setup.robot.speed
     horizon = p.horizon
     noise = p.velocity_noise_std
     n = 0
+    back = work.shape[0]  # the far discs go at the end, downwards, then follow the near ones
     for i in range(count[0]):
         px = discs[i, 0] - x
         py = discs[i, 1] - y
@@ -263,18 +273,27 @@ def reachable(p, setup, x, y, seed, step, ws):
             ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
             ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
         reach = discs[i, 4] + p.d_safe
-        if (
-            math.sqrt(px * px + py * py) - reach
-            > (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
-        ):
+        closing = (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
+        if surely_beyond(px, py, reach + closing):
+            continue  # as the test below would decide, without its sqrt
+        gap = math.sqrt(px * px + py * py) - reach
+        if gap > closing:
             continue  # cannot come within reach inside the horizon
-        work[n, 0] = px
-        work[n, 1] = py
-        work[n, 2] = ovx
-        work[n, 3] = ovy
-        work[n, 4] = reach
-        n += 1
-    return n
+        far = gap > NEAR_FRACTION * closing
+        back -= far
+        row = back if far else n
+        n += not far
+        work[row, 0] = px
+        work[row, 1] = py
+        work[row, 2] = ovx
+        work[row, 3] = ovy
+        work[row, 4] = reach
+    far = work.shape[0] - back
+    for k in range(far):  # the far discs not yet after the near ones move there
+        if n + k >= back:
+            break
+        work[n + k, :] = work[work.shape[0] - 1 - k, :]
+    return n + far
 
 
 @jit
@@ -319,6 +338,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     ``ws`` is this module's :class:`Workspace`.
     """
     work, cand_d, cand_done, cand_v = ws.work, ws.cand_d, ws.cand_done, ws.cand_v
+    cand_hit, cand_t = ws.cand_hit, ws.cand_t
     speed = setup.robot.speed
     u_max = setup.robot.max_turn_rate
     dt = setup.sim.dt
@@ -340,23 +360,70 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         vy = speed * math.sin(theta + u * dt)
         cand_v[j, 0] = vx
         cand_v[j, 1] = vy
-        free = True
+        cand_hit[j] = n
         for i in range(n):
             w = time_to_collision(
                 work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
             )
             if w < math.inf:
-                free = False
+                cand_hit[j] = i
+                cand_t[j] = w
                 break
-        if free:
-            return u
+        if cand_hit[j] == n:
+            return u  # free
+    return _candidate_rate(latest_collision(work, n, horizon, ws), m, u_max)
+
+
+@jit
+def _first_collision_above(work, n, horizon, ws, j, bound):
+    """Candidate ``j``'s first collision time within the horizon (as
+    :func:`first_collision` of its velocity), or any time below ``bound`` once its
+    minimum falls below it (times are ``>= 0``: a minimum of 0 is final); from the first pass of :func:`decide` (``ws``'s ``cand_hit``
+    and ``cand_t``: the discs before ``cand_hit[j]`` are free of it)."""
+    vx, vy = ws.cand_v[j, 0], ws.cand_v[j, 1]
+    t_min = ws.cand_t[j]
+    for i in range(ws.cand_hit[j] + 1, n):
+        if t_min < bound or t_min == 0.0:
+            break  # below bound, or the earliest a time can be
+        t_min = min(
+            t_min,
+            time_to_collision(
+                work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
+            ),
+        )
+    return t_min
+
+
+@jit
+def latest_collision(work, n, horizon, ws):
+    """The candidate whose first collision within the horizon comes latest (ties: nearer
+    the target direction, then the lower ``u``), when every candidate collides: after
+    :func:`decide`'s first pass, which left each candidate's velocity, first colliding
+    disc and its time in ``ws``.
+
+    What comparing every candidate's :func:`first_collision` gives, with less of it
+    computed. A candidate's first collision comes no later than its time ``cand_t``
+    from the first pass. The candidate of the latest ``cand_t`` is computed in full: its
+    time, ``bound``, is no later than the latest. A candidate whose ``cand_t``, or whose
+    minimum so far, is below ``bound`` or the best so far cannot be chosen, and is not
+    computed further; nor is one whose minimum is 0, the earliest a time can be.
+    """
+    cand_d, cand_t = ws.cand_d, ws.cand_t
+    m = cand_d.shape[0]
+    top = 0
+    for j in range(1, m):
+        if cand_t[j] > cand_t[top]:
+            top = j
+    bound = _first_collision_above(work, n, horizon, ws, top, -1.0)
     best = 0
     best_t = -1.0
-    for j in range(m):  # every candidate was tried above: its velocity is in cand_v
-        t_min = first_collision(work, n, cand_v[j, 0], cand_v[j, 1], horizon)
+    for j in range(m):
+        t_min = _first_collision_above(work, n, horizon, ws, j, max(bound, best_t))
+        if t_min < bound or t_min < best_t:
+            continue  # some candidate collides later
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
             best, best_t = j, t_min
-    return _candidate_rate(best, m, u_max)
+    return best
 
 
 @jit
@@ -367,4 +434,7 @@ def workspace(p, setup, beams, obs):
     done = np.empty(cand_d.shape[0], dtype=np.bool_)
     velocities = np.empty((cand_d.shape[0], 2))
     count = np.zeros(1, dtype=np.int64)
-    return Workspace(discs, np.empty_like(discs), cand_d, done, count, velocities)
+    hit = np.empty(cand_d.shape[0], dtype=np.int64)
+    return Workspace(
+        discs, np.empty_like(discs), cand_d, done, count, velocities, hit, np.empty_like(cand_d)
+    )
