@@ -56,14 +56,19 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
+def _surely_out_of_range(dx, dy, r, max_range):
+    """Whether a disc of radius ``r`` at ``(dx, dy)`` from the robot lies beyond
+    ``max_range``, from squares: as :func:`_scan_disc`'s test would find, without its sqrt."""
+    beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
+    return dx * dx + dy * dy > beyond * beyond
+
+
+@jit
 def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
     """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     dx = cx - x
     dy = cy - y
     d2 = dx * dx + dy * dy
-    beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
-    if d2 > beyond * beyond:
-        return  # surely out of range: the test below would say so, without its sqrt
     dist = math.sqrt(d2)
     if dist - r >= max_range:
         return
@@ -142,7 +147,8 @@ def scan_exact(
     c = math.cos(theta)
     s = math.sin(theta)
     for i in range(n_obs):
-        if orad[i] > 0.0:
+        # the cull here, not in _scan_disc: a call that is not inlined costs more than it
+        if orad[i] > 0.0 and not _surely_out_of_range(ox[i] - x, oy[i] - y, orad[i], max_range):
             _scan_disc(
                 x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out
             )
