@@ -7,6 +7,7 @@ import pytest
 
 from navexp import reference
 from navexp.kernels.controllers.velocity_obstacle import (
+    WORK_COLUMNS,
     Workspace,
     decide,
     enclosing_circle,
@@ -21,7 +22,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
     n = len(discs)
     ws = Workspace(
         np.zeros((max(n, 1), 5)),
-        np.empty((max(n, 1), 5)),
+        np.empty((max(n, 1), WORK_COLUMNS)),
         np.empty(21),
         np.empty(21, dtype=np.bool_),
         np.array([n]),
@@ -152,6 +153,37 @@ def test_dense_crowds_choose_as_every_candidate_against_every_disc(rng):
             all_collide += 1
             tied += (times == times.max()).sum() > 1
     assert all_collide > 150 and tied > 30
+
+
+def test_far_fast_discs_among_many_are_seen(rng):
+    # a crowd (more than CROWDED discs) culls far discs from squares: a disc almost as far
+    # as it can be and still reach the robot within the horizon, closing fast, must count
+    for _ in range(100):
+        calm = np.column_stack(
+            [
+                rng.uniform(-9, -3, (30, 1)),  # behind the robot (it heads along +x)
+                rng.uniform(-6, 6, (30, 1)),
+                np.full((30, 1), -1.0),  # moving away
+                np.zeros((30, 1)),
+                np.full((30, 1), 0.3),
+            ]
+        )
+        bearing = rng.uniform(-0.02, 0.02, 1)  # dead ahead, coming straight at it
+        closing = (1.0 + 1.5) * 5.0
+        dist = 0.8 + closing * rng.uniform(0.6, 0.999, 1)
+        fast = np.column_stack(
+            [
+                dist * np.cos(bearing),
+                dist * np.sin(bearing),
+                -1.5 * np.cos(bearing),
+                -1.5 * np.sin(bearing),
+                np.full(1, 0.3),
+            ]
+        )
+        discs = np.vstack([calm, fast])
+        want = reference.vo_control(0, 0, 0.0, (10, 0), discs, 1.0, 1.0, 0.1, 5.0, 21, 0.5)
+        assert vo_control(0.0, 10.0, 0.0, discs) == pytest.approx(want, abs=1e-12)
+        assert want != 0.0  # the fast disc turns it away from the target
 
 
 def test_no_obstacles_heads_to_target():

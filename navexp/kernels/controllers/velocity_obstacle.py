@@ -34,6 +34,8 @@ SHAPES = {name: code for code, name in enumerate(SHAPE_NAMES)}
 SHAPE_ENCLOSING = SHAPES["enclosing"]
 SHAPE_MEMBERS = SHAPES["members"]
 NEAR_FRACTION = 0.2  # reachable: discs that could reach the robot this early in the horizon first
+CROWDED = 24  # reachable: with more discs than this, the near ones first and a cull by squares
+WORK_COLUMNS = 6  # Workspace.work: x, y, vx, vy, r + d_safe (relative), how near
 
 
 PARAMS = np.dtype(
@@ -54,7 +56,7 @@ class Workspace(NamedTuple):
     """One episode's scratch arrays (D discs and wall discs, M candidates)."""
 
     discs: np.ndarray  # (D, 5) the discs observe gives: x, y, vx, vy, r (m, m/s)
-    work: np.ndarray  # (D, 5) those within reach: relative x, y, vx, vy, r + d_safe
+    work: np.ndarray  # (D, WORK_COLUMNS) those within reach: relative x, y, vx, vy, r + d_safe
     cand_d: np.ndarray  # (M,) candidates' angular distances to the target direction, rad
     cand_done: np.ndarray  # (M,) bool, candidates tried
     count: np.ndarray  # (1,) int64, the number of rows of discs in use
@@ -252,18 +254,21 @@ def _candidate_rate(j, m, u_max):
 def reachable(p, setup, x, y, seed, step, ws):
     """The observed discs that could come within reach inside the horizon (distance
     culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
-    ``work`` (``x, y, vx, vy, r + d_safe``); their number.
+    ``work`` (``x, y, vx, vy, r + d_safe``, and how far beyond ``NEAR_FRACTION`` of the
+    horizon's reach it is); their number.
 
-    Those that could come within reach in the first ``NEAR_FRACTION`` of the horizon come
-    first: a candidate that collides is most often told so by one of them, which ends
-    :func:`decide`'s look at it. The order changes no time to collision and no choice.
+    Among more than ``CROWDED`` discs, those that could come within reach in the first
+    ``NEAR_FRACTION`` of the horizon come first: a candidate that collides is most often
+    told so by one of them, which ends :func:`decide`'s look at it; and a disc surely
+    beyond reach is culled from squares. Neither changes a time to collision or a
+    choice; among a few discs they cost more than they save.
     """
     discs, work, count = ws.discs, ws.work, ws.count
     speed = setup.robot.speed
     horizon = p.horizon
     noise = p.velocity_noise_std
+    crowded = count[0] > CROWDED
     n = 0
-    back = work.shape[0]  # the far discs go at the end, downwards, then follow the near ones
     for i in range(count[0]):
         px = discs[i, 0] - x
         py = discs[i, 1] - y
@@ -274,26 +279,26 @@ def reachable(p, setup, x, y, seed, step, ws):
             ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
         reach = discs[i, 4] + p.d_safe
         closing = (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
-        if surely_beyond(px, py, reach + closing):
-            continue  # as the test below would decide, without its sqrt
+        if crowded and surely_beyond(px, py, reach + closing):
+            continue  # as the test below would decide, without its sqrt (hypot's margin)
         gap = math.sqrt(px * px + py * py) - reach
         if gap > closing:
             continue  # cannot come within reach inside the horizon
-        far = gap > NEAR_FRACTION * closing
-        back -= far
-        row = back if far else n
-        n += not far
-        work[row, 0] = px
-        work[row, 1] = py
-        work[row, 2] = ovx
-        work[row, 3] = ovy
-        work[row, 4] = reach
-    far = work.shape[0] - back
-    for k in range(far):  # the far discs not yet after the near ones move there
-        if n + k >= back:
-            break
-        work[n + k, :] = work[work.shape[0] - 1 - k, :]
-    return n + far
+        work[n, 0] = px
+        work[n, 1] = py
+        work[n, 2] = ovx
+        work[n, 3] = ovy
+        work[n, 4] = reach
+        work[n, 5] = gap - NEAR_FRACTION * closing  # <= 0: near
+        n += 1
+    if n > CROWDED:
+        front = 0
+        for i in range(n):
+            if work[i, 5] <= 0.0:
+                for c in range(WORK_COLUMNS):
+                    work[i, c], work[front, c] = work[front, c], work[i, c]
+                front += 1
+    return n
 
 
 @jit
@@ -360,29 +365,33 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
         vy = speed * math.sin(theta + u * dt)
         cand_v[j, 0] = vx
         cand_v[j, 1] = vy
-        cand_hit[j] = n
+        hit = n
         for i in range(n):
             w = time_to_collision(
                 work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
             )
             if w < math.inf:
-                cand_hit[j] = i
+                hit = i
                 cand_t[j] = w
                 break
-        if cand_hit[j] == n:
+        if hit == n:
             return u  # free
-    return _candidate_rate(latest_collision(work, n, horizon, ws), m, u_max)
+        cand_hit[j] = hit
+    return _candidate_rate(
+        latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t), m, u_max
+    )
 
 
 @jit
-def _first_collision_above(work, n, horizon, ws, j, bound):
+def _first_collision_above(work, n, horizon, cand_v, cand_hit, cand_t, j, bound):
     """Candidate ``j``'s first collision time within the horizon (as
-    :func:`first_collision` of its velocity), or any time below ``bound`` once its
-    minimum falls below it (times are ``>= 0``: a minimum of 0 is final); from the first pass of :func:`decide` (``ws``'s ``cand_hit``
-    and ``cand_t``: the discs before ``cand_hit[j]`` are free of it)."""
-    vx, vy = ws.cand_v[j, 0], ws.cand_v[j, 1]
-    t_min = ws.cand_t[j]
-    for i in range(ws.cand_hit[j] + 1, n):
+    :func:`first_collision` of its velocity ``cand_v[j]``), or any time below ``bound``
+    once its minimum falls below it (times are ``>= 0``: a minimum of 0 is final); from
+    the first pass of :func:`decide`: the discs before ``cand_hit[j]`` are free of it,
+    and it collides with that one at ``cand_t[j]``."""
+    vx, vy = cand_v[j, 0], cand_v[j, 1]
+    t_min = cand_t[j]
+    for i in range(cand_hit[j] + 1, n):
         if t_min < bound or t_min == 0.0:
             break  # below bound, or the earliest a time can be
         t_min = min(
@@ -395,11 +404,12 @@ def _first_collision_above(work, n, horizon, ws, j, bound):
 
 
 @jit
-def latest_collision(work, n, horizon, ws):
+def latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t):
     """The candidate whose first collision within the horizon comes latest (ties: nearer
     the target direction, then the lower ``u``), when every candidate collides: after
     :func:`decide`'s first pass, which left each candidate's velocity, first colliding
-    disc and its time in ``ws``.
+    disc and its time in ``cand_v``, ``cand_hit`` and ``cand_t`` (``ws``'s arrays; passed
+    apart, as a call with the workspace costs more than this one).
 
     What comparing every candidate's :func:`first_collision` gives, with less of it
     computed. A candidate's first collision comes no later than its time ``cand_t``
@@ -408,17 +418,18 @@ def latest_collision(work, n, horizon, ws):
     minimum so far, is below ``bound`` or the best so far cannot be chosen, and is not
     computed further; nor is one whose minimum is 0, the earliest a time can be.
     """
-    cand_d, cand_t = ws.cand_d, ws.cand_t
     m = cand_d.shape[0]
     top = 0
     for j in range(1, m):
         if cand_t[j] > cand_t[top]:
             top = j
-    bound = _first_collision_above(work, n, horizon, ws, top, -1.0)
+    bound = _first_collision_above(work, n, horizon, cand_v, cand_hit, cand_t, top, -1.0)
     best = 0
     best_t = -1.0
     for j in range(m):
-        t_min = _first_collision_above(work, n, horizon, ws, j, max(bound, best_t))
+        t_min = _first_collision_above(
+            work, n, horizon, cand_v, cand_hit, cand_t, j, max(bound, best_t)
+        )
         if t_min < bound or t_min < best_t:
             continue  # some candidate collides later
         if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
@@ -435,6 +446,5 @@ def workspace(p, setup, beams, obs):
     velocities = np.empty((cand_d.shape[0], 2))
     count = np.zeros(1, dtype=np.int64)
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
-    return Workspace(
-        discs, np.empty_like(discs), cand_d, done, count, velocities, hit, np.empty_like(cand_d)
-    )
+    work = np.empty((discs.shape[0], WORK_COLUMNS))
+    return Workspace(discs, work, cand_d, done, count, velocities, hit, np.empty_like(cand_d))
