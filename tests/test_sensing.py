@@ -150,3 +150,43 @@ def test_scan_culls_change_no_range(rng, beams):
             )
             every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
             np.testing.assert_array_equal(got, want)
+
+
+def test_clearance_culls_change_nothing(rng):
+    # discs surely no nearer than the nearest so far are skipped: the clearance must equal,
+    # bit for bit, the minimum over every disc (plain Python floats, the kernel's
+    # arithmetic); crowds of 1 mm to 2 m discs, discs at equal distances (copies) and at
+    # nearly equal gaps, absent discs
+    inside = 0
+    for n, radii in [(200, (0.25, 0.5)), (60, (1e-3, 2e-3)), (40, (0.5, 2.0))]:
+        for _ in range(40):
+            ox, oy = rng.uniform(-7, 7, n), rng.uniform(-7, 7, n)
+            orad = rng.uniform(*radii, n)
+            orad[rng.random(n) < 0.1] = 0.0
+            ox[: n // 4], oy[: n // 4], orad[: n // 4] = (
+                ox[-(n // 4) :],
+                oy[-(n // 4) :],
+                orad[-(n // 4) :],
+            )
+            x, y = rng.uniform(-2, 2, 2)
+            # near ties: later discs whose gap is the nearest disc's (moved first) within
+            # 1e-15 to 1e-4
+            gaps = np.where(orad > 0, np.hypot(ox - x, oy - y) - orad, np.inf)
+            first = int(np.argmin(gaps))
+            for a in (ox, oy, orad):
+                a[0], a[first] = a[first], a[0]
+            gap = math.hypot(ox[0] - x, oy[0] - y) - orad[0]
+            for k, rel in enumerate(rng.choice([-1e-4, -1e-9, -1e-15, 1e-15, 1e-9], 6)):
+                a = rng.uniform(-math.pi, math.pi)
+                i = n // 2 + k
+                ox[i] = x + (gap * (1 + rel) + orad[i]) * math.cos(a)
+                oy[i] = y + (gap * (1 + rel) + orad[i]) * math.sin(a)
+            want = math.inf
+            for cx, cy, r in zip(ox.tolist(), oy.tolist(), orad.tolist(), strict=True):
+                if r > 0.0:
+                    dx, dy = cx - x, cy - y
+                    want = min(want, math.sqrt(dx * dx + dy * dy) - r)
+            got = clearance(x, y, ox, oy, orad, n, np.zeros((0, 4)), 0)
+            assert got == max(want, 0.0)
+            inside += want < 0.0
+    assert inside < 100  # most scenes have the robot outside every disc (a clearance > 0)

@@ -189,13 +189,21 @@ def corrupt_scan(ranges, max_range, noise_std, dropout, seed, step):
 
 @jit
 def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
-    """True distance d(t) from the robot centre to the nearest obstacle point, m (>= 0)."""
+    """True distance d(t) from the robot centre to the nearest obstacle point, m (>= 0).
+
+    A disc surely no nearer than the nearest so far (by squared distances, with
+    ``CULL_MARGIN``) is skipped without its sqrt: the minimum is the same.
+    """
     d = math.inf
     for i in range(n_obs):
         if orad[i] > 0.0:
             dx = ox[i] - x
             dy = oy[i] - y
-            d = min(d, math.sqrt(dx * dx + dy * dy) - orad[i])
+            d2 = dx * dx + dy * dy
+            beyond = (d + orad[i]) * (1.0 + CULL_MARGIN) + CULL_MARGIN
+            if d + orad[i] >= 0.0 and d2 > beyond * beyond:
+                continue  # sqrt(d2) - r > d, as computed
+            d = min(d, math.sqrt(d2) - orad[i])
     for w in range(n_walls):
         d = min(d, point_segment_distance(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
     return max(d, 0.0)
