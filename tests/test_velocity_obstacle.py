@@ -10,10 +10,10 @@ from navexp.kernels.controllers.velocity_obstacle import (
     WORK_COLUMNS,
     Workspace,
     decide,
-    enclosing_circle,
     observe,
     time_to_collision,
 )
+from navexp.kernels.enclosing_circle import enclosing_circle
 from tests.helpers.kernel_records import obstacles, setup, vo_params
 
 
