@@ -56,14 +56,6 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
-def _surely_out_of_range(dx, dy, r, max_range):
-    """Whether a disc of radius ``r`` at ``(dx, dy)`` from the robot lies beyond
-    ``max_range``, from squares: as :func:`_scan_disc`'s test would find, without its sqrt."""
-    beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
-    return dx * dx + dy * dy > beyond * beyond
-
-
-@jit
 def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
     """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     dx = cx - x
@@ -147,11 +139,16 @@ def scan_exact(
     c = math.cos(theta)
     s = math.sin(theta)
     for i in range(n_obs):
-        # the cull here, not in _scan_disc: a call that is not inlined costs more than it
-        if orad[i] > 0.0 and not _surely_out_of_range(ox[i] - x, oy[i] - y, orad[i], max_range):
-            _scan_disc(
-                x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], orad[i], out
-            )
+        r = orad[i]
+        if r <= 0.0:
+            continue
+        # a disc surely out of range (from squares: as _scan_disc's test would find, without
+        # its sqrt) is culled here, not in _scan_disc: its call costs more than the cull
+        dx = ox[i] - x
+        dy = oy[i] - y
+        beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
+        if dx * dx + dy * dy <= beyond * beyond:
+            _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], r, out)
     for w in range(n_walls):
         _scan_segment(
             x,
