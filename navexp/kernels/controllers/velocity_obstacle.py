@@ -306,27 +306,6 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
 
 
 @jit
-def _first_collision_above(work, n, horizon, cand_v, cand_hit, cand_t, j, bound):
-    """Candidate ``j``'s first collision time within the horizon (as
-    :func:`first_collision` of its velocity ``cand_v[j]``), or any time below ``bound``
-    once its minimum falls below it (times are ``>= 0``: a minimum of 0 is final); from
-    the first pass of :func:`decide`: the discs before ``cand_hit[j]`` are free of it,
-    and it collides with that one at ``cand_t[j]``."""
-    vx, vy = cand_v[j, 0], cand_v[j, 1]
-    t_min = cand_t[j]
-    for i in range(cand_hit[j] + 1, n):
-        if t_min < bound or t_min == 0.0:
-            break  # below bound, or the earliest a time can be
-        t_min = min(
-            t_min,
-            time_to_collision(
-                work[i, 0], work[i, 1], vx - work[i, 2], vy - work[i, 3], work[i, 4], horizon
-            ),
-        )
-    return t_min
-
-
-@jit
 def latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t):
     """The candidate whose first collision within the horizon comes latest (ties: nearer
     the target direction, then the lower ``u``), when every candidate collides: after
@@ -335,27 +314,42 @@ def latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t):
     apart, as a call with the workspace costs more than this one).
 
     What comparing every candidate's :func:`first_collision` gives, with less of it
-    computed. A candidate's first collision comes no later than its time ``cand_t``
-    from the first pass. The candidate of the latest ``cand_t`` is computed in full: its
-    time, ``bound``, is no later than the latest. A candidate whose ``cand_t``, or whose
-    minimum so far, is below ``bound`` or the best so far cannot be chosen, and is not
-    computed further; nor is one whose minimum is 0, the earliest a time can be.
+    computed. The discs before a candidate's first colliding one are free of it, so its
+    first collision comes no later than its ``cand_t``. The candidate of the latest
+    ``cand_t`` is computed in full first: its time, ``bound``, is no later than the
+    latest. A candidate whose minimum so far falls below ``bound`` or below the best so
+    far cannot be chosen and is not computed further; nor is one whose minimum is 0,
+    the earliest a time can be.
     """
     m = cand_d.shape[0]
     top = 0
     for j in range(1, m):
         if cand_t[j] > cand_t[top]:
             top = j
-    bound = _first_collision_above(work, n, horizon, cand_v, cand_hit, cand_t, top, -1.0)
+    bound = -1.0  # below every time: the first candidate below is computed in full
     best = 0
     best_t = -1.0
-    for j in range(m):
-        t_min = _first_collision_above(
-            work, n, horizon, cand_v, cand_hit, cand_t, j, max(bound, best_t)
-        )
-        if t_min < bound or t_min < best_t:
-            continue  # some candidate collides later
-        if t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best]):
+    for q in range(m + 1):  # top (for the bound), then every candidate in order
+        j = top if q == 0 else q - 1
+        below = max(bound, best_t)
+        t_min = cand_t[j]
+        for i in range(cand_hit[j] + 1, n):
+            if t_min < below or t_min == 0.0:
+                break
+            t_min = min(
+                t_min,
+                time_to_collision(
+                    work[i, 0],
+                    work[i, 1],
+                    cand_v[j, 0] - work[i, 2],
+                    cand_v[j, 1] - work[i, 3],
+                    work[i, 4],
+                    horizon,
+                ),
+            )
+        if q == 0:
+            bound = t_min
+        elif t_min >= below and (t_min > best_t or (t_min == best_t and cand_d[j] < cand_d[best])):
             best, best_t = j, t_min
     return best
 
