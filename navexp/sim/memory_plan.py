@@ -46,13 +46,15 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
             f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})",
         ),
         (
-            8.0 * discs * (3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 16)
+            # per thread and disc: the obstacles (6), the state's anchors (4), VO's discs (5)
+            # and their reachable rows (6)
+            8.0 * discs * (3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 21)
             + (4.0 * threads * discs**2 if tracked else 0.0),
             sizes or f"scenario={sc.name}",
             f"crowds of up to {discs} discs",
         ),
         (
-            8.0 * wall_points * (3 * chunk + 10 * threads),
+            8.0 * wall_points * (3 * chunk + 11 * threads),
             f"controller.wall_disc_radius={spacing!r}",
             f"{wall_points:.3g} discs along the walls",
         ),
