@@ -259,8 +259,8 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
 
     Candidates are tried from the one nearest the target direction outwards; the
     first that collides with nothing within the horizon is taken (ties: lower
-    ``u``). Only if all collide are all times to collision computed, and the one
-    colliding latest is taken (ties: nearer the target direction).
+    ``u``). Only if all collide is the one colliding latest taken (ties: nearer the
+    target direction; :func:`latest_collision`).
 
     Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
     ``ws`` is this module's :class:`Workspace`.
