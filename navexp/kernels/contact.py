@@ -27,13 +27,17 @@ import math
 
 from navexp.kernels.binding import unbound
 from navexp.kernels.dubins import dubins_step
-from navexp.kernels.geometry import nearest_on_segment, point_segment_distance, wrap_angle
+from navexp.kernels.geometry import (
+    nearest_on_segment,
+    point_segment_distance,
+    surely_beyond,
+    wrap_angle,
+)
 from navexp.kernels.jit import jit
 
 CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
 FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its positions
 MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
-BEYOND_MARGIN = 1e-9  # relative and in m: squared culls keep this far from their boundary
 
 
 # the crowd model's hooks the templates below call (bound by episode.contact_kernels)
@@ -49,16 +53,6 @@ def _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau):
         return math.hypot(xr - cx, yr - cy) - r - radius if r > 0.0 else math.inf
     w = obs.walls[i - obs.count]
     return point_segment_distance(xr, yr, w[0], w[1], w[2], w[3]) - radius
-
-
-@jit
-def surely_beyond(dx, dy, distance):
-    """Whether ``|(dx, dy)|`` exceeds ``distance`` (m) by more than ``BEYOND_MARGIN``, from
-    squares alone: then ``hypot(dx, dy)`` less any parts of ``distance`` exceeds the
-    rest, as computed in floating point (the margin is far above its rounding), so a
-    cull by this test decides as the hypot would. False when unsure."""
-    bound = distance * (1.0 + BEYOND_MARGIN) + BEYOND_MARGIN
-    return distance >= 0.0 and dx * dx + dy * dy > bound * bound
 
 
 def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lipschitz):

@@ -10,6 +10,7 @@ import math
 from navexp.kernels.jit import jit
 
 TWO_PI = 2.0 * math.pi
+BEYOND_MARGIN = 1e-9  # relative and in m: squared culls keep this far from their boundary
 ATAN2_ERROR = 2e-5  # rad: bound on |bounded_atan2(y, x) - atan2(y, x)| (tested; 1.3e-5 found)
 # atan(z) ~ z (A1 + A3 z^2 + ... + A9 z^8) on [0, 1]: a least-squares fit at 4,000 Chebyshev nodes
 ATAN_COEFFICIENTS = (
@@ -50,6 +51,18 @@ def bounded_atan2(y, x):
     if x < 0.0:
         a = math.pi - a
     return -a if y < 0.0 else a
+
+
+@jit
+def surely_beyond(dx, dy, distance):
+    """Whether ``|(dx, dy)|`` exceeds ``distance`` (m) by more than ``BEYOND_MARGIN``, from
+    squares alone: then ``hypot(dx, dy)`` (or ``sqrt(dx * dx + dy * dy)``) less any parts
+    of ``distance`` exceeds the rest, as computed in floating point (the margin is far
+    above its rounding), so a cull by this test decides as the square root would. False
+    when unsure. The culls of the scan, the clearance, the contact search and VO's
+    reachable discs."""
+    bound = distance * (1.0 + BEYOND_MARGIN) + BEYOND_MARGIN
+    return distance >= 0.0 and dx * dx + dy * dy > bound * bound
 
 
 @jit

@@ -31,12 +31,12 @@ from navexp.kernels.geometry import (
     point_segment_distance,
     ray_disc_distance,
     ray_segment_distance,
+    surely_beyond,
     wrap_angle,
 )
 from navexp.kernels.jit import jit
 from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, uniform
 
-CULL_MARGIN = 1e-9  # relative and in m: squared range culls keep this far from their boundary
 OCCLUSION_MARGIN = 1e-7  # relative and in m: above the rounding of a ray-disc range
 WINDOW_SLACK = 5.0 * ATAN2_ERROR  # rad: a disc's beam window is widened by this each side
 
@@ -142,12 +142,9 @@ def scan_exact(
         r = orad[i]
         if r <= 0.0:
             continue
-        # a disc surely out of range (from squares: as _scan_disc's test would find, without
-        # its sqrt) is culled here, not in _scan_disc: its call costs more than the cull
-        dx = ox[i] - x
-        dy = oy[i] - y
-        beyond = (max_range + r) * (1.0 + CULL_MARGIN) + CULL_MARGIN
-        if dx * dx + dy * dy <= beyond * beyond:
+        # a disc surely out of range (as _scan_disc's test would find, without its sqrt) is
+        # culled here, not in _scan_disc: its call costs more than the cull
+        if not surely_beyond(ox[i] - x, oy[i] - y, max_range + r):
             _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], r, out)
     for w in range(n_walls):
         _scan_segment(
@@ -188,19 +185,17 @@ def corrupt_scan(ranges, max_range, noise_std, dropout, seed, step):
 def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
     """True distance d(t) from the robot centre to the nearest obstacle point, m (>= 0).
 
-    A disc surely no nearer than the nearest so far (by squared distances, with
-    ``CULL_MARGIN``) is skipped without its sqrt: the minimum is the same.
+    A disc surely no nearer than the nearest so far (:func:`surely_beyond`) is skipped
+    without its sqrt: the minimum is the same.
     """
     d = math.inf
     for i in range(n_obs):
         if orad[i] > 0.0:
             dx = ox[i] - x
             dy = oy[i] - y
-            d2 = dx * dx + dy * dy
-            beyond = (d + orad[i]) * (1.0 + CULL_MARGIN) + CULL_MARGIN
-            if d + orad[i] >= 0.0 and d2 > beyond * beyond:
-                continue  # sqrt(d2) - r > d, as computed
-            d = min(d, math.sqrt(d2) - orad[i])
+            if surely_beyond(dx, dy, d + orad[i]):
+                continue  # sqrt(dx^2 + dy^2) - r > d, as computed
+            d = min(d, math.sqrt(dx * dx + dy * dy) - orad[i])
     for w in range(n_walls):
         d = min(d, point_segment_distance(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
     return max(d, 0.0)

@@ -24,9 +24,8 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.config.vo import SHAPES as SHAPE_NAMES
-from navexp.kernels.contact import surely_beyond
 from navexp.kernels.enclosing_circle import enclosing_circle
-from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.geometry import surely_beyond, wrap_angle
 from navexp.kernels.jit import jit
 from navexp.kernels.records import record
 from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
