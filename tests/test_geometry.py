@@ -9,7 +9,9 @@ from hypothesis import strategies as st
 
 from navexp import reference
 from navexp.kernels.geometry import (
+    ASIN_BOUND_TOP,
     ATAN2_ERROR,
+    asin_upper_bound,
     bounded_atan2,
     point_segment_distance,
     ray_disc_distance,
@@ -56,6 +58,21 @@ def test_bounded_atan2_within_its_error():
     for y, x in [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0), (1e-300, -1e300)]:
         assert abs(bounded_atan2(y, x) - math.atan2(y, x)) <= ATAN2_ERROR
     assert bounded_atan2(0.0, 0.0) == 0.0
+
+
+def test_asin_upper_bound_is_above_and_near():
+    # a beam window's half-width: never below asin(z) but for rounding (a window too narrow
+    # loses beams), and within a fraction of a 1-degree beam of it where most discs are
+    # (a loose bound tests beams for nothing); every 1e-5 and the ends of each part
+    z = np.concatenate([np.linspace(0.0, 1.0, 100_001)[:-1], [1e-300, 1e-8, 1 - 1e-16]])
+    z = np.concatenate([z, np.nextafter(ASIN_BOUND_TOP, [0.0, 1.0]), [ASIN_BOUND_TOP]])
+    got = np.array([asin_upper_bound(v) for v in z])
+    excess = got - np.arcsin(z)
+    assert excess.min() >= -1e-15
+    assert excess[z <= 0.5].max() <= 3e-3
+    assert excess[z < ASIN_BOUND_TOP].max() <= 0.03
+    assert np.all(got[z >= ASIN_BOUND_TOP] == 0.5 * math.pi)
+    assert asin_upper_bound(0.0) == 0.0
 
 
 def test_ray_disc_hand_cases():

@@ -116,7 +116,7 @@ def every_beam_every_disc(x, y, theta, beam_cos, beam_sin, max_range, ox, oy, or
 
 @pytest.mark.parametrize("beams", [90, 360, 1440])
 def test_scan_culls_change_no_range(rng, beams):
-    # angular, range and occlusion culling skip tests whose answer is known: the ranges
+    # angular and range culling skip tests whose answer is known: the ranges
     # must equal, bit for bit, those of testing every beam against every disc; crowded
     # scenes (many occluded beams, beams grazing discs) and discs of 1 mm to 2 m
     offsets = beam_offsets(beams, 2 * math.pi)
@@ -150,6 +150,31 @@ def test_scan_culls_change_no_range(rng, beams):
             )
             every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
             np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("fov", [2 * math.pi, 1.5 * math.pi, 0.6])
+def test_scan_near_discs_and_narrow_fields(rng, fov):
+    # the windows' half-width bound changes at ASIN_BOUND_TOP (r / dist = 0.9) and grows
+    # near the disc: discs at r / dist of 0.05 to 0.9999, either side of the change, at
+    # every bearing (windows across the field's edges and the +-pi seam), among others;
+    # the ranges must equal, bit for bit, those of testing every beam against every disc
+    beams = 360
+    offsets = beam_offsets(beams, fov)
+    bc, bs = np.cos(offsets), np.sin(offsets)
+    got, want = np.empty(beams), np.empty(beams)
+    ratios = [0.05, 0.3, 0.5, 0.8, 0.8999, 0.9, 0.9001, 0.95, 0.9999, 1 - 1e-7, 1 - 1e-12]
+    for _ in range(60):
+        x, y, theta = *rng.uniform(-2, 2, 2), rng.uniform(-math.pi, math.pi)
+        near = rng.choice(ratios, 3)
+        orad = np.concatenate([rng.uniform(0.1, 1.0, 3), rng.uniform(0.2, 0.6, 20)])
+        dist = np.concatenate([orad[:3] / near, rng.uniform(0.5, 7.0, 20)])
+        bearing = rng.uniform(-math.pi, math.pi, 23)
+        ox, oy = x + dist * np.cos(bearing), y + dist * np.sin(bearing)
+        outside = np.hypot(ox - x, oy - y) > orad
+        ox, oy, orad = ox[outside], oy[outside], orad[outside]
+        scan_exact(x, y, theta, bc, bs, fov, 5.0, ox, oy, orad, len(ox), np.zeros((0, 4)), 0, got)
+        every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
+        np.testing.assert_array_equal(got, want)
 
 
 def test_clearance_culls_change_nothing(rng):

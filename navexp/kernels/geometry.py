@@ -53,6 +53,25 @@ def bounded_atan2(y, x):
     return -a if y < 0.0 else a
 
 
+ASIN_BOUND_TOP = 0.9  # asin_upper_bound gives pi/2 from here up
+# asin(z) = z + z^3/6 + z^5 q(z), q increasing on [0, 1) (every Taylor coefficient is > 0):
+# q(z) <= q(ASIN_BOUND_TOP) below the top
+ASIN_Z5 = (math.asin(ASIN_BOUND_TOP) - ASIN_BOUND_TOP - ASIN_BOUND_TOP**3 / 6.0) / ASIN_BOUND_TOP**5
+
+
+@jit
+def asin_upper_bound(z):
+    """An upper bound on ``asin(z)`` for ``0 <= z < 1`` (rad): ``z + z^3/6 + ASIN_Z5 z^5``
+    below ``ASIN_BOUND_TOP``, ``pi/2`` above. As computed it may fall short of ``asin(z)``
+    by its rounding (about 1e-16 rad). Within 0.003 rad of ``asin(z)`` for ``z <= 0.5``:
+    for the half-width of a disc's beam window, a cull that is widened by far more than
+    the rounding, without a square root, a division or a branch an angle needs."""
+    if z >= ASIN_BOUND_TOP:
+        return 0.5 * math.pi
+    z2 = z * z
+    return z * (1.0 + z2 * (1.0 / 6.0 + z2 * ASIN_Z5))
+
+
 @jit
 def surely_beyond(dx, dy, distance):
     """Whether ``|(dx, dy)|`` exceeds ``distance`` (m) by more than ``BEYOND_MARGIN``, from

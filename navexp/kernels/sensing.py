@@ -11,13 +11,15 @@ The true clearance is ``d(t) = min(min_i |x - c_i| - r_i, min_w dist(x, w))``, a
 
 The scan is exact: each beam's range is the nearest ray-disc or ray-segment
 intersection. Only the beams inside the angular interval an obstacle subtends
-are tested (angular culling, the interval from angles within ``WINDOW_SLACK``
-and widened by it), so a scan costs O(obstacles + beams hit); a beam
-that already holds a range shorter than the disc's nearest point by more than the
-rounding of a range is not tested against it (occlusion), and a disc surely out of
-range is culled by squared distances. None changes a range: the culls keep
-margins far above the rounding of the tests they replace (a window's angles are off
-by at most ``2 ATAN2_ERROR``, far less than its slack; the beams it adds miss the disc).
+are tested (angular culling: the disc's bearing within ``ATAN2_ERROR`` and a bound
+on its half-width, widened by ``WINDOW_SLACK``), so a scan costs O(obstacles + beams
+hit), and a disc surely out of range is culled by squared distances. Neither changes
+a range: the culls keep margins far above the rounding of the tests they replace (a
+window's angles are off by at most ``ATAN2_ERROR`` and the rounding, far less than
+its slack; the beams it adds miss the disc).
+A disc's window is tested without a branch per beam, so that the compiler tests four
+beams at once; each beam's range is computed as
+:func:`~navexp.kernels.geometry.ray_disc_distance` computes it.
 """
 
 import math
@@ -27,9 +29,9 @@ import numpy as np
 from navexp.kernels.geometry import (
     ATAN2_ERROR,
     TWO_PI,
+    asin_upper_bound,
     bounded_atan2,
     point_segment_distance,
-    ray_disc_distance,
     ray_segment_distance,
     surely_beyond,
     wrap_angle,
@@ -37,7 +39,6 @@ from navexp.kernels.geometry import (
 from navexp.kernels.jit import jit
 from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, uniform
 
-OCCLUSION_MARGIN = 1e-7  # relative and in m: above the rounding of a ray-disc range
 WINDOW_SLACK = 5.0 * ATAN2_ERROR  # rad: a disc's beam window is widened by this each side
 
 
@@ -49,14 +50,14 @@ def beam_offsets(beams, fov):
 @jit
 def _beam_window(rel_lo, rel_hi, fov, beams):
     """Index range ``[k_lo, k_hi]`` (one beam margin) of offsets in ``[rel_lo, rel_hi]``."""
-    step = fov / beams
-    k_lo = int(math.floor((rel_lo + 0.5 * fov) / step - 0.5)) - 1
-    k_hi = int(math.ceil((rel_hi + 0.5 * fov) / step - 0.5)) + 1
+    per_rad = beams / fov
+    k_lo = int(math.floor((rel_lo + 0.5 * fov) * per_rad - 0.5)) - 1
+    k_hi = int(math.ceil((rel_hi + 0.5 * fov) * per_rad - 0.5)) + 1
     return max(k_lo, 0), min(k_hi, beams - 1)
 
 
 @jit
-def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
+def _scan_disc(x, y, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
     """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     dx = cx - x
     dy = cy - y
@@ -67,29 +68,31 @@ def _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r,
     if dist <= r:
         out[:] = 0.0
         return
-    # the disc's bearing and half-width (asin(r / dist)) to within WINDOW_SLACK, so that
-    # its windows hold every beam that exact angles would give (the others miss it)
-    rel = wrap_angle(bounded_atan2(dy, dx) - theta)
-    tangent2 = d2 - r * r
-    half = bounded_atan2(r, math.sqrt(tangent2)) if tangent2 > 0.0 else 0.5 * math.pi
-    half += WINDOW_SLACK
+    # as ray_disc_distance computes it; > 0 here, as sqrt(fl(r * r)) rounds to r
+    c2 = d2 - r * r
+    # the disc's bearing in the robot's frame (in [-pi, pi]) to within ATAN2_ERROR, and a
+    # bound on its half-width asin(r / dist), so that its windows, widened by WINDOW_SLACK,
+    # hold every beam that exact angles would give (the others miss it)
+    rel = bounded_atan2(c * dy - s * dx, c * dx + s * dy)
+    half = asin_upper_bound(r / dist) + WINDOW_SLACK
     beams = beam_cos.shape[0]
-    # no beam meets the disc nearer than dist - r; its computed range is less than that
-    # by at most OCCLUSION_MARGIN (dist + r) (rounding, most near a tangent beam)
-    occluded = dist - r - OCCLUSION_MARGIN * (dist + r) - OCCLUSION_MARGIN
     edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
     for shift in (-TWO_PI, 0.0, TWO_PI):
         if rel + half + shift < -edge or rel - half + shift > edge:
             continue  # as _beam_window would find, without its divisions
         k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
-        for k in range(k_lo, k_hi + 1):
-            if out[k] <= occluded:
-                continue  # a nearer obstacle already holds this beam
+        # ray_disc_distance of every beam, by its operations, without a branch, so that
+        # LLVM tests four beams at once: a beam behind (b <= 0) is left as it is, and a
+        # miss (b^2 < c2) gives a NaN, which is never below a range
+        first = max(k_lo, 0)  # known to LLVM as >= 0: then it drops the negative-index wrap
+        for j in range(k_hi + 1 - first):
+            k = first + j
             ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
             uy = s * beam_cos[k] + c * beam_sin[k]
-            t = ray_disc_distance(x, y, ux, uy, cx, cy, r)
-            if t < out[k]:
-                out[k] = t
+            b = dx * ux + dy * uy
+            t = b - math.sqrt(b * b - c2)
+            held = out[k]
+            out[k] = t if (b > 0.0) & (t < held) else held
 
 
 @jit
@@ -145,7 +148,7 @@ def scan_exact(
         # a disc surely out of range (as _scan_disc's test would find, without its sqrt) is
         # culled here, not in _scan_disc: its call costs more than the cull
         if not surely_beyond(ox[i] - x, oy[i] - y, max_range + r):
-            _scan_disc(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], r, out)
+            _scan_disc(x, y, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], r, out)
     for w in range(n_walls):
         _scan_segment(
             x,
