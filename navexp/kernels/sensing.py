@@ -57,45 +57,6 @@ def _beam_window(rel_lo, rel_hi, fov, beams):
 
 
 @jit
-def _scan_disc(x, y, c, s, beam_cos, beam_sin, fov, max_range, cx, cy, r, out):
-    """Disc ``(cx, cy, r)`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
-    dx = cx - x
-    dy = cy - y
-    d2 = dx * dx + dy * dy
-    dist = math.sqrt(d2)
-    if dist - r >= max_range:
-        return
-    if dist <= r:
-        out[:] = 0.0
-        return
-    # as ray_disc_distance computes it; > 0 here, as sqrt(fl(r * r)) rounds to r
-    c2 = d2 - r * r
-    # the disc's bearing in the robot's frame (in [-pi, pi]) to within ATAN2_ERROR, and a
-    # bound on its half-width asin(r / dist), so that its windows, widened by WINDOW_SLACK,
-    # hold every beam that exact angles would give (the others miss it)
-    rel = bounded_atan2(c * dy - s * dx, c * dx + s * dy)
-    half = asin_upper_bound(r / dist) + WINDOW_SLACK
-    beams = beam_cos.shape[0]
-    edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
-    for shift in (-TWO_PI, 0.0, TWO_PI):
-        if rel + half + shift < -edge or rel - half + shift > edge:
-            continue  # as _beam_window would find, without its divisions
-        k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
-        # ray_disc_distance of every beam, by its operations, without a branch, so that
-        # LLVM tests four beams at once: a beam behind (b <= 0) is left as it is, and a
-        # miss (b^2 < c2) gives a NaN, which is never below a range
-        first = max(k_lo, 0)  # known to LLVM as >= 0: then it drops the negative-index wrap
-        for j in range(k_hi + 1 - first):
-            k = first + j
-            ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
-            uy = s * beam_cos[k] + c * beam_sin[k]
-            b = dx * ux + dy * uy
-            t = b - math.sqrt(b * b - c2)
-            held = out[k]
-            out[k] = t if (b > 0.0) & (t < held) else held
-
-
-@jit
 def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
     """Segment ``[a, b]`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
@@ -141,14 +102,48 @@ def scan_exact(
     out[:] = max_range
     c = math.cos(theta)
     s = math.sin(theta)
+    beams = beam_cos.shape[0]
+    edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
+    # each disc in this loop, not in a function of its own: numba would not inline it,
+    # and its call cost about a fifth of a scan
     for i in range(n_obs):
         r = orad[i]
         if r <= 0.0:
             continue
-        # a disc surely out of range (as _scan_disc's test would find, without its sqrt) is
-        # culled here, not in _scan_disc: its call costs more than the cull
-        if not surely_beyond(ox[i] - x, oy[i] - y, max_range + r):
-            _scan_disc(x, y, c, s, beam_cos, beam_sin, fov, max_range, ox[i], oy[i], r, out)
+        dx = ox[i] - x
+        dy = oy[i] - y
+        if surely_beyond(dx, dy, max_range + r):
+            continue  # as the test below would decide, without its sqrt
+        d2 = dx * dx + dy * dy
+        dist = math.sqrt(d2)
+        if dist - r >= max_range:
+            continue
+        if dist <= r:  # the robot is on the disc: every range is 0
+            out[:] = 0.0
+            continue
+        # as ray_disc_distance computes it; > 0 here, as sqrt(fl(r * r)) rounds to r
+        c2 = d2 - r * r
+        # the disc's bearing in the robot's frame (in [-pi, pi]) to within ATAN2_ERROR, and
+        # a bound on its half-width asin(r / dist), so that its windows, widened by
+        # WINDOW_SLACK, hold every beam that exact angles would give (the others miss it)
+        rel = bounded_atan2(c * dy - s * dx, c * dx + s * dy)
+        half = asin_upper_bound(r / dist) + WINDOW_SLACK
+        for shift in (-TWO_PI, 0.0, TWO_PI):
+            if rel + half + shift < -edge or rel - half + shift > edge:
+                continue  # as _beam_window would find, without its arithmetic
+            k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
+            # ray_disc_distance of every beam, by its operations, without a branch, so
+            # that LLVM tests four beams at once: a beam behind (b <= 0) is left as it
+            # is, and a miss (b^2 < c2) gives a NaN, which is never below a range
+            first = max(k_lo, 0)  # known to LLVM as >= 0: it drops the negative-index wrap
+            for j in range(k_hi + 1 - first):
+                k = first + j
+                ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
+                uy = s * beam_cos[k] + c * beam_sin[k]
+                b = dx * ux + dy * uy
+                t = b - math.sqrt(b * b - c2)
+                held = out[k]
+                out[k] = t if (b > 0.0) & (t < held) else held
     for w in range(n_walls):
         _scan_segment(
             x,
