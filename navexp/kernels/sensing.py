@@ -104,6 +104,7 @@ def scan_exact(
     s = math.sin(theta)
     beams = beam_cos.shape[0]
     edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
+    per_rad = beams / fov
     # each disc in this loop, not in a function of its own: numba would not inline it,
     # and its call cost about a fifth of a scan
     for i in range(n_obs):
@@ -130,8 +131,10 @@ def scan_exact(
         half = asin_upper_bound(r / dist) + WINDOW_SLACK
         for shift in (-TWO_PI, 0.0, TWO_PI):
             if rel + half + shift < -edge or rel - half + shift > edge:
-                continue  # as _beam_window would find, without its arithmetic
-            k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams)
+                continue  # as the arithmetic below would find
+            # the beams whose offsets lie in the window (its slack covers the rounding)
+            k_lo = max(int(math.ceil((rel - half + shift + 0.5 * fov) * per_rad - 0.5)), 0)
+            k_hi = min(int(math.floor((rel + half + shift + 0.5 * fov) * per_rad - 0.5)), beams - 1)
             # ray_disc_distance of every beam, by its operations, without a branch, so
             # that LLVM tests four beams at once: a beam behind (b <= 0) is left as it
             # is, and a miss (b^2 < c2) gives a NaN, which is never below a range
