@@ -155,7 +155,7 @@ def test_scan_culls_change_no_range(rng, beams):
 @pytest.mark.parametrize("fov", [2 * math.pi, 1.5 * math.pi, 0.6])
 def test_scan_near_discs_and_narrow_fields(rng, fov):
     # the windows' half-width bound changes at ASIN_BOUND_TOP (r / dist = 0.9) and grows
-    # near the disc: discs at r / dist of 0.05 to 0.9999, either side of the change, at
+    # near the disc: discs at r / dist of 0.05 to 1 - 1e-12, either side of the change, at
     # every bearing (windows across the field's edges and the +-pi seam), among others;
     # the ranges must equal, bit for bit, those of testing every beam against every disc
     beams = 360

@@ -63,9 +63,10 @@ ASIN_Z5 = (math.asin(ASIN_BOUND_TOP) - ASIN_BOUND_TOP - ASIN_BOUND_TOP**3 / 6.0)
 def asin_upper_bound(z):
     """An upper bound on ``asin(z)`` for ``0 <= z < 1`` (rad): ``z + z^3/6 + ASIN_Z5 z^5``
     below ``ASIN_BOUND_TOP``, ``pi/2`` above. As computed it may fall short of ``asin(z)``
-    by its rounding (about 1e-16 rad). Within 0.003 rad of ``asin(z)`` for ``z <= 0.5``:
-    for the half-width of a disc's beam window, a cull that is widened by far more than
-    the rounding, without a square root, a division or a branch an angle needs."""
+    by its rounding (about 1e-16 rad); it exceeds it by at most 0.003 rad for ``z <=
+    0.5`` (0.013 rad below the top). The half-width ``asin(r / d)`` of a disc's beam
+    window, which is widened by far more than the rounding: cheaper than ``asin`` or an
+    angle from the tangent's length (a square root and a division)."""
     if z >= ASIN_BOUND_TOP:
         return 0.5 * math.pi
     z2 = z * z

@@ -132,15 +132,15 @@ def scan_exact(
         for shift in (-TWO_PI, 0.0, TWO_PI):
             if rel + half + shift < -edge or rel - half + shift > edge:
                 continue  # as the arithmetic below would find
-            # the beams whose offsets lie in the window (its slack covers the rounding)
+            # the beams whose offsets lie in the window (its slack covers the rounding);
+            # k_lo is seen by LLVM to be >= 0, so it drops numba's negative-index wrap
             k_lo = max(int(math.ceil((rel - half + shift + 0.5 * fov) * per_rad - 0.5)), 0)
             k_hi = min(int(math.floor((rel + half + shift + 0.5 * fov) * per_rad - 0.5)), beams - 1)
             # ray_disc_distance of every beam, by its operations, without a branch, so
             # that LLVM tests four beams at once: a beam behind (b <= 0) is left as it
             # is, and a miss (b^2 < c2) gives a NaN, which is never below a range
-            first = max(k_lo, 0)  # known to LLVM as >= 0: it drops the negative-index wrap
-            for j in range(k_hi + 1 - first):
-                k = first + j
+            for j in range(k_hi + 1 - k_lo):
+                k = k_lo + j
                 ux = c * beam_cos[k] - s * beam_sin[k]  # world direction of beam k
                 uy = s * beam_cos[k] + c * beam_sin[k]
                 b = dx * ux + dy * uy
