@@ -48,11 +48,12 @@ def beam_offsets(beams, fov):
 
 
 @jit
-def _beam_window(rel_lo, rel_hi, fov, beams):
-    """Index range ``[k_lo, k_hi]`` (one beam margin) of offsets in ``[rel_lo, rel_hi]``."""
+def _beam_window(rel_lo, rel_hi, fov, beams, margin):
+    """The beams ``[k_lo, k_hi]`` whose offsets lie in ``[rel_lo, rel_hi]`` (rad), and
+    ``margin`` more on each side, within the field (``k_lo >= 0``)."""
     per_rad = beams / fov
-    k_lo = int(math.floor((rel_lo + 0.5 * fov) * per_rad - 0.5)) - 1
-    k_hi = int(math.ceil((rel_hi + 0.5 * fov) * per_rad - 0.5)) + 1
+    k_lo = int(math.ceil((rel_lo + 0.5 * fov) * per_rad - 0.5)) - margin
+    k_hi = int(math.floor((rel_hi + 0.5 * fov) * per_rad - 0.5)) + margin
     return max(k_lo, 0), min(k_hi, beams - 1)
 
 
@@ -67,7 +68,8 @@ def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay,
     hi = lo + abs(span)
     beams = beam_cos.shape[0]
     for shift in (-TWO_PI, 0.0, TWO_PI):
-        k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams)
+        # a beam more each side: the angles are exact but for their rounding
+        k_lo, k_hi = _beam_window(lo + shift, hi + shift, fov, beams, 1)
         for k in range(k_lo, k_hi + 1):
             ux = c * beam_cos[k] - s * beam_sin[k]
             uy = s * beam_cos[k] + c * beam_sin[k]
@@ -104,7 +106,6 @@ def scan_exact(
     s = math.sin(theta)
     beams = beam_cos.shape[0]
     edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
-    per_rad = beams / fov
     # each disc in this loop, not in a function of its own: numba would not inline it,
     # and its call cost about a fifth of a scan
     for i in range(n_obs):
@@ -134,8 +135,7 @@ def scan_exact(
                 continue  # as the arithmetic below would find
             # the beams whose offsets lie in the window (its slack covers the rounding);
             # k_lo is seen by LLVM to be >= 0, so it drops numba's negative-index wrap
-            k_lo = max(int(math.ceil((rel - half + shift + 0.5 * fov) * per_rad - 0.5)), 0)
-            k_hi = min(int(math.floor((rel + half + shift + 0.5 * fov) * per_rad - 0.5)), beams - 1)
+            k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams, 0)
             # ray_disc_distance of every beam, by its operations, without a branch, so
             # that LLVM tests four beams at once: a beam behind (b <= 0) is left as it
             # is, and a miss (b^2 < c2) gives a NaN, which is never below a range
