@@ -317,7 +317,7 @@ def episode_kernel(
         template = stage_twice.TEMPLATES[twice]
         doubled = bind(template, dict(vars(stage_twice), stage_hook=bound[hook]), f"{name}_{hook}")
         bound[hook] = jit(doubled)
-    episode = jit(bind(_run_episode, bound, f"{name}_one"))
+    episode = jit(bind(_run_episode, bound, f"{name}_one"), by_address=True)
     return EpisodeLoop(run_episodes, episode, episode_types)
 
 

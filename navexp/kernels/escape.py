@@ -359,5 +359,5 @@ def escape_kernel(crowd_model: types.ModuleType):
         ("escapes_from", _escapes_from),
     ):
         bound[name] = jit(bind(template, bound, f"{name.lstrip('_')}_{short}"))
-    one = jit(bind(_search_episode, bound, f"search_escape_{short}_one"))
+    one = jit(bind(_search_episode, bound, f"search_escape_{short}_one"), by_address=True)
     return EpisodeLoop(search_episodes, one, search_episode_types)

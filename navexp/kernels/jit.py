@@ -11,6 +11,9 @@ folders lie under ``$NAVEXP_CACHE_DIR`` (default ``~/.cache/navexp``); a
 ``NUMBA_CACHE_DIR`` set by the user is the root instead. Old folders are not
 removed (each is a few MB at most).
 
+A kernel's own code has no wrapper for calls from Python; a call from Python runs a
+twin with one, cached beside it in the folder's name plus ``-python`` (:class:`Kernel`).
+
 A function outside the package (a test's helper kernel) is compiled without a
 cache: its imports are not followed, so its folder could not tell when a navexp
 kernel it calls changes, and numba would load the old code.
@@ -23,9 +26,12 @@ another file. The kernels are then compiled without a cache, and
 
 import os
 import tempfile
+import threading
 from pathlib import Path
 
 import numba
+from numba.core import typeinfer
+from numba.core.registry import CPUDispatcher
 
 from navexp.code_digest import code_digest, module_file
 from navexp.errors import ConfigError
@@ -97,20 +103,68 @@ def check_kernel_cache() -> None:
         raise ConfigError(CACHE_PROBLEM)
 
 
-def _compile(func, signature=None, **options):
-    cache = CACHE and module_file(func.__module__) is not None  # see the module docstring
-    if cache:
-        numba.config.CACHE_DIR = str(kernel_cache_dir(func))  # read as it is decorated
-    signatures = () if signature is None else (signature,)
-    return numba.njit(*signatures, cache=cache, nogil=True, **options)(func)
+class Kernel(CPUDispatcher):
+    """A numba dispatcher whose code has no wrapper for calls from Python.
+
+    numba gives every compiled function a wrapper that unpacks Python objects into its
+    arguments, and one that exposes it at a C address. With the records the kernels
+    pass (tuples of many arrays) each wrapper is a large function of its own to type,
+    optimise and turn into machine code: together about a quarter of a cold compile.
+    Kernels call kernels directly, so neither is compiled here (an episode function,
+    which its parallel loop calls by address, keeps the second: ``by_address``).
+
+    A call from Python (a test, a notebook, a sampling step) goes to a twin compiled
+    with the wrapper on its first call, cached in a folder of its own: numba's cache
+    keys do not tell the two builds apart.
+    """
+
+    def __call__(self, *args, **kwargs):
+        return self.python_twin()(*args, **kwargs)
+
+    def python_twin(self):
+        """The same function compiled to be called from Python (made on first use)."""
+        twin = self.__dict__.get("_python_twin")
+        if twin is None:
+            with _TWIN_LOCK:
+                twin = self.__dict__.get("_python_twin")
+                if twin is None:
+                    options = {
+                        k: v for k, v in self.targetoptions.items() if not k.startswith("no_")
+                    }
+                    twin = _dispatcher(CPUDispatcher, self.py_func, "-python", options)
+                    self._python_twin = twin
+        return twin
 
 
-def jit(func):
-    """Compile ``func`` as a serial kernel, cached by the code it uses."""
-    return _compile(func)
+_TWIN_LOCK = threading.Lock()
 
 
-def jit_parallel(func, signature=None):
-    """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes); with a
-    ``signature``, for those argument types alone, now (numba compiles no other)."""
-    return _compile(func, signature, parallel=True)
+def _dispatcher(kind, func, folder_suffix: str, options: dict):
+    """A ``kind`` dispatcher of ``func`` in nopython mode, without the GIL, cached in
+    its kernel folder (name plus ``folder_suffix``) if it lies in the package."""
+    disp = kind(py_func=func, targetoptions={**options, "nopython": True, "nogil": True})
+    if CACHE and module_file(func.__module__) is not None:  # see the module docstring
+        folder = kernel_cache_dir(func)
+        numba.config.CACHE_DIR = str(folder.with_name(folder.name + folder_suffix))
+        disp.enable_caching()  # its locator reads the folder now
+    return disp
+
+
+def jit(func, by_address: bool = False):
+    """Compile ``func`` as a serial kernel (a :class:`Kernel`), cached by the code it
+    uses; ``by_address``: also callable at a C address (an episode function, an argument
+    of a parallel loop of :mod:`navexp.kernels.parallel_loop`)."""
+    return _dispatcher(
+        Kernel, func, "", {"no_cpython_wrapper": True, "no_cfunc_wrapper": not by_address}
+    )
+
+
+def jit_parallel(func, signature):
+    """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes) for the
+    argument types of ``signature`` alone, now (numba compiles no other). It is called
+    from Python, never by address."""
+    disp = _dispatcher(CPUDispatcher, func, "", {"parallel": True, "no_cfunc_wrapper": True})
+    with typeinfer.register_dispatcher(disp):  # as numba.njit(signature) does
+        disp.compile(signature)
+    disp.disable_compile()
+    return disp

@@ -1,0 +1,91 @@
+"""The project's numba decorators (:mod:`navexp.kernels.jit`): a kernel's code has no
+wrapper for calls from Python, a call from Python runs a twin that has one, and the
+two never share a cache entry."""
+
+import os
+import subprocess
+import sys
+
+import numba
+import pytest
+from numba import types
+
+from navexp.kernels import geometry
+from navexp.kernels.jit import jit, kernel_cache_dir
+
+
+def _inner(x):
+    return 2.0 * x + 1.0
+
+
+def _outer(x):
+    return inner(x) + inner(-x)
+
+
+inner = jit(_inner)
+outer = jit(_outer)
+
+
+def test_a_kernel_called_by_kernels_compiles_no_wrapper():
+    assert outer(3.0) == _inner(3.0) + _inner(-3.0) == 2.0
+    (compiled,) = inner.overloads.values()  # only as outer's callee, never from Python
+    ir = compiled.library.get_llvm_str()
+    assert compiled.fndesc.mangled_name in ir
+    assert compiled.fndesc.llvm_cpython_wrapper_name not in ir
+    assert compiled.fndesc.llvm_cfunc_wrapper_name not in ir
+    assert "_python_twin" not in inner.__dict__
+    (twin,) = outer.python_twin().overloads.values()  # outer was called from Python
+    assert twin.fndesc.llvm_cpython_wrapper_name in twin.library.get_llvm_str()
+
+
+def _apply(fn, x):
+    return fn(x)
+
+
+@pytest.mark.parametrize("by_address", [True, False])
+def test_only_a_kernel_by_address_can_be_a_first_class_argument(by_address):
+    kernel = jit(_inner, by_address=by_address)
+    signature = types.float64(types.FunctionType(types.float64(types.float64)), types.float64)
+    apply = numba.njit(signature)(_apply)
+    if by_address:
+        assert apply(kernel, 3.0) == 7.0
+    else:  # numba refuses it (a parallel loop's episode function needs by_address)
+        with pytest.raises(ValueError, match="wrapper address"):
+            apply(kernel, 3.0)
+
+
+CALL_FROM_A_KERNEL = """
+from navexp.kernels import geometry
+from navexp.kernels.jit import jit
+def by_kernel(x):
+    return geometry.wrap_angle(x)
+print(jit(by_kernel)(7.0))
+"""
+
+CALL_FROM_PYTHON = """
+from navexp.kernels import geometry
+print(geometry.wrap_angle(7.0), sum(geometry.wrap_angle.python_twin().stats.cache_hits.values()))
+"""
+
+
+def test_a_call_from_python_never_loads_the_kernels_cache(tmp_path):
+    # the kernel's cache entry has no Python wrapper; numba's cache key does not tell the
+    # builds apart, so a twin that read the kernel's folder would call address 0
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    run = [sys.executable, "-c"]
+    by_kernel = subprocess.run(run + [CALL_FROM_A_KERNEL], env=env, capture_output=True, text=True)
+    assert by_kernel.returncode == 0, by_kernel.stderr[-2000:]
+    assert float(by_kernel.stdout) == pytest.approx(7.0 - 2 * 3.141592653589793)
+    folder = kernel_cache_dir(geometry.wrap_angle.py_func).name
+    assert list((tmp_path / folder).rglob("*.wrap_angle-*.nbi"))  # the kernel, cached
+    hits = []
+    for _ in range(2):  # the twin compiled, then loaded from its own folder
+        by_python = subprocess.run(
+            run + [CALL_FROM_PYTHON], env=env, capture_output=True, text=True
+        )
+        assert by_python.returncode == 0, by_python.stderr[-2000:]
+        angle, loaded = by_python.stdout.split()
+        assert float(angle) == pytest.approx(7.0 - 2 * 3.141592653589793)
+        hits.append(int(loaded))
+    assert hits == [0, 1]
+    assert list((tmp_path / f"{folder}-python").rglob("*.wrap_angle-*.nbi"))
