@@ -77,6 +77,43 @@ def test_blocked_set_matches_direct_check(rng, fov, beams):
         np.testing.assert_array_equal(got, want)
 
 
+@pytest.mark.parametrize(
+    "fov", [2 * math.pi, math.radians(350), math.radians(300), math.pi, math.radians(60)]
+)
+@pytest.mark.parametrize("beams", [7, 36, 360, 1440])
+def test_target_test_matches_direct_check(rng, fov, beams):
+    # the kernel tests only the beams within a quarter turn of the target direction,
+    # nearest first: a return just inside the quarter turn (either side, across the
+    # field's edges too) must still block it, one just outside must not
+    offsets = beam_offsets(beams, fov)
+    cos, sin = np.cos(offsets), np.sin(offsets)
+
+    def free(rel, length, ranges, d_safe):
+        return integrated.heading_is_free(rel, length, ranges, cos, sin, 5.0, d_safe, fov)
+
+    def direct(rel, length, ranges, d_safe):
+        return not reference.blocked_headings(ranges, offsets, 5.0, length, d_safe, rel)[0]
+
+    checked = 0
+    for _ in range(40):
+        d_safe = rng.uniform(0.3, 1.0)
+        length = rng.uniform(0.2, 4.0)
+        ranges = random_ranges(rng, beams, p_return=rng.uniform(0.005, 0.1))
+        for rel in rng.uniform(-0.5 * fov, 0.5 * fov, 5):
+            assert free(rel, length, ranges, d_safe) == direct(rel, length, ranges, d_safe)
+        k = rng.integers(beams)
+        lone = np.full(beams, 5.0)
+        lone[k] = rng.uniform(0.05, d_safe)  # within d_safe: blocks less than 90 degrees off
+        for side in (1.0, -1.0):
+            for off, blocks in ((0.5 * math.pi - 1e-6, True), (0.5 * math.pi + 1e-6, False)):
+                rel = (offsets[k] + side * off + math.pi) % (2 * math.pi) - math.pi
+                if abs(rel) <= 0.5 * fov:
+                    assert free(rel, length, lone, d_safe) == (not blocks)
+                    assert direct(rel, length, lone, d_safe) == (not blocks)
+                    checked += 1
+    assert checked >= (40 if fov >= math.pi else 0)  # a narrow field holds no such pair
+
+
 def test_blocked_set_grows_with_d_safe_and_look_ahead(rng):
     for _ in range(30):
         ranges = random_ranges(rng, 360, p_return=0.05)

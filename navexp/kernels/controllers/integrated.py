@@ -112,16 +112,36 @@ def params(run) -> np.ndarray:
 
 
 @jit
-def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe):
-    """Whether the heading ``rel`` (rad, relative to the robot's heading) is clear for a
-    look-ahead segment of ``length`` m: no return point within ``d_safe`` of the segment,
-    and none within ``d_safe`` of the robot less than 90 degrees off it."""
+def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe, fov):
+    """Whether the heading ``rel`` (rad, relative to the robot's heading, within the
+    field of view ``fov``) is clear for a look-ahead segment of ``length`` m: no return
+    point within ``d_safe`` of the segment, and none within ``d_safe`` of the robot less
+    than 90 degrees off it.
+
+    Only a return point ahead of the heading (``s > 0`` below) can block it, so only
+    beams less than a quarter turn off it are tested: from the beam nearest ``rel``
+    outwards, alternately left and right, so that a blocked heading is found near its
+    blocker. ``reach`` beams to each side cover a quarter turn with a beam to spare
+    beyond the rounding of ``c``; past the field's edges the indices wrap, which in a
+    partial field of view reaches beams nearer, not farther, behind the robot.
+    """
     hx = math.cos(rel)
     hy = math.sin(rel)
     d2 = d_safe * d_safe
-    for k in range(ranges.shape[0]):
+    beams = ranges.shape[0]
+    step = fov / beams
+    c = min(max(int((rel + 0.5 * fov) / step), 0), beams - 1)  # the beam whose cell holds rel
+    reach = int(0.5 * math.pi / step) + 2
+    near = length + d_safe
+    for i in range(min(2 * reach + 1, beams)):
+        j = (i + 1) >> 1
+        k = c + j if i & 1 else c - j
+        if k >= beams:
+            k -= beams
+        elif k < 0:
+            k += beams
         rho = ranges[k]
-        if rho >= max_range or rho >= length + d_safe:
+        if rho >= max_range or rho >= near:
             continue
         s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
         if rho <= d_safe:
@@ -166,7 +186,7 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     in_view = abs(target_rel) <= 0.5 * fov
     length = min(look_ahead, dist)
     if in_view and heading_is_free(
-        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe
+        target_rel, length, ranges, beam_cos, beam_sin, max_range, d_safe, fov
     ):
         side[0] = 0  # keep_side: the target is free, the side is released
         return target_rel, target_rel, 0.0
