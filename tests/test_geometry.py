@@ -11,6 +11,7 @@ from navexp import reference
 from navexp.kernels.geometry import (
     ASIN_BOUND_TOP,
     ATAN2_ERROR,
+    TWO_PI,
     asin_upper_bound,
     bounded_atan2,
     point_segment_distance,
@@ -38,6 +39,22 @@ def test_wrap_angle_matches_numpy(a):
     assert math.cos(w) == pytest.approx(math.cos(a), abs=1e-9)
     assert math.sin(w) == pytest.approx(math.sin(a), abs=1e-9)
     assert w == pytest.approx(float(reference.wrap(a)), abs=1e-9)
+
+
+def test_wrap_angle_is_the_floor_formula_to_the_bit(rng):
+    # the kernel skips the division for angles already in [-pi, pi): at and around the
+    # ends of that range, and far out, it must give the formula's bits
+    def formula(a):
+        w = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+        return math.pi if w <= -math.pi else w
+
+    ends = [-3 * math.pi, -math.pi, 0.0, math.pi, 3 * math.pi, TWO_PI - math.pi]
+    near = [np.nextafter(e, direction) for e in ends for direction in (-np.inf, np.inf)]
+    angles = [*ends, *near, -0.0, 1e-300, -1e-300, 1e15, -1e15]  # floor fits an int64
+    angles += list(rng.uniform(-10.0, 10.0, 20_000)) + list(rng.uniform(-4.0, 4.0, 20_000))
+    for a in angles:
+        assert np.float64(wrap_angle(a)).tobytes() == np.float64(formula(a)).tobytes(), a
+    assert math.isnan(wrap_angle(math.nan))
 
 
 def test_bounded_atan2_within_its_error():

@@ -24,8 +24,12 @@ ATAN_COEFFICIENTS = (
 
 @jit
 def wrap_angle(a):
-    """Wrap an angle to (-pi, pi]."""
-    w = a - TWO_PI * math.floor((a + math.pi) / TWO_PI)
+    """Wrap an angle to (-pi, pi]: ``a - 2 pi floor((a + pi) / (2 pi))``, then ``-pi`` to
+    ``pi``. Most angles are in ``[-pi, pi)`` already, where the floor is 0 (a correctly
+    rounded quotient of ``0 <= q < 2 pi`` by ``2 pi`` is below 1), so they skip the
+    division; the result is the same to the bit."""
+    q = a + math.pi
+    w = a if 0.0 <= q < TWO_PI else a - TWO_PI * math.floor(q / TWO_PI)
     return math.pi if w <= -math.pi else w
 
 
