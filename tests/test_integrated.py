@@ -30,8 +30,7 @@ def kernel_blocked(ranges, fov, max_range, look_ahead, d_safe, tabled=True):
     k = len(ranges)
     out = np.zeros(k, dtype=np.bool_)
     lookup = half_steps_table(look_ahead, d_safe, fov / k) if tabled else no_table()
-    diff = np.zeros(k + 1, np.int64)
-    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, out, lookup)
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, out, lookup)
     return out
 
 
@@ -112,6 +111,27 @@ def test_target_test_matches_direct_check(rng, fov, beams):
                     assert direct(rel, length, lone, d_safe) == (not blocks)
                     checked += 1
     assert checked >= (40 if fov >= math.pi else 0)  # a narrow field holds no such pair
+
+
+@pytest.mark.parametrize("fov", [2 * math.pi, math.radians(300), math.pi])
+@pytest.mark.parametrize("beams", [36, 360])
+def test_blocked_set_of_runs_of_returns_matches_direct_check(rng, fov, beams):
+    # returns in runs, as a disc gives them (the kernel merges a run's intervals),
+    # across the grid's ends too, near and far, with and without the lookup
+    offsets = beam_offsets(beams, fov)
+    for _ in range(30):
+        ranges = np.full(beams, 5.0)
+        for _ in range(rng.integers(1, 6)):
+            start, length = rng.integers(beams), rng.integers(1, beams // 4)
+            run = (start + np.arange(length)) % beams
+            ranges[run] = rng.uniform(0.1, 4.0) + rng.uniform(-0.3, 0.3, length)
+        ranges = np.clip(ranges, 0.05, 5.0)
+        d_safe = rng.uniform(0.3, 1.0)
+        look_ahead = rng.uniform(1.0, 4.0)
+        want = reference.blocked_headings(ranges, offsets, 5.0, look_ahead, d_safe)
+        for tabled in (True, False):
+            got = kernel_blocked(ranges, fov, 5.0, look_ahead, d_safe, tabled)
+            np.testing.assert_array_equal(got, want)
 
 
 def test_blocked_set_grows_with_d_safe_and_look_ahead(rng):

@@ -29,7 +29,7 @@ def integrated_overlay(ax, view, step: int, pose) -> None:
     ws, s, c = view.ws, view.cfg.sensor, view.cfg.controller
     desired, _, _ = integrated.desired_heading(view.params, view.setup, x, y, theta, tx, ty, ws)
     integrated.blocked_headings(
-        ws.ranges, s.range, s.fov, c.look_ahead, c.d_safe, ws.diff, ws.blocked, ws.lookup
+        ws.ranges, s.range, s.fov, c.look_ahead, c.d_safe, ws.blocked, ws.lookup
     )
     for a in theta + view.offsets[ws.blocked]:
         _ray(ax, x, y, a, c.look_ahead, color=BLOCKED, lw=0.4, alpha=0.3)

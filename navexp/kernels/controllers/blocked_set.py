@@ -3,7 +3,7 @@ look-ahead segment a return point blocks (:mod:`navexp.kernels.controllers.integ
 
 Return point ``k`` at range ``rho`` blocks the headings less than ``h(rho)`` off its
 beam (:func:`blocked_half_width`), i.e. ``m = ceil(h / step - GRID_EPS) - 1`` grid
-steps to each side; the union over the scan is a difference array over the grid.
+steps to each side; the union over the scan is marked run by run (:func:`blocked_headings`).
 
 ``h`` costs an ``asin`` or an ``acos`` per return. :func:`half_steps_table` gives
 ``m`` by a lookup instead, over bins of ``rho`` in ``(d_safe, C + d_safe)``: ``m``
@@ -130,8 +130,31 @@ def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
 
 
 @jit
-def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, lookup):
+def mark(blocked, lo, hi):
+    """Mark the grid headings ``lo, ..., hi`` (indices taken around the circle) in
+    ``blocked``; nothing when ``hi < lo``, all of them when the interval holds a lap."""
+    beams = blocked.shape[0]
+    if hi < lo:
+        return
+    if hi - lo + 1 >= beams:
+        blocked[:] = True
+        return
+    if lo < 0:
+        blocked[lo + beams :] = True
+        lo = 0
+    if hi >= beams:
+        blocked[: hi - beams + 1] = True
+        hi = beams - 1
+    blocked[lo : hi + 1] = True
+
+
+@jit
+def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, blocked, lookup):
     """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
+
+    Each return point's interval ``[k - m, k + m]`` joins the run of the intervals
+    before it when it overlaps or touches it (the union of two such integer intervals
+    is one), so a disc's returns mark their headings once, as one run.
 
     Parameters
     ----------
@@ -139,8 +162,6 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, 
         Scan, m; ``max_range`` means no return.
     max_range, fov, look_ahead, d_safe : float
         R_s (m), field of view (rad), C (m), d_safe (m).
-    diff : ndarray of int64, shape (K + 1,)
-        Scratch for the difference array.
     blocked : ndarray of bool, shape (K,)
         Output: heading ``k`` (offset of beam ``k``) is blocked.
     lookup : HalfSteps
@@ -151,7 +172,9 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, 
     step = fov / beams
     full_circle = fov >= 2.0 * math.pi - 1e-12
     tabled = full_circle and lookup.table.shape[0] > 0
-    diff[:] = 0
+    blocked[:] = False
+    run_lo = 0  # the run so far: headings run_lo..run_hi (around the circle)
+    run_hi = -2 * beams - 2  # none yet: below any interval's start minus one
     for k in range(beams):
         rho = ranges[k]
         if rho >= max_range:
@@ -169,37 +192,22 @@ def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, 
                 continue
         lo = k - m
         hi = k + m
-        if full_circle:
-            if 2 * m + 1 >= beams:
-                diff[0] += 1
-                diff[beams] -= 1
-            elif lo < 0:
-                diff[lo + beams] += 1
-                diff[beams] -= 1
-                diff[0] += 1
-                diff[hi + 1] -= 1
-            elif hi >= beams:
-                diff[lo] += 1
-                diff[beams] -= 1
-                diff[0] += 1
-                diff[hi - beams + 1] -= 1
-            else:
-                diff[lo] += 1
-                diff[hi + 1] -= 1
-        else:
-            diff[max(lo, 0)] += 1
-            diff[min(hi, beams - 1) + 1] -= 1
+        if not full_circle:
+            lo = max(lo, 0)
+            hi = min(hi, beams - 1)
             # behind the robot the view's two edges are 2 pi - fov apart: an interval
             # reaching past one edge by more than that continues at the other one
             wrapped_hi = int(math.ceil(k + (half - TWO_PI) / step - GRID_EPS)) - 1
             if wrapped_hi >= 0:
-                diff[0] += 1
-                diff[min(wrapped_hi, beams - 1) + 1] -= 1
+                mark(blocked, 0, min(wrapped_hi, beams - 1))
             wrapped_lo = int(math.floor(k + (TWO_PI - half) / step + GRID_EPS)) + 1
             if wrapped_lo <= beams - 1:
-                diff[max(wrapped_lo, 0)] += 1
-                diff[beams] -= 1
-    count = 0
-    for k in range(beams):
-        count += diff[k]
-        blocked[k] = count > 0
+                mark(blocked, max(wrapped_lo, 0), beams - 1)
+        if lo <= run_hi + 1:
+            run_lo = min(run_lo, lo)
+            run_hi = max(run_hi, hi)
+        else:
+            mark(blocked, run_lo, run_hi)
+            run_lo = lo
+            run_hi = hi
+    mark(blocked, run_lo, run_hi)

@@ -13,7 +13,7 @@ h(rho_k)`` with
            = 0                                        otherwise,
 
 and the blocked set is the union of these intervals over the heading grid (one
-heading per beam, by a difference array). The controller:
+heading per beam, marked run by run). The controller:
 
 1. heads for the target when its direction is inside the field of view and free
    for a segment of length ``min(C, distance to target)``;
@@ -87,7 +87,6 @@ class Workspace(NamedTuple):
     """One episode's scratch arrays (K beams)."""
 
     ranges: np.ndarray  # (K,) m, the scan
-    diff: np.ndarray  # (K + 1,) int64, difference array of the blocked intervals
     blocked: np.ndarray  # (K,) bool, blocked grid headings
     offsets: np.ndarray  # (K,) rad, beam directions relative to the heading
     beam_cos: np.ndarray  # (K,) their cosines
@@ -174,7 +173,7 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     target's direction (rad, relative to ``theta``), or ``turn = +-U_max`` when the
     ``turn`` fallback decides (then ``desired`` is NaN). When the target is not free,
     ``ws``'s ``blocked`` holds the blocked set on return."""
-    ranges, diff, blocked, offsets = ws.ranges, ws.diff, ws.blocked, ws.offsets
+    ranges, blocked, offsets = ws.ranges, ws.blocked, ws.offsets
     beam_cos, beam_sin, side = ws.beam_cos, ws.beam_sin, ws.side
     max_range = setup.sensor.range
     fov = setup.sensor.fov
@@ -190,7 +189,7 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     ):
         side[0] = 0  # keep_side: the target is free, the side is released
         return target_rel, target_rel, 0.0
-    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, diff, blocked, ws.lookup)
+    blocked_headings(ranges, max_range, fov, look_ahead, d_safe, blocked, ws.lookup)
     k = rule_heading(p, setup, target_rel, offsets, blocked, side, ws.ahead)
     if k >= 0:
         return offsets[k], target_rel, 0.0
@@ -254,7 +253,6 @@ def workspace(p, setup, beams, obs):
     k = offsets.shape[0]
     return Workspace(
         np.empty(k),
-        np.zeros(k + 1, dtype=np.int64),
         np.zeros(k, dtype=np.bool_),
         offsets,
         beam_cos,
