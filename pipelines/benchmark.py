@@ -108,7 +108,9 @@ def main(cfg: DictConfig) -> None:
     print("compile (cold cache) vs load (warm cache), first call in a fresh process:")
     for c in cfg.controllers:
         print(
-            f"  {c}: cold {cold[c]['first_call_s']:.1f} s, warm {warm[c]['first_call_s']:.2f} s, "
+            f"  {c}: cold {cold[c]['first_call_s']:.1f} s (its episode function "
+            f"{cold[c]['episode_s']:.1f} s, the loop {cold[c]['loop_s']:.1f} s, sampling "
+            f"{cold[c]['sampling_s']:.1f} s), warm {warm[c]['first_call_s']:.2f} s, "
             f"warm cache hits {warm[c]['cache_hits']}, compiled {warm[c]['cache_misses']}"
         )
     all_threads = numba.config.NUMBA_NUM_THREADS

@@ -9,7 +9,9 @@ import sys
 import numba
 import pytest
 from numba import types
+from numba.core import event
 
+from navexp.bench.benchmark import compile_parts
 from navexp.kernels import geometry
 from navexp.kernels.jit import jit, kernel_cache_dir
 
@@ -55,6 +57,7 @@ def test_only_a_kernel_by_address_can_be_a_first_class_argument(by_address):
 
 
 CALL_FROM_A_KERNEL = """
+from navexp.bench.benchmark import compile_parts
 from navexp.kernels import geometry
 from navexp.kernels.jit import jit
 def by_kernel(x):
@@ -63,6 +66,7 @@ print(jit(by_kernel)(7.0))
 """
 
 CALL_FROM_PYTHON = """
+from navexp.bench.benchmark import compile_parts
 from navexp.kernels import geometry
 print(geometry.wrap_angle(7.0), sum(geometry.wrap_angle.python_twin().stats.cache_hits.values()))
 """
@@ -89,3 +93,29 @@ def test_a_call_from_python_never_loads_the_kernels_cache(tmp_path):
         hits.append(int(loaded))
     assert hits == [0, 1]
     assert list((tmp_path / f"{folder}-python").rglob("*.wrap_angle-*.nbi"))
+
+
+inner_of_sampling = jit(_inner)  # each compiled by its probe below only
+inner_of_episode = jit(_inner)
+
+
+def sample_probe(x):
+    return inner_of_sampling(x) - 1.0
+
+
+def run_episodes_probe(x):  # named as an episode function is (run_episodes_...)
+    return inner_of_episode(x) * 3.0
+
+
+def test_compile_parts_counts_each_compile_once_by_what_python_called():
+    # the benchmark's split of a cold compile: a kernel compiled within another (the
+    # inner one within its probe) counts only within it
+    for func, part in ((sample_probe, "sampling_s"), (run_episodes_probe, "episode_s")):
+        with event.install_recorder("numba:compile") as recorder:
+            jit(func)(2.0)  # a new kernel, compiled now
+        starts = [t for t, e in recorder.buffer if e.is_start]
+        ends = [t for t, e in recorder.buffer if not e.is_start]
+        assert len(starts) == 2  # the probe's twin, and the inner kernel within it
+        parts = compile_parts(recorder.buffer)
+        assert parts[part] == pytest.approx(max(ends) - min(starts))
+        assert sum(parts.values()) == parts[part]

@@ -113,8 +113,9 @@ def numpy_reference_speed(
 
 _COMPILE_PROBE = """
 import json, sys, time
+from numba.core import event
 t0 = time.perf_counter()
-from navexp.bench.benchmark import bench_config
+from navexp.bench.benchmark import bench_config, compile_parts
 from navexp import run_batch
 from navexp.sim.batch import batch_kernel
 from navexp.sim.scenario import scenario_of
@@ -122,13 +123,40 @@ out = {"import_s": time.perf_counter() - t0}
 for controller in sys.argv[1:]:
     t0 = time.perf_counter()
     cfg = bench_config(controller, 10, 90, 2, 1.0)
-    run_batch(cfg)
+    with event.install_recorder("numba:compile") as recorder:
+        run_batch(cfg)
     kernels = batch_kernel(cfg, scenario_of(cfg)).kernel.dispatchers()
     out[controller] = {"first_call_s": time.perf_counter() - t0,
+                       **compile_parts(recorder.buffer),
                        "cache_hits": sum(sum(k.stats.cache_hits.values()) for k in kernels),
                        "cache_misses": sum(sum(k.stats.cache_misses.values()) for k in kernels)}
 print(json.dumps(out))
 """
+
+
+def compile_parts(events) -> dict:
+    """Seconds that numba spent compiling (or loading) what a run called from Python,
+    from its ``numba:compile`` events: the episode function of the run's kernel
+    combination with everything it calls (``episode_s``), the parallel loop
+    (``loop_s``), and the rest, the scenario's sampling kernels (``sampling_s``). What
+    one of them calls is compiled within it, so each kernel counts once."""
+    parts = {"episode_s": 0.0, "loop_s": 0.0, "sampling_s": 0.0}
+    depth, started = 0, 0.0
+    for timestamp, e in events:
+        if e.is_start:
+            depth += 1
+            if depth == 1:
+                started = timestamp
+            continue
+        depth -= 1
+        if depth == 0:
+            name = e.data["dispatcher"].py_func.__name__
+            if name in ("run_episodes", "search_episodes"):
+                part = "loop_s"
+            else:
+                part = "episode_s" if name.startswith("run_episodes_") else "sampling_s"
+            parts[part] += timestamp - started
+    return parts
 
 
 def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
