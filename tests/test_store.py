@@ -174,7 +174,7 @@ def test_an_edited_kernel_runs_at_once_without_deleting_caches(tmp_path):
     original = source.read_text()
     before = rows()
     edited = original.replace(
-        "        blocked[k] = count > 0\n", "        blocked[k] = False  # edited\n"
+        "    if hi < lo:\n        return\n", "    if True:  # edited\n        return\n"
     )
     assert edited != original
     source.write_text(edited)  # nothing is ever blocked: the robot runs into obstacles
