@@ -137,6 +137,7 @@ class Kernel(CPUDispatcher):
 
 
 _TWIN_LOCK = threading.Lock()
+_FOLDER_LOCK = threading.Lock()  # numba.config.CACHE_DIR is global: one setter at a time
 
 
 def _dispatcher(kind, func, folder_suffix: str, options: dict):
@@ -145,8 +146,9 @@ def _dispatcher(kind, func, folder_suffix: str, options: dict):
     disp = kind(py_func=func, targetoptions={**options, "nopython": True, "nogil": True})
     if CACHE and module_file(func.__module__) is not None:  # see the module docstring
         folder = kernel_cache_dir(func)
-        numba.config.CACHE_DIR = str(folder.with_name(folder.name + folder_suffix))
-        disp.enable_caching()  # its locator reads the folder now
+        with _FOLDER_LOCK:  # a twin is made at a first call, maybe while a loop is made
+            numba.config.CACHE_DIR = str(folder.with_name(folder.name + folder_suffix))
+            disp.enable_caching()  # its locator reads the folder now
     return disp
 
 
