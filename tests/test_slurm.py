@@ -70,7 +70,6 @@ def jobs():
     return [tuple(line.split()) for line in out.stdout.splitlines()]
 
 
-@pytest.mark.slow  # about 40 s, most of it waiting on the scheduler
 def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
     args = sweep(tmp_path, "study", "sim.episodes=20000")
     proc = subprocess.Popen(
@@ -100,7 +99,6 @@ def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
     assert len(df) == 40000 and not df.duplicated(["controller", "episode"]).any()
 
 
-@pytest.mark.slow  # about 30 s: a one-minute limit
 def test_a_job_killed_at_its_time_limit_leaves_no_part(tmp_path):
     # far more than a minute of work, a one-minute limit: the jobs end before they are done
     # (SLURM sends its time-limit signal ahead of the limit, submitit's handler ends the
