@@ -9,7 +9,8 @@ from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from navexp import registry
-from navexp.cli.hydra_store import CONFIG_DIR, preflight, to_config
+from navexp.cli.hydra_store import CONFIG_DIR, preflight, sweep_jobs, to_config
+from navexp.cli.sweep_points import compose_points
 from navexp.config.integrated import IntegratedControllerConfig
 from navexp.config.vo import VOControllerConfig
 from navexp.errors import ConfigError
@@ -63,6 +64,53 @@ def test_every_experiment_composes_in_smoke_mode(experiment):
         assert run.study == cfg.study
         assert run.study_dir == str(Path.cwd() / f"outputs/studies/smoke/{cfg.study}")  # apart
         assert run.sim.episodes == 4  # debug overlay wins over the experiment
+    # the last point, as composing it alone gives it (preflight shares the compositions)
+    jobs = sweep_jobs(cfg, [f"experiment={experiment}", "debug=smoke"])
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        alone = to_config(compose("config", overrides=jobs[-1], return_hydra_config=True))
+    assert runs[-1] == alone
+
+
+JOBS = [
+    ["scenario.density=0.05", "scenario=groups", "controller=vo", "controller.horizon=3"],
+    ["controller.gain=3", "hydra.job.chdir=true", "hydra.job.config.override_dirname.kv_sep=:"],
+    ["hydra/launcher=submitit_local", "hydra.launcher.timeout_min=5", "sim.episodes=7"],
+    ["sim={episodes: 9, seed: 4}", "experiment=law", "~sensor", "++hydra.job.env_set.A=1"],
+    ["++sim.episodes=11", "study=x${sim.episodes}", "debug=smoke"],
+    ["sensor.beams=45", "sensor.beams=46"],
+    [],
+]
+BAD_JOBS = [
+    ["controller.gian=3"],
+    ["scenario=nowhere"],
+    ["+sim.episodes=3"],
+    ["~sim.nothing"],
+    ["sim.episodes=three"],
+]
+
+
+def test_sweep_points_compose_as_each_alone():
+    # values before, after and between group choices, hydra's own keys, dicts, +, ++, ~:
+    # the whole config, Hydra's node (its record of the overrides) included
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        shared = list(compose_points("config", JOBS + JOBS[::-1]))
+        alone = [compose("config", overrides=job, return_hydra_config=True) for job in JOBS]
+    shared = [OmegaConf.to_container(cfg) for cfg in shared]
+    alone = [OmegaConf.to_container(cfg) for cfg in alone]
+    assert shared[: len(JOBS)] == alone
+    assert shared[len(JOBS) :] == alone[::-1]
+    assert alone[1]["hydra"]["job"]["override_dirname"] == "controller.gain:3"
+    assert len({str(cfg) for cfg in alone}) == len(JOBS)
+
+
+@pytest.mark.parametrize("job", BAD_JOBS, ids=" ".join)
+def test_a_bad_sweep_point_fails_as_alone(job):
+    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
+        with pytest.raises(Exception) as alone:
+            compose("config", overrides=job, return_hydra_config=True)
+        with pytest.raises(type(alone.value)) as shared:
+            list(compose_points("config", [["sensor.beams=45"], job]))
+    assert str(shared.value) == str(alone.value)
 
 
 def test_controller_groups_have_their_schema(composer):

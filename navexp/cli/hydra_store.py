@@ -1,4 +1,4 @@
-"""Hydra glue (the only module that imports hydra): schemas in the ConfigStore, the
+"""Hydra glue (with :mod:`navexp.cli.sweep_points`, the only modules that import hydra): schemas in the ConfigStore, the
 config-to-dataclass bridge, the pre-flight sweeper and the command-line wrapper.
 
 Every config group's node is a schema made from its dataclass in the registry
@@ -8,7 +8,8 @@ time, and adding a controller or scenario adds its schema here by itself.
 Pre-flight (:func:`preflight`), before Hydra starts: the command line is read by
 Hydra's own argument parser, the sweep expanded by Hydra's override parser and
 basic sweeper (``hydra.sweeper.params`` first, then the command line), and
-every job's config composed by Hydra's compose API; each is validated and its
+every job's config composed as Hydra's compose API composes it
+(:func:`navexp.cli.sweep_points.compose_points`); each is validated and its
 first episode sampled, and the announcement says how many points are already
 complete. (Hydra callbacks cannot stop a run: Hydra turns their exceptions into
 warnings; a custom sweeper would have to live in the ``hydra_plugins`` package.) :func:`run_cli` runs an entry point so
@@ -39,7 +40,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import HydraException
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from navexp import registry
@@ -47,6 +48,7 @@ from navexp import run_config as C
 from navexp.cli.error_lines import error_line
 from navexp.cli.help_page import help_page
 from navexp.cli.schemas import ReplaySchema, RunSchema, _mutable
+from navexp.cli.sweep_points import compose_points
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.chunk import episode_seeds
@@ -79,11 +81,10 @@ def register_configs() -> None:
 
 
 def resolved_dict(cfg: DictConfig) -> dict:
-    """The resolved config as plain data, without Hydra's own node."""
-    cfg = cfg.copy()
-    with open_dict(cfg):
-        cfg.pop("hydra", None)
-    return OmegaConf.to_container(cfg, resolve=True)
+    """The resolved config as plain data, without Hydra's own node (not copied: a
+    sweep's preflight resolves every point)."""
+    app = OmegaConf.masked_copy(cfg, [key for key in cfg if key != "hydra"])
+    return OmegaConf.to_container(app, resolve=True)
 
 
 def launch_dir() -> Path:
@@ -260,9 +261,7 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
                 on_cluster = "slurm" in str(head.hydra.launcher.get("_target_", "")).lower()
             else:
                 jobs = [args.overrides]
-            configs = [
-                to_config(compose(name, overrides=job, return_hydra_config=True)) for job in jobs
-            ]
+            configs = [to_config(cfg) for cfg in compose_points(name, jobs)]
     finally:
         GlobalHydra.instance().clear()
     for run in configs:
