@@ -1,5 +1,6 @@
-"""Hydra glue (with :mod:`navexp.cli.sweep_points`, the only modules that import hydra): schemas in the ConfigStore, the
-config-to-dataclass bridge, the pre-flight sweeper and the command-line wrapper.
+"""Hydra glue (with :mod:`navexp.cli.sweep_points`, the only modules that import hydra):
+schemas in the ConfigStore, the config-to-dataclass bridge, the pre-flight sweeper and
+the command-line wrapper.
 
 Every config group's node is a schema made from its dataclass in the registry
 of :mod:`navexp.config`, so an unknown key or a wrong type fails at compose
