@@ -11,6 +11,14 @@ submodule. :data:`BOUNDARY` modules are not followed: the registry joins every
 name to every plugin, and a part's own plugins are roots of its digest instead.
 Normalised source is the module's syntax tree (``ast.dump``) without its
 docstrings, so a comment, a docstring or a reformatting changes no digest.
+
+Parsing and dumping every module took about 0.3 s of each process's import of navexp
+(every command, every worker). So each file's parse (its import statements as
+written, and its normalised source) is kept under the cache root
+(:func:`navexp.environment.cache_root`), in ``syntax/``, named by a digest of the
+Python version and the file's text: an edited file is another entry, so an entry
+is never stale. An entry that cannot be read is parsed again; one that cannot be
+written is not kept.
 """
 
 from __future__ import annotations
@@ -18,8 +26,14 @@ from __future__ import annotations
 import ast
 import functools
 import hashlib
+import json
+import os
+import sys
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
+
+from navexp.environment import cache_root
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 PACKAGE = "navexp"
@@ -82,16 +96,29 @@ def closure(roots: Iterable[str]) -> tuple[str, ...]:
     return tuple(sorted(seen - BOUNDARY))
 
 
-def _imports(name: str, tree: ast.Module) -> tuple[str, ...]:
-    found: set[str] = set()
+def _written_imports(tree: ast.Module) -> list[list]:
+    """The module's import statements as written: ``[module, level, names]`` each, with
+    ``names`` None for ``import module``."""
+    written = []
     for node in _statements(tree.body):
         if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
+            written.extend([a.name, 0, None] for a in node.names)
         elif isinstance(node, ast.ImportFrom):
-            source = _absolute(name, node.module, node.level)
-            for alias in node.names:
-                sub = f"{source}.{alias.name}"
-                found.add(sub if module_file(sub) else source)
+            written.append([node.module, node.level, [a.name for a in node.names]])
+    return written
+
+
+def _imports(name: str, written: list[list]) -> tuple[str, ...]:
+    """The navexp modules that ``written`` (module ``name``'s imports) names."""
+    found: set[str] = set()
+    for module, level, names in written:
+        if names is None:
+            found.add(module)
+            continue
+        source = _absolute(name, module, level)
+        for alias in names:
+            sub = f"{source}.{alias}"
+            found.add(sub if module_file(sub) else source)
     return tuple(sorted(m for m in found if module_file(m) is not None))
 
 
@@ -107,12 +134,46 @@ def _drop_docstrings(tree: ast.Module) -> None:
 @functools.cache
 def _read(name: str) -> tuple[tuple[str, ...], str]:
     """Module ``name``'s imports (:func:`imports_of`) and normalised source
-    (:func:`normalised_source`), from one parse of its file."""
+    (:func:`normalised_source`), from one parse of its file (kept: the module docstring)."""
     path = module_file(name)
-    tree = ast.parse(path.read_text(), filename=str(path))
-    imports = _imports(name, tree)
+    written, normalised = parsed(path.read_text(), str(path))
+    return _imports(name, written), normalised
+
+
+def parsed(text: str, filename: str) -> tuple[list[list], str]:
+    """A source text's imports as written and its normalised source: from its entry in
+    the cache's ``syntax/`` if there is one, else parsed (and the entry written)."""
+    key = hashlib.sha256(f"{sys.version}\0{text}".encode("utf-8", "surrogatepass"))
+    entry = cache_root()[1] / "syntax" / f"{key.hexdigest()[:32]}.json"
+    try:
+        kept = json.loads(entry.read_text())
+        if isinstance(kept["imports"], list) and isinstance(kept["normalised"], str):
+            return kept["imports"], kept["normalised"]
+    except (OSError, ValueError, KeyError, TypeError):
+        pass  # no entry, or a damaged one: parsed again
+    tree = ast.parse(text, filename=filename)
+    written = _written_imports(tree)
     _drop_docstrings(tree)
-    return imports, ast.dump(tree, annotate_fields=False, include_attributes=False)
+    normalised = ast.dump(tree, annotate_fields=False, include_attributes=False)
+    _keep(entry, {"imports": written, "normalised": normalised})
+    return written, normalised
+
+
+def _keep(entry: Path, content: dict) -> None:
+    """Write ``entry`` whole or not at all (a temporary file renamed); nothing if the
+    cache cannot be written."""
+    temp = None
+    try:
+        entry.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(
+            "w", dir=entry.parent, prefix=".", suffix=".tmp", delete=False
+        ) as out:
+            temp = Path(out.name)
+            json.dump(content, out)
+        os.replace(temp, entry)
+    except OSError:
+        if temp is not None:
+            temp.unlink(missing_ok=True)
 
 
 def normalised_source(name: str) -> str:

@@ -1,4 +1,5 @@
-"""Environment variables navexp depends on, checked before numba is imported.
+"""Environment variables navexp depends on, checked before numba is imported, and the
+cache root they name.
 
 numba reads ``NUMBA_NUM_THREADS`` when it is imported and raises a bare
 ``ValueError`` for a bad value; navexp says what is wrong in one line instead and
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 EXIT_BAD_INPUT = 2
 
@@ -30,3 +32,14 @@ def exit_on_bad_environment() -> None:
     if problem:
         print(f"navexp: error: {problem}", file=sys.stderr)
         raise SystemExit(EXIT_BAD_INPUT)
+
+
+def cache_root() -> tuple[str, Path]:
+    """The variable that names navexp's cache root (or the default's) and the root: the
+    kernels' folders (:mod:`navexp.kernels.jit`) and the parsed sources
+    (:mod:`navexp.code_digest`) lie under it."""
+    for variable in ("NUMBA_CACHE_DIR", "NAVEXP_CACHE_DIR"):
+        if os.environ.get(variable):
+            return variable, Path(os.environ[variable])
+    default = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "navexp"
+    return "NAVEXP_CACHE_DIR", default

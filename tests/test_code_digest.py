@@ -2,6 +2,9 @@
 walk over every node of the syntax tree (the plain reference)."""
 
 import ast
+import json
+
+import pytest
 
 from navexp import code_digest
 
@@ -87,7 +90,7 @@ def reference_without_docstrings(tree):
 
 
 def test_imports_in_every_kind_of_block_are_found():
-    found = code_digest._imports(NAME, ast.parse(SOURCE))
+    found = code_digest._imports(NAME, code_digest._written_imports(ast.parse(SOURCE)))
     assert found == reference_imports(NAME, ast.parse(SOURCE))
     assert len(found) == 19  # every import above names a navexp module of its own
 
@@ -110,3 +113,55 @@ def test_every_package_module_reads_as_the_reference_reads_it():
         tree = ast.parse(code_digest.module_file(name).read_text())
         assert code_digest.imports_of(name) == reference_imports(name, tree), name
         assert code_digest.normalised_source(name) == reference_without_docstrings(tree), name
+
+
+def read_as_kept(text):
+    """The imports of ``text`` (as module ``NAME``) and its normalised source, through the
+    kept parse."""
+    written, normalised = code_digest.parsed(text, "<test>")
+    return code_digest._imports(NAME, written), normalised
+
+
+@pytest.fixture
+def syntax_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("NAVEXP_CACHE_DIR", str(tmp_path))
+    return tmp_path / "syntax"
+
+
+def test_a_kept_parse_reads_as_the_reference(syntax_cache):
+    want = (
+        reference_imports(NAME, ast.parse(SOURCE)),
+        reference_without_docstrings(ast.parse(SOURCE)),
+    )
+    assert read_as_kept(SOURCE) == want  # parsed, and kept
+    (entry,) = syntax_cache.iterdir()
+    assert read_as_kept(SOURCE) == want  # read from the entry
+    kept = json.loads(entry.read_text())
+    kept["normalised"] = "planted"
+    entry.write_text(json.dumps(kept))
+    assert read_as_kept(SOURCE)[1] == "planted"  # the entry is what is read
+    edited = SOURCE + "import navexp.metrics\n"  # another text: another entry
+    assert read_as_kept(edited) == (
+        reference_imports(NAME, ast.parse(edited)),
+        reference_without_docstrings(ast.parse(edited)),
+    )
+    assert len(list(syntax_cache.iterdir())) == 2
+
+
+@pytest.mark.parametrize("damage", ["", "{", '{"imports": 3, "normalised": "x"}', "[1]"])
+def test_a_damaged_entry_is_parsed_again_and_rewritten(syntax_cache, damage):
+    want = read_as_kept(SOURCE)
+    (entry,) = syntax_cache.iterdir()
+    entry.write_text(damage)
+    assert read_as_kept(SOURCE) == want
+    assert json.loads(entry.read_text())["normalised"] == want[1]
+
+
+def test_an_unwritable_cache_parses_every_time(tmp_path, monkeypatch):
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    monkeypatch.setenv("NAVEXP_CACHE_DIR", str(blocked))  # syntax/ cannot be made in it
+    want = reference_without_docstrings(ast.parse(SOURCE))
+    assert read_as_kept(SOURCE)[1] == want
+    assert read_as_kept(SOURCE)[1] == want
+    assert list(tmp_path.iterdir()) == [blocked]

@@ -24,7 +24,6 @@ another file. The kernels are then compiled without a cache, and
 :func:`check_kernel_cache` (called before any run) refuses with one line.
 """
 
-import os
 import tempfile
 import threading
 from pathlib import Path
@@ -34,6 +33,7 @@ from numba.core import typeinfer
 from numba.core.registry import CPUDispatcher
 
 from navexp.code_digest import code_digest, module_file
+from navexp.environment import cache_root
 from navexp.errors import ConfigError
 
 
@@ -54,15 +54,6 @@ def bound_modules(func, seen: set | None = None) -> set[str]:
 def kernel_digest(func) -> str:
     """A digest of the code ``func`` runs (see the module docstring) and the numba version."""
     return code_digest(sorted(bound_modules(func)), f"numba {numba.__version__}")
-
-
-def cache_root() -> tuple[str, Path]:
-    """The variable that names the cache root (or the default's) and the root."""
-    for variable in ("NUMBA_CACHE_DIR", "NAVEXP_CACHE_DIR"):
-        if os.environ.get(variable):
-            return variable, Path(os.environ[variable])
-    default = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "navexp"
-    return "NAVEXP_CACHE_DIR", default
 
 
 def kernel_cache_dir(func) -> Path:
