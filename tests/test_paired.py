@@ -87,12 +87,14 @@ def test_points_without_a_partner_are_listed():
 
 def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path):
     run_cli("simulate.py", "debug=smoke", "controller=vo", f"study_dir={tmp_path / 'one'}")
-    for study in (tmp_path / "one", tmp_path / "none"):
-        proc = run_cli("compare.py", f"study_dir={study}", check=False)
+    errors = {}
+    for study in ("one", "none"):
+        proc = run_cli("compare.py", f"study_dir={tmp_path / study}", check=False)
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
-    assert "needs two" in run_cli("compare.py", f"study_dir={tmp_path / 'one'}", check=False).stderr
+        errors[study] = lines[0]
+    assert "needs two" in errors["one"]
 
 
 def test_compare_writes_the_report_and_the_figure(tmp_path):
