@@ -86,6 +86,8 @@ BAD_JOBS = [
     ["+sim.episodes=3"],
     ["~sim.nothing"],
     ["sim.episodes=three"],
+    ["controller.gain=1,2"],  # a sweep without -m: Hydra's message says so
+    ["controller.gain=range(1,3)"],
 ]
 
 

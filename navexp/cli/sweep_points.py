@@ -11,7 +11,8 @@ applies each point's value overrides to a copy, with Hydra's own function for th
 then records the point's overrides in Hydra's node as Hydra does. An override is a
 group override by Hydra's own test (``Overrides.__init__`` of its defaults list): its
 key names a config group and its value is not a dict. A point that sets
-``hydra.searchpath`` (which changes where groups are found) is composed on its own.
+``hydra.searchpath`` (which changes where groups are found) is composed on its own,
+and so is one with a sweep in it (``a=1,2`` without ``-m``), for Hydra's own message.
 """
 
 from __future__ import annotations
@@ -53,7 +54,9 @@ def compose_points(name: str, jobs: list[list[str]]) -> Iterator[DictConfig]:
     bases: dict[tuple[str, ...], DictConfig] = {}
     for job in jobs:
         parsed = parser.parse_overrides(job)
-        if any(o.key_or_group.startswith("hydra.searchpath") for o in parsed):
+        if any(
+            o.is_sweep_override() or o.key_or_group.startswith("hydra.searchpath") for o in parsed
+        ):
             yield compose(name, overrides=job, return_hydra_config=True)
             continue
         groups = tuple(o.input_line for o in parsed if is_group_override(o, repo))
