@@ -8,7 +8,8 @@ The variant's rows must equal the full kernel's (checked: a stage that is not
 idempotent is reported as ``not_idempotent`` rather than timed). What is left of the
 full kernel's time is ``bookkeeping`` (clearance and separation at the samples, the
 robot's move, the target test, the crowd's advance, traces and metrics). Times are
-the best of ``repeats`` runs of one chunk on one thread, in microseconds per robot step.
+the best of ``repeats`` runs of one chunk on one thread, the kernels in turn each
+round, in microseconds per robot step.
 """
 
 from __future__ import annotations
@@ -31,31 +32,49 @@ from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
 
 
-def _best_run(bk: BatchKernel, chunk, episodes: int, steps: int, repeats: int):
+def _run(bk: BatchKernel, chunk, episodes: int, steps: int):
+    """One run of ``chunk``: its wall time (s), outcomes and metrics."""
     outcome = np.empty(episodes, dtype=np.int64)
     metrics = np.empty((episodes, R.N_METRICS))
     no_r = np.empty((0, steps + 1, R.N_TRACE))
     no_o = np.empty((0, steps + 1, chunk.crowd.discs.shape[1], 2))
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        run_chunk(bk, chunk, outcome, metrics, no_r, no_o)
-        best = min(best, time.perf_counter() - start)
-    return best, outcome.copy(), metrics.copy()
+    start = time.perf_counter()
+    run_chunk(bk, chunk, outcome, metrics, no_r, no_o)
+    return time.perf_counter() - start, outcome, metrics
 
 
-def stage_times(cfg: Config, label: str, repeats: int = 3) -> dict:
+def stage_times(cfg: Config, label: str, repeats: int = 9) -> dict:
     """The ``stages`` record of one run config: microseconds per robot step of each stage,
-    of the bookkeeping, and of the whole step."""
+    of the bookkeeping, and of the whole step.
+
+    The full kernel and the variants run in turn, ``repeats`` rounds, and each kernel's
+    best round counts: a machine that slows down for a while slows every kernel's
+    rounds of that while, not one kernel's all."""
     scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
     episodes = cfg.sim.episodes
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     numba.set_num_threads(1)
     steps = max_steps(cfg)
-    full, outcome, metrics = _best_run(bk, chunk, episodes, steps, repeats)
+    modules = (
+        CONTROLLERS[cfg.controller.name].kernel,
+        CROWD_MODELS[scenario.motion].kernel,
+        ROBOT_MODELS[cfg.robot.model].kernel,
+    )
+    kernels = {None: bk}
+    kernels.update(
+        {stage: bk._replace(kernel=episode_kernel(*modules, twice=stage)) for stage in STAGES}
+    )
+    rows, best = {}, dict.fromkeys(kernels, np.inf)
+    for _ in range(repeats):
+        for stage, kernel in kernels.items():
+            seconds, outcome, metrics = _run(kernel, chunk, episodes, steps)
+            rows.setdefault(stage, (outcome, metrics))
+            best[stage] = min(best[stage], seconds)
+    outcome, metrics = rows[None]
     robot_steps = float(metrics[:, R.M_STEPS].sum())
     per_step = 1e6 / robot_steps
+    full = best[None]
     record = {
         "controller": cfg.controller.name,
         "scenario": label,
@@ -63,19 +82,13 @@ def stage_times(cfg: Config, label: str, repeats: int = 3) -> dict:
         "step_us": full * per_step,
     }
     spent = 0.0
-    modules = (
-        CONTROLLERS[cfg.controller.name].kernel,
-        CROWD_MODELS[scenario.motion].kernel,
-        ROBOT_MODELS[cfg.robot.model].kernel,
-    )
     for stage in STAGES:
-        variant = bk._replace(kernel=episode_kernel(*modules, twice=stage))
-        doubled, out2, met2 = _best_run(variant, chunk, episodes, steps, repeats)
+        out2, met2 = rows[stage]
         same = np.array_equal(out2, outcome) and np.array_equal(met2, metrics, equal_nan=True)
         if not same:
             record[f"{stage}_us"] = "not_idempotent"
             continue
-        cost = max(doubled - full, 0.0)
+        cost = max(best[stage] - full, 0.0)
         record[f"{stage}_us"] = cost * per_step
         spent += cost
     record["bookkeeping_us"] = max(full - spent, 0.0) * per_step
