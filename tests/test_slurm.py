@@ -71,7 +71,9 @@ def jobs():
 
 
 def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
-    args = sweep(tmp_path, "study", "sim.episodes=20000")
+    # 5,000 episodes of the default scene: each job runs 10-20 s on its core, long after
+    # both are running, when one is cancelled
+    args = sweep(tmp_path, "study", "sim.episodes=5000")
     proc = subprocess.Popen(
         [sys.executable, str(ROOT / "pipelines" / "simulate.py"), *args],
         cwd=ROOT,
@@ -96,7 +98,7 @@ def test_a_cancelled_job_is_all_a_rerun_computes(tmp_path):
         f"2 sweep point(s): {len(parts)} complete, skipped; {2 - len(parts)} to run" in rerun.stdout
     )
     df = rows(tmp_path / "study")
-    assert len(df) == 40000 and not df.duplicated(["controller", "episode"]).any()
+    assert len(df) == 10000 and not df.duplicated(["controller", "episode"]).any()
 
 
 def test_a_job_killed_at_its_time_limit_leaves_no_part(tmp_path):
