@@ -37,7 +37,8 @@ def compose_points(name: str, jobs: list[list[str]]) -> Iterator[DictConfig]:
     name : str
         The primary config's name.
     jobs : list of list of str
-        Each point's overrides (no sweeps), as Hydra's basic sweeper gives them.
+        Each point's overrides, as Hydra's basic sweeper gives them (one with a sweep
+        left in it is composed alone, so that Hydra's compose raises its own error).
 
     Yields
     ------
