@@ -60,11 +60,12 @@ def compose_points(name: str, jobs: list[list[str]]) -> Iterator[DictConfig]:
         ):
             yield compose(name, overrides=job, return_hydra_config=True)
             continue
-        groups = tuple(o.input_line for o in parsed if is_group_override(o, repo))
+        choices = [is_group_override(o, repo) for o in parsed]
+        groups = tuple(o.input_line for o, choice in zip(parsed, choices, strict=True) if choice)
         if groups not in bases:
             bases[groups] = compose(name, overrides=list(groups), return_hydra_config=True)
         cfg = copy.deepcopy(bases[groups])
-        values = [o for o in parsed if not is_group_override(o, repo)]
+        values = [o for o, choice in zip(parsed, choices, strict=True) if not choice]
         ConfigLoaderImpl._apply_overrides_to_config(values, cfg)
         record_overrides(cfg, parsed)
         yield cfg
