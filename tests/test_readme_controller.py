@@ -16,6 +16,7 @@ def test_the_readme_controller_runs_beside_the_built_in_ones(tmp_path):
         "simulate.py",
         "-m",
         "debug=smoke",
+        "sim.max_time=3",  # short episodes: the replay animates one frame per step
         "controller=integrated,vo",
         f"study_dir={study}",
         f"hydra.sweep.dir={tmp_path / 'm1'}",
@@ -33,6 +34,7 @@ def test_the_readme_controller_runs_beside_the_built_in_ones(tmp_path):
         "pipelines/simulate.py",
         "-m",
         "debug=smoke",
+        "sim.max_time=3",
         "controller=integrated,vo,straight",
         f"study_dir={study}",
         f"hydra.sweep.dir={tmp_path / 'm2'}",

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.animation import FFMpegWriter, PillowWriter
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
 
@@ -175,79 +175,102 @@ def legend_handles(views: list[View]) -> list:
     return handles
 
 
-def _draw(ax, view: View, step: int, k: int, limits) -> None:
-    rep, cfg = view.rep, view.rep.cfg
-    robot = rep.robot[rep.robot.step <= step]
-    r = robot.iloc[-1]
-    ax.clear()
-    ax.set_aspect("equal")
-    ax.add_patch(
-        Circle((r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green", alpha=0.4)
-    )
-    for w in view.walls:
-        ax.plot([w[0], w[2]], [w[1], w[3]], color="k", lw=2)
-    f = view.by_step[step]
-    present = f.x.notna().to_numpy()
-    for (ox, oy), rad in zip(f[["x", "y"]].to_numpy()[present], view.radius[present], strict=True):
-        ax.add_patch(Circle((ox, oy), rad, color="0.45", alpha=0.6))
-    ax.quiver(
-        f.x[present],
-        f.y[present],
-        f.vx[present],
-        f.vy[present],
-        angles="xy",
-        scale_units="xy",
-        scale=1.0,
-        color="0.2",
-        width=0.004,
-    )
-    color = controller_style(view.name).color
-    ax.plot(robot.x, robot.y, color=color, lw=1.5, zorder=4)
-    ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color, zorder=5))  # over the shading
-    done = k >= len(view.steps) - 1
-    if done and rep.row.outcome == "collision" and present.any():
-        gap = np.hypot(f.x[present] - r.x, f.y[present] - r.y).to_numpy() - view.radius[present]
-        i = int(np.argmin(gap))
-        centre = f[["x", "y"]].to_numpy()[present][i]
+class Panel:
+    """One controller's axes, drawn frame after frame: the walls, limits and labels once,
+    the rest (:meth:`show`) replaced at each frame. Clearing the axes instead would make
+    matplotlib build its ticks and labels anew at every frame, most of a frame's time."""
+
+    def __init__(self, ax, view: View, limits) -> None:
+        self.ax, self.view = ax, view
+        ax.set_aspect("equal")
+        for w in view.walls:
+            ax.plot([w[0], w[2]], [w[1], w[3]], color="k", lw=2)
+        ax.set_xlim(limits[0], limits[1])
+        ax.set_ylim(limits[2], limits[3])
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        self.fixed = set(ax.get_children())
+
+    def show(self, step: int, k: int) -> None:
+        """Draw the episode at ``step`` (the ``k``-th saved one) over the fixed parts."""
+        ax, view = self.ax, self.view
+        for artist in [*ax.patches, *ax.lines, *ax.collections, *ax.texts]:
+            if artist not in self.fixed:
+                artist.remove()
+        rep, cfg = view.rep, view.rep.cfg
+        robot = rep.robot[rep.robot.step <= step]
+        r = robot.iloc[-1]
         ax.add_patch(
-            Circle(centre, view.radius[present][i], fill=False, edgecolor="red", lw=2, zorder=6)
+            Circle(
+                (r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green", alpha=0.4
+            )
         )
-    ranges = view.observe(step)
-    hit = ranges < cfg.sensor.range
-    angles = r.theta + view.offsets[hit]
-    ax.scatter(
-        r.x + ranges[hit] * np.cos(angles), r.y + ranges[hit] * np.sin(angles), s=3, color="k"
-    )
-    if view.overlay is not None:
-        view.overlay(ax, view, step, view.pose(step))
-    ax.arrow(
-        r.x,
-        r.y,
-        0.6 * math.cos(r.theta),
-        0.6 * math.sin(r.theta),
-        color="k",
-        width=0.03,
-        length_includes_head=True,
-        zorder=6,
-    )
-    ax.set_xlim(limits[0], limits[1])
-    ax.set_ylim(limits[2], limits[3])
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(
-        f"{controller_style(view.name).label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
-        + (f", {rep.row.outcome}" if done else ""),
-        fontsize=9,
-    )
+        f = view.by_step[step]
+        present = f.x.notna().to_numpy()
+        for (ox, oy), rad in zip(
+            f[["x", "y"]].to_numpy()[present], view.radius[present], strict=True
+        ):
+            ax.add_patch(Circle((ox, oy), rad, color="0.45", alpha=0.6))
+        ax.quiver(
+            f.x[present],
+            f.y[present],
+            f.vx[present],
+            f.vy[present],
+            angles="xy",
+            scale_units="xy",
+            scale=1.0,
+            color="0.2",
+            width=0.004,
+        )
+        color = controller_style(view.name).color
+        ax.plot(robot.x, robot.y, color=color, lw=1.5, zorder=4)
+        ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color, zorder=5))  # over shading
+        done = k >= len(view.steps) - 1
+        if done and rep.row.outcome == "collision" and present.any():
+            gap = np.hypot(f.x[present] - r.x, f.y[present] - r.y).to_numpy() - view.radius[present]
+            i = int(np.argmin(gap))
+            centre = f[["x", "y"]].to_numpy()[present][i]
+            ax.add_patch(
+                Circle(centre, view.radius[present][i], fill=False, edgecolor="red", lw=2, zorder=6)
+            )
+        ranges = view.observe(step)
+        hit = ranges < cfg.sensor.range
+        angles = r.theta + view.offsets[hit]
+        ax.scatter(
+            r.x + ranges[hit] * np.cos(angles), r.y + ranges[hit] * np.sin(angles), s=3, color="k"
+        )
+        if view.overlay is not None:
+            view.overlay(ax, view, step, view.pose(step))
+        ax.arrow(
+            r.x,
+            r.y,
+            0.6 * math.cos(r.theta),
+            0.6 * math.sin(r.theta),
+            color="k",
+            width=0.03,
+            length_includes_head=True,
+            zorder=6,
+        )
+        label = controller_style(view.name).label
+        ax.set_title(
+            f"{label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
+            + (f", {rep.row.outcome}" if done else ""),
+            fontsize=9,
+        )
 
 
 def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path:
     """Write the animation of ``replays`` (one panel each, side by side) to ``path``
     (``.gif`` with Pillow, ``.mp4`` with ffmpeg); one frame per saved step of the
     longest, then the last held for :data:`HOLD_SECONDS`. ``progress`` is called with 1
-    per frame written."""
+    per frame written.
+
+    Each frame is drawn once, by the writer (``grab_frame``); the held frames show the
+    last state again without building it anew.
+    """
     views = [View(r) for r in sorted(replays, key=lambda r: r.cfg.controller.name)]
-    frames = max(len(v.steps) for v in views) + hold_frames(fps)
+    longest = max(len(v.steps) for v in views)
+    frames = longest + hold_frames(fps)
     limits = extent(views)
     aspect = (limits[3] - limits[2]) / (limits[1] - limits[0])
     width = 7.0
@@ -261,23 +284,29 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
     fig.legend(
         handles=legend_handles(views), loc="lower center", ncol=3, fontsize="small", frameon=False
     )
+    panels = [Panel(ax, view, limits) for ax, view in zip(axes[0], views, strict=True)]
 
-    def frame(k):
-        for ax, view in zip(axes[0], views, strict=True):
-            i = min(k, len(view.steps) - 1)
-            _draw(ax, view, int(view.steps[i]), i, limits)
+    def show(k):
+        for panel in panels:
+            i = min(k, len(panel.view.steps) - 1)
+            panel.show(int(panel.view.steps[i]), i)
 
-    frame(0)
+    show(0)
     fig.tight_layout(rect=(0, 0.12, 1, 1))  # once: every frame has the same layout
-
-    anim = FuncAnimation(fig, frame, frames=frames)
     writer = FFMpegWriter(fps=fps) if path.suffix == ".mp4" else PillowWriter(fps=fps)
-    callback = (lambda i, n: progress(1)) if progress is not None else None
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")  # the writer reads it
+
+    def write(target):
+        with writer.saving(fig, target, dpi=None):
+            for k in range(frames):
+                if 0 < k < longest:
+                    show(k)
+                writer.grab_frame()
+                if progress is not None:
+                    progress(1)
+
     try:
-        replace_atomically(
-            path, lambda t: anim.save(t, writer=writer, progress_callback=callback), tmp
-        )
+        replace_atomically(path, write, tmp)
     finally:
         plt.close(fig)
     return path
