@@ -3,6 +3,7 @@ wrapper for calls from Python, a call from Python runs a twin that has one, and 
 two never share a cache entry."""
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -14,6 +15,7 @@ from numba.core import event
 from navexp.bench.benchmark import compile_parts
 from navexp.kernels import geometry
 from navexp.kernels.jit import jit, kernel_cache_dir
+from tests.helpers.pipelines import ROOT
 
 
 def _inner(x):
@@ -93,6 +95,41 @@ def test_a_call_from_python_never_loads_the_kernels_cache(tmp_path):
         hits.append(int(loaded))
     assert hits == [0, 1]
     assert list((tmp_path / f"{folder}-python").rglob("*.wrap_angle-*.nbi"))
+
+
+CALL_AND_SAY_WHERE = """
+from navexp.kernels import geometry
+twin = geometry.wrap_angle.python_twin()
+print(geometry.wrap_angle(7.0), sum(twin.stats.cache_hits.values()), geometry.__file__)
+"""
+
+
+def test_a_copy_of_the_project_elsewhere_loads_what_this_one_compiled(tmp_path):
+    # numba's files lie in the kernel's folder (named by its code), not in a subfolder
+    # named by the source folder's path: a second clone compiles nothing, an edit does
+    copy = tmp_path / "elsewhere"
+    shutil.copytree(ROOT / "navexp", copy / "navexp", ignore=shutil.ignore_patterns("__pycache__"))
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+
+    def loads(root):
+        proc = subprocess.run(
+            [sys.executable, "-c", CALL_AND_SAY_WHERE],
+            env={**env, "PYTHONPATH": str(root)},
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+        )
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        angle, loaded, where = proc.stdout.split()
+        assert float(angle) == pytest.approx(7.0 - 2 * 3.141592653589793)
+        assert where == str(root / "navexp" / "kernels" / "geometry.py")
+        return int(loaded)
+
+    assert loads(ROOT) == 0  # compiled into the empty cache
+    assert loads(copy) == 1
+    jit_py = copy / "navexp" / "kernels" / "jit.py"  # which geometry.py imports
+    jit_py.write_text(jit_py.read_text() + "\nEDITED = 1\n")
+    assert loads(copy) == 0  # the code it uses changed: another folder, compiled again
 
 
 inner_of_sampling = jit(_inner)  # each compiled by its probe below only

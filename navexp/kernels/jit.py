@@ -9,7 +9,10 @@ controller and crowd model), and the numba version. After an edit only the
 kernels whose code changed compile again, with no cache to delete by hand. The
 folders lie under ``$NAVEXP_CACHE_DIR`` (default ``~/.cache/navexp``); a
 ``NUMBA_CACHE_DIR`` set by the user is the root instead. Old folders are not
-removed (each is a few MB at most).
+removed (each is a few MB at most). numba's files lie in the folder itself, not
+in the subfolder numba would make for each source folder, so another copy of the
+project (a second clone, a test's copy) loads what this one compiled
+(:class:`FolderCache`).
 
 A kernel's own code has no wrapper for calls from Python; a call from Python runs a
 twin with one, cached beside it in the folder's name plus ``-python`` (:class:`Kernel`).
@@ -30,6 +33,7 @@ from pathlib import Path
 
 import numba
 from numba.core import typeinfer
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator
 from numba.core.registry import CPUDispatcher
 
 from navexp.code_digest import code_digest, module_file
@@ -94,6 +98,30 @@ def check_kernel_cache() -> None:
         raise ConfigError(CACHE_PROBLEM)
 
 
+class FolderLocator(UserProvidedCacheLocator):
+    """numba's locator of the folder ``numba.config.CACHE_DIR``, without the subfolder
+    numba makes in it for each source folder (named by its absolute path).
+
+    A kernel's folder is named by the digest of the code it uses, and numba still
+    checks the digest of the function's own file (the index's source stamp), so the
+    folder alone tells which code its files are of, wherever the project lies.
+    """
+
+    def __init__(self, py_func, py_file):
+        super().__init__(py_func, py_file)
+        self._cache_path = numba.config.CACHE_DIR
+
+
+class _FolderCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [FolderLocator]
+
+
+class FolderCache(FunctionCache):
+    """numba's cache of compiled functions, in the folder itself (:class:`FolderLocator`)."""
+
+    _impl_class = _FolderCacheImpl
+
+
 class Kernel(CPUDispatcher):
     """A numba dispatcher whose code has no wrapper for calls from Python.
 
@@ -139,7 +167,7 @@ def _dispatcher(kind, func, folder_suffix: str, options: dict):
         folder = kernel_cache_dir(func)
         with _FOLDER_LOCK:  # a twin is made at a first call, maybe while a loop is made
             numba.config.CACHE_DIR = str(folder.with_name(folder.name + folder_suffix))
-            disp.enable_caching()  # its locator reads the folder now
+            disp._cache = FolderCache(func)  # what enable_caching() does, with our locator
     return disp
 
 
