@@ -46,7 +46,8 @@ def control(x, y, theta, tx, ty, ranges, offsets, u_max=1.0, fov=2 * math.pi, **
     p, s = integrated_params(**params), setup(u_max=u_max, fov=fov)
     ws = integrated.workspace(p, s, (offsets, np.cos(offsets), np.sin(offsets)), None)
     ws.ranges[:] = ranges
-    return decide(p, s, x, y, theta, tx, ty, 1, 0, ws)
+    pose = (float(v) for v in (x, y, theta, tx, ty))  # one signature: one compile of its twin
+    return decide(p, s, *pose, np.uint64(1), 0, ws)
 
 
 def test_half_width_cases_agree_where_they_meet():

@@ -31,7 +31,8 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty(21),
     )
     ws.discs[:n] = discs
-    return decide(params or vo_params(), setup(), 0.0, 0.0, theta, target_x, target_y, 1, 0, ws)
+    pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
+    return decide(params or vo_params(), setup(), 0.0, 0.0, *pose, 1, 0, ws)
 
 
 def vo_discs(obs, shape):

@@ -50,7 +50,9 @@ def episode_streams(cfg: Config, episodes: np.ndarray) -> tuple[np.ndarray, np.n
     each episode's PCG64 stream (``default_rng(seq)``, as ``pcg64.stream_of`` words,
     shape (E, 4)) and its kernel seed (E,)."""
     entropy = run_entropy([cfg.sim.seed, scenario_key(cfg)])
-    streams, first = spawned_streams(entropy, np.asarray(episodes, dtype=np.int64))
+    # a writable copy: a read-only array (a stored column) is another type to numba,
+    # which would compile the kernel once more for it
+    streams, first = spawned_streams(entropy, np.array(episodes, dtype=np.int64))
     return streams, (first >> np.uint64(1)).astype(np.int64)
 
 
