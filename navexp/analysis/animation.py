@@ -20,6 +20,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FFMpegWriter, PillowWriter
+from matplotlib.layout_engine import TightLayoutEngine
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
 
@@ -292,7 +293,9 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
             panel.show(int(panel.view.steps[i]), i)
 
     show(0)
-    fig.tight_layout(rect=(0, 0.12, 1, 1))  # once: every frame has the same layout
+    # the layout once (every frame has the same), leaving no layout engine on the figure:
+    # with one (fig.tight_layout leaves a placeholder) savefig lays out each frame again
+    TightLayoutEngine(rect=(0, 0.12, 1, 1)).execute(fig)
     writer = FFMpegWriter(fps=fps) if path.suffix == ".mp4" else PillowWriter(fps=fps)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")  # the writer reads it
 
