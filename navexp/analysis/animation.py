@@ -193,7 +193,12 @@ class Panel:
         self.fixed = set(ax.get_children())
 
     def show(self, step: int, k: int) -> None:
-        """Draw the episode at ``step`` (the ``k``-th saved one) over the fixed parts."""
+        """Draw the episode at ``step`` (the ``k``-th saved one) over the fixed parts.
+
+        Discs are added with ``add_artist``, not ``add_patch``: the limits are fixed, and
+        ``add_patch`` would work out each disc's extent for them (most of a frame's
+        artists' time among 50 obstacles); the drawing is the same.
+        """
         ax, view = self.ax, self.view
         for artist in [*ax.patches, *ax.lines, *ax.collections, *ax.texts]:
             if artist not in self.fixed:
@@ -201,7 +206,7 @@ class Panel:
         rep, cfg = view.rep, view.rep.cfg
         robot = rep.robot[rep.robot.step <= step]
         r = robot.iloc[-1]
-        ax.add_patch(
+        ax.add_artist(
             Circle(
                 (r.target_x, r.target_y), cfg.scenario.target_radius, color="tab:green", alpha=0.4
             )
@@ -211,7 +216,7 @@ class Panel:
         for (ox, oy), rad in zip(
             f[["x", "y"]].to_numpy()[present], view.radius[present], strict=True
         ):
-            ax.add_patch(Circle((ox, oy), rad, color="0.45", alpha=0.6))
+            ax.add_artist(Circle((ox, oy), rad, color="0.45", alpha=0.6))
         ax.quiver(
             f.x[present],
             f.y[present],
@@ -225,13 +230,13 @@ class Panel:
         )
         color = controller_style(view.name).color
         ax.plot(robot.x, robot.y, color=color, lw=1.5, zorder=4)
-        ax.add_patch(Circle((r.x, r.y), cfg.robot.radius, color=color, zorder=5))  # over shading
+        ax.add_artist(Circle((r.x, r.y), cfg.robot.radius, color=color, zorder=5))  # over shading
         done = k >= len(view.steps) - 1
         if done and rep.row.outcome == "collision" and present.any():
             gap = np.hypot(f.x[present] - r.x, f.y[present] - r.y).to_numpy() - view.radius[present]
             i = int(np.argmin(gap))
             centre = f[["x", "y"]].to_numpy()[present][i]
-            ax.add_patch(
+            ax.add_artist(
                 Circle(centre, view.radius[present][i], fill=False, edgecolor="red", lw=2, zorder=6)
             )
         ranges = view.observe(step)
