@@ -3,11 +3,12 @@ its animation has one frame per saved step, the last held."""
 
 import glob
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from PIL import Image
 
-from navexp.analysis.animation import hold_frames
+from navexp.analysis.animation import Panel, View, extent, hold_frames
 from navexp.analysis.replay import ReplayMismatch, locate, replay
 from navexp.registry import CONTROLLERS
 from navexp.run_config import config_from_dict, validate
@@ -64,6 +65,35 @@ def test_replay_fails_loudly_on_a_changed_row():
     stored["min_clearance"] += 1e-12
     with pytest.raises(ReplayMismatch, match="min_clearance"):
         replay(cfg, stored)
+
+
+def test_a_frame_replaces_everything_the_frame_before_added():
+    # a panel keeps its walls, limits and labels, and each frame removes the last one's
+    # artists, of any kind an overlay may add (here an image), so none pile up
+    cfg = validate(config_from_dict({"sim": {"episodes": 1, "progress": False}}))
+    rep = replay(cfg, run_batch(cfg).iloc[0])
+    view = View(rep)
+    drawn = view.overlay
+
+    def overlay(ax, v, step, pose):
+        drawn(ax, v, step, pose)
+        ax.imshow(np.zeros((2, 2)), extent=(0, 1, 0, 1))
+
+    view.overlay = overlay
+    fig, ax = plt.subplots()
+    try:
+        panel = Panel(ax, view, extent([view]))
+        fixed = set(ax.get_children())
+        first, last = int(view.steps[0]), int(view.steps[-1])
+        panel.show(first, 0)
+        once = sorted(type(a).__name__ for a in ax.get_children())
+        panel.show(last, len(view.steps) - 1)
+        panel.show(first, 0)
+        assert sorted(type(a).__name__ for a in ax.get_children()) == once
+        assert fixed <= set(ax.get_children()) and len(ax.images) == 1
+        assert ax.get_xlim() == extent([view])[:2]
+    finally:
+        plt.close(fig)
 
 
 @pytest.mark.slow

@@ -179,7 +179,7 @@ def legend_handles(views: list[View]) -> list:
 class Panel:
     """One controller's axes, drawn frame after frame: the walls, limits and labels once,
     the rest (:meth:`show`) replaced at each frame. Clearing the axes instead would make
-    matplotlib build its ticks and labels anew at every frame, most of a frame's time."""
+    matplotlib build its ticks and labels anew at every frame."""
 
     def __init__(self, ax, view: View, limits) -> None:
         self.ax, self.view = ax, view
@@ -200,7 +200,7 @@ class Panel:
         artists' time among 50 obstacles); the drawing is the same.
         """
         ax, view = self.ax, self.view
-        for artist in [*ax.patches, *ax.lines, *ax.collections, *ax.texts]:
+        for artist in ax.get_children():  # whatever the last frame added (an overlay too)
             if artist not in self.fixed:
                 artist.remove()
         rep, cfg = view.rep, view.rep.cfg
