@@ -34,6 +34,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from navexp.environment import cache_root
+from navexp.errors import ConfigError
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 PACKAGE = "navexp"
@@ -83,9 +84,16 @@ def imports_of(name: str) -> tuple[str, ...]:
 
 def closure(roots: Iterable[str]) -> tuple[str, ...]:
     """``roots`` and every navexp module they import, transitively (not through
-    :data:`BOUNDARY`), sorted."""
+    :data:`BOUNDARY`), sorted. A root outside the package is refused
+    (:class:`~navexp.errors.ConfigError`): its code could change unseen."""
     seen: set[str] = set()
-    todo = [r for r in roots if module_file(r) is not None]
+    todo = list(roots)
+    for root in todo:
+        if module_file(root) is None:  # its code could change unseen: refuse, never skip
+            raise ConfigError(
+                f"module {root!r} is not a module of the {PACKAGE} package, so its code "
+                f"cannot be digested: a plugin's modules must lie in {PACKAGE}/"
+            )
     while todo:
         name = todo.pop()
         if name in seen:

@@ -7,6 +7,7 @@ import json
 import pytest
 
 from navexp import code_digest
+from navexp.errors import ConfigError
 
 # imports and docstrings in every kind of block a statement can sit in
 SOURCE = '''
@@ -165,3 +166,9 @@ def test_an_unwritable_cache_parses_every_time(tmp_path, monkeypatch):
     assert read_as_kept(SOURCE)[1] == want
     assert read_as_kept(SOURCE)[1] == want
     assert list(tmp_path.iterdir()) == [blocked]
+
+
+def test_a_module_outside_the_package_is_refused_not_skipped():
+    # skipping it would leave a fingerprint, or a kernel's folder, blind to its edits
+    with pytest.raises(ConfigError, match="'mylab.straight' is not a module of"):
+        code_digest.closure(["navexp.kernels.geometry", "mylab.straight"])

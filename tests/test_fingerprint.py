@@ -2,9 +2,14 @@
 cache the code each kernel runs): tested on copies of the package, edited."""
 
 import json
+import types
 
 import pytest
 
+from navexp import registry
+from navexp.errors import ConfigError
+from navexp.run_config import config_from_dict, validate
+from navexp.study.fingerprint import part_fingerprint
 from tests.helpers.package_copy import add_readme_controller, copy_project, edit, run_python
 
 POINTS = {
@@ -201,3 +206,11 @@ def test_numba_compiles_again_only_the_kernels_whose_code_changed(tmp_path):
     warm = run("vo")
     assert warm["misses"] == 0 and warm["hits"] > 0, warm  # vo's kernels: from the cache
     assert warm["steps"] == cold["steps"]
+
+
+def test_a_plugin_outside_the_package_is_refused(monkeypatch):
+    outside = types.ModuleType("mylab.straight")  # a registry entry edited to point at it
+    entry = registry.CONTROLLERS["vo"]._replace(kernel=outside)
+    monkeypatch.setitem(registry.CONTROLLERS, "vo", entry)
+    with pytest.raises(ConfigError, match="'mylab.straight' is not a module of the navexp"):
+        part_fingerprint(validate(config_from_dict({"controller": {"name": "vo"}})))

@@ -13,7 +13,8 @@ from numba import types
 from numba.core import event
 
 from navexp.bench.benchmark import compile_parts
-from navexp.kernels import geometry
+from navexp.kernels import geometry, stage_twice
+from navexp.kernels.binding import bind
 from navexp.kernels.jit import jit, kernel_cache_dir
 from tests.helpers.pipelines import ROOT
 
@@ -56,6 +57,30 @@ def test_only_a_kernel_by_address_can_be_a_first_class_argument(by_address):
     else:  # numba refuses it (a parallel loop's episode function needs by_address)
         with pytest.raises(ValueError, match="wrapper address"):
             apply(kernel, 3.0)
+
+
+def _seven(params, setup, x, y, theta, target_x, target_y, seed, step, ws):
+    return 7.0
+
+
+def _eight(params, setup, x, y, theta, target_x, target_y, seed, step, ws):
+    return 8.0
+
+
+def test_a_package_template_bound_to_a_kernel_outside_the_package_is_never_cached(
+    tmp_path, monkeypatch
+):
+    # its folder's digest cannot see the outside code: cached, the second binding of the
+    # same name would load the first's machine code
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("NAVEXP_CACHE_DIR", str(tmp_path))
+    got = []
+    for hook in (_seven, _eight):
+        bound = dict(vars(stage_twice), stage_hook=jit(hook))
+        twice = jit(bind(stage_twice._decide_twice, bound, "decide_twice_outside"))
+        got.append(twice(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0.0))
+    assert got == [7.0, 8.0]
+    assert not list(tmp_path.rglob("*.nbi"))
 
 
 CALL_FROM_A_KERNEL = """

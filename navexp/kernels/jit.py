@@ -17,9 +17,10 @@ project (a second clone, a test's copy) loads what this one compiled
 A kernel's own code has no wrapper for calls from Python; a call from Python runs a
 twin with one, cached beside it in the folder's name plus ``-python`` (:class:`Kernel`).
 
-A function outside the package (a test's helper kernel) is compiled without a
-cache: its imports are not followed, so its folder could not tell when a navexp
-kernel it calls changes, and numba would load the old code.
+A function outside the package (a test's helper kernel), or one bound to a kernel
+outside it, is compiled without a cache: code outside the package is not digested,
+so its folder could not tell when that code changes, and numba would load the old
+code.
 
 A cache root that cannot be written is never silently replaced: numba would
 fall back to ``__pycache__`` beside the source, whose entries outlive an edit of
@@ -55,6 +56,12 @@ def bound_modules(func, seen: set | None = None) -> set[str]:
     return modules
 
 
+def cacheable(func) -> bool:
+    """Whether ``func`` and every kernel bound into it lie in the package (only then can
+    :func:`kernel_digest` see all the code it runs)."""
+    return all(module_file(m) is not None for m in bound_modules(func))
+
+
 def kernel_digest(func) -> str:
     """A digest of the code ``func`` runs (see the module docstring) and the numba version."""
     return code_digest(sorted(bound_modules(func)), f"numba {numba.__version__}")
@@ -69,7 +76,9 @@ def is_cached(dispatcher) -> bool:
     """Whether numba has ``dispatcher``'s function cached on disk as its code is now (an
     index file in its folder; a first call then loads instead of compiling)."""
     name = dispatcher.py_func.__name__
-    return any(kernel_cache_dir(dispatcher.py_func).rglob(f"*.{name}-*.nbi"))
+    return cacheable(dispatcher.py_func) and any(
+        kernel_cache_dir(dispatcher.py_func).rglob(f"*.{name}-*.nbi")
+    )
 
 
 def cache_problem(folder: Path) -> str | None:
@@ -163,7 +172,7 @@ def _dispatcher(kind, func, folder_suffix: str, options: dict):
     """A ``kind`` dispatcher of ``func`` in nopython mode, without the GIL, cached in
     its kernel folder (name plus ``folder_suffix``) if it lies in the package."""
     disp = kind(py_func=func, targetoptions={**options, "nopython": True, "nogil": True})
-    if CACHE and module_file(func.__module__) is not None:  # see the module docstring
+    if CACHE and cacheable(func):  # see the module docstring
         folder = kernel_cache_dir(func)
         with _FOLDER_LOCK:  # a twin is made at a first call, maybe while a loop is made
             numba.config.CACHE_DIR = str(folder.with_name(folder.name + folder_suffix))
