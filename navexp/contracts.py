@@ -152,13 +152,6 @@ CROWD_MODEL = Contract(
             "a bound on disc i's speed during the period, m/s",
         ),
         Hook(
-            "acceleration_bound",
-            ("state", "obstacles", "i", "t", "dt"),
-            "float",
-            "a bound on disc i's acceleration during the period, m/s^2; inf where its path "
-            "may kink (the contact search then passes over no disc by it)",
-        ),
-        Hook(
             "max_speed",
             ("state", "obstacles"),
             "float",

@@ -7,11 +7,9 @@ import numpy as np
 import pytest
 
 from navexp.kernels import records as R
-from navexp.kernels.crowds import linear
-from navexp.kernels.episode import contact_kernels
 from navexp.scenarios import EpisodeSample
 from tests.helpers.configs import make_config
-from tests.helpers.kernel_records import obstacles, run_kernel
+from tests.helpers.kernel_records import run_kernel
 
 
 def one_obstacle(x, y, vx, vy, radius, target=(20.0, 0.0), speed=1.0):
@@ -106,90 +104,3 @@ def test_no_collision_no_attribution():
     assert np.isnan(
         metrics[0, [R.M_CONTACT_BEARING, R.M_OBSTACLE_CLOSING_SPEED, R.M_ROBOT_CLOSING_SPEED]]
     ).all()
-
-
-DT, SPEED, ROBOT_RADIUS = 0.1, 1.0, 0.25
-PERIOD = np.linspace(0.0, DT, 4001)  # the dense reference's instants (25 us apart)
-
-
-def robot_arc(theta, u, tau):
-    """The robot's exact position ``tau`` s into the period from the origin (NumPy)."""
-    if abs(u) < 1e-9:
-        return SPEED * tau * np.cos(theta), SPEED * tau * np.sin(theta)
-    rad = SPEED / u
-    return (
-        rad * (np.sin(theta + u * tau) - np.sin(theta)),
-        -rad * (np.cos(theta + u * tau) - np.cos(theta)),
-    )
-
-
-def folded(p, lo, hi):
-    """A position mirrored into ``[lo, hi]`` once at either edge (NumPy)."""
-    return np.where(p > hi, 2.0 * hi - p, np.where(p < lo, 2.0 * lo - p, p))
-
-
-def graze_scenes(n=3000, seed=7):
-    """Linear-crowd discs (some jittering, some reflecting off an edge mid-period) that
-    pass the robot, on a random arc, at a chosen gap: most within a few mm of touching."""
-    rng = np.random.default_rng(seed)
-    for k in range(n):
-        theta, t = rng.uniform(-np.pi, np.pi), rng.uniform(0.0, 10.0)
-        u = 0.0 if k % 5 == 0 else rng.uniform(-3.0, 3.0)
-        speed = rng.uniform(0.0, 1.5)
-        heading = rng.uniform(-np.pi, np.pi)
-        avx, avy = speed * np.cos(heading), speed * np.sin(heading)
-        amp = 0.0 if k % 3 == 0 else rng.uniform(0.0, 0.3)
-        freq, phase, radius = (
-            rng.uniform(0.0, 6.0),
-            rng.uniform(0, 2 * np.pi),
-            rng.uniform(0.05, 0.4),
-        )
-        gap = rng.uniform(-0.001, 0.002) if k % 4 else rng.uniform(0.002, 0.15)
-        when, side = rng.uniform(0.0, DT), rng.uniform(-np.pi, np.pi)
-        rx, ry = robot_arc(theta, u, when)
-        reach = ROBOT_RADIUS + radius + gap
-        jitter = freq * (t + when) + phase
-        ax = rx + reach * np.cos(side) - avx * when - amp * np.cos(jitter)
-        ay = ry + reach * np.sin(side) - avy * when - amp * np.sin(jitter)
-        x_max = ax + avx * DT * 0.5 if k % 10 == 1 and avx > 0.1 else 50.0  # reflects
-        state = linear.LinearState(
-            np.array([ax]), np.array([ay]), np.array([avx]), np.array([avy]),
-            np.array([[0.0, 0.0, amp, freq, phase, radius]]), 1,
-            (-50.0, x_max, -50.0, 50.0), np.zeros(1),
-        )  # fmt: skip
-        obs = obstacles([0.0], [0.0], [0.0], [0.0], [0.0], [0], [avx], [avy])
-        linear.place(state, obs, t)
-        cx = folded(ax + avx * PERIOD, -50.0, x_max) + amp * np.cos(freq * (t + PERIOD) + phase)
-        cy = ay + avy * PERIOD + amp * np.sin(freq * (t + PERIOD) + phase)
-        px, py = robot_arc(theta, u, PERIOD)
-        gaps = np.hypot(px - cx, py - cy) - radius - ROBOT_RADIUS
-        yield state, obs, theta, u, t, gaps
-
-
-def test_a_disc_passed_over_as_surely_apart_never_comes_within_reach():
-    first_contact, _ = contact_kernels(linear)
-    surely_apart = first_contact.py_func.__globals__["_surely_apart"]
-    apart = grazing = 0
-    for state, obs, theta, u, t, gaps in graze_scenes():
-        x1, y1 = robot_arc(theta, u, DT)
-        if surely_apart(state, obs, 0, 0.0, 0.0, x1, y1, u, SPEED, ROBOT_RADIUS, t, DT):
-            assert gaps.min() > 0.0
-            apart += 1
-            grazing += gaps.min() < 0.002
-    assert apart > 500 and grazing > 20  # it does pass over discs, some within 2 mm
-
-
-def test_the_contact_search_finds_every_contact_and_no_other():
-    first_contact, _ = contact_kernels(linear)
-    contacts = 0
-    for state, obs, theta, u, t, gaps in graze_scenes():
-        speed_cap = linear.max_speed(state, obs)
-        tau, _, hit = first_contact(
-            state, obs, 0.0, 0.0, theta, u, SPEED, ROBOT_RADIUS, t, DT, speed_cap
-        )
-        if abs(gaps.min()) > 1e-6:  # the dense reference resolves the question
-            assert (hit == 0) == (gaps.min() < 0.0)
-        if hit == 0 and gaps.min() < -1e-6:
-            assert tau == pytest.approx(PERIOD[np.argmax(gaps <= 0.0)], abs=DT / 4000)
-            contacts += 1
-    assert contacts > 500

@@ -9,12 +9,7 @@ gap is within ``CONTACT_TOL`` (1 mm), a short window ahead is searched for the
 gap's minimum: a contact is reported only where the gap reaches 0 (found by
 bisection, exact to rounding), so a near miss by less than 1 mm is not a
 collision and a collision is never missed. Obstacles that cannot reach the robot
-within the period (``g(0) > L dt``) are skipped at the cost of one distance, and a
-disc that may reach it by that bound but surely stays apart is skipped at the cost of
-two of its positions (:func:`_surely_apart`: the relative motion's straight segment
-between the period's ends, less how far a path of bounded acceleration can bend away
-from it; the crowd model's ``acceleration_bound``). Skipping changes no result: a
-skipped disc's search would have found no contact.
+within the period (``g(0) > L dt``) are skipped at the cost of one distance.
 
 Reference: conservative advancement, B. Mirtich, "Impulse-based dynamic
 simulation of rigid body systems", PhD thesis, UC Berkeley, 1996, ch. 2.
@@ -43,10 +38,10 @@ from navexp.kernels.jit import jit
 CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
 FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its positions
 MAX_ADVANCES = 10_000  # per obstacle and period; each advance is at least CONTACT_TOL / L
-APART_MARGIN = 1e-9  # m: a disc is passed over only when surely this far apart (far above rounding)
+
 
 # the crowd model's hooks the templates below call (bound by episode.contact_kernels)
-crowd_disc_at = crowd_speed_bound = crowd_acceleration_bound = unbound
+crowd_disc_at = crowd_speed_bound = unbound
 
 
 def _gap(state, obs, i, x, y, theta, u, speed, radius, t, tau):
@@ -98,24 +93,6 @@ def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lip
     return math.inf, math.inf
 
 
-def _surely_apart(state, obs, i, x, y, x1, y1, u, speed, radius, t, dt):
-    """Whether disc ``i`` stays more than ``APART_MARGIN`` from the robot all period.
-
-    The relative position ``p(tau)`` (robot less disc) departs from the straight segment
-    between its ends by at most ``A tau (dt - tau) / 2 <= A dt^2 / 8``, ``A`` a bound on
-    its second derivative (the robot's ``V |u|`` plus the disc's acceleration bound), so
-    the gap is at least the segment's distance from the origin less that much. A disc
-    whose path may kink during the period (an infinite bound) is never passed over.
-    """
-    bend = speed * abs(u) + crowd_acceleration_bound(state, obs, i, t, dt)
-    if not bend < math.inf:
-        return False
-    cx0, cy0, r0 = crowd_disc_at(state, obs, i, t)
-    cx1, cy1, r1 = crowd_disc_at(state, obs, i, t + dt)
-    nearest = point_segment_distance(0.0, 0.0, x - cx0, y - cy0, x1 - cx1, y1 - cy1)
-    return nearest - max(r0, r1) - radius - bend * dt * dt * 0.125 > APART_MARGIN
-
-
 def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
     """The first time (s into the period that began at ``t``) at which the robot
     touches an obstacle, the clearance ``d`` then (``<= radius``) and the obstacle's
@@ -124,7 +101,6 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
     distance (from the positions placed at ``t``)."""
     first, clear, hit = math.inf, math.inf, -1
     reach = (speed + speed_cap) * dt
-    x1, y1 = math.nan, math.nan  # the robot's end of period, once a disc is near
     for i in range(obs.count + obs.n_walls):
         if i < obs.count:
             if obs.radius[i] <= 0.0:
@@ -137,12 +113,6 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
             if gap0 > reach:
                 continue
             lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)
-            if gap0 > lipschitz * dt:
-                continue
-            if x1 != x1:
-                x1, y1, _ = dubins_step(x, y, theta, u, speed, dt)
-            if _surely_apart(state, obs, i, x, y, x1, y1, u, speed, radius, t, dt):
-                continue
         else:
             w = obs.walls[i - obs.count]
             gap0 = point_segment_distance(x, y, w[0], w[1], w[2], w[3]) - radius

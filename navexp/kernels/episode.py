@@ -327,14 +327,10 @@ def contact_kernels(crowd_model: types.ModuleType):
     model's ``disc_at`` and ``speed_bound``: ``(first_contact, attribute_contact)``."""
     short = crowd_model.__name__.rsplit(".", 1)[-1]
     touching = dict(
-        vars(contact),
-        crowd_disc_at=crowd_model.disc_at,
-        crowd_speed_bound=crowd_model.speed_bound,
-        crowd_acceleration_bound=crowd_model.acceleration_bound,
+        vars(contact), crowd_disc_at=crowd_model.disc_at, crowd_speed_bound=crowd_model.speed_bound
     )
     for template in (
         contact._gap,
-        contact._surely_apart,
         contact._contact_with,
         contact._first_contact,
         contact._attribute_contact,

@@ -246,12 +246,6 @@ def speed_bound(state, obs, i, t, dt):
 
 
 @jit
-def acceleration_bound(state, obs, i, t, dt):
-    """Agent ``i``'s acceleration during the period: 0 (a straight segment)."""
-    return 0.0
-
-
-@jit
 def fastest_preferred(agents):
     """The largest preferred speed of the episode's agents (m/s)."""
     speed, n = agents.speed, agents.n

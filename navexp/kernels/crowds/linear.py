@@ -12,7 +12,7 @@ crowd disc is a group of one member with no offset and no jitter; a group of
 several is one non-convex obstacle whose shape changes smoothly over time.
 
 The hooks (``start``, ``place``, ``react``, ``advance``, ``disc_at``, ``speed_bound``,
-``acceleration_bound``, ``max_speed``) are those of the crowd-model contract, :data:`navexp.contracts.CROWD_MODEL`;
+``max_speed``) are those of the crowd-model contract, :data:`navexp.contracts.CROWD_MODEL`;
 the state is a :class:`LinearState`.
 """
 
@@ -151,21 +151,6 @@ def speed_bound(state, obs, i, t, dt):
     avx, avy, discs = state.avx, state.avy, state.discs
     a = obs.group[i]
     return math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]) + abs(discs[i, D_AMP] * discs[i, D_FREQ])
-
-
-@jit
-def acceleration_bound(state, obs, i, t, dt):
-    """A bound on disc ``i``'s acceleration during ``[t, t + dt]`` (m/s^2): its jitter's
-    ``A w^2``; ``inf`` where its anchor may reflect off an edge (a kink)."""
-    ax, ay, avx, avy, discs = state.ax, state.ay, state.avx, state.avy, state.discs
-    x_min, x_max, y_min, y_max = state.region
-    a = obs.group[i]
-    for tau in (t - state.clock[0], t - state.clock[0] + dt):  # inside at both ends: no edge
-        x = ax[a] + avx[a] * tau
-        y = ay[a] + avy[a] * tau
-        if not (x_min <= x <= x_max and y_min <= y <= y_max):
-            return math.inf
-    return abs(discs[i, D_AMP]) * discs[i, D_FREQ] * discs[i, D_FREQ]
 
 
 @jit

@@ -24,13 +24,7 @@ import numpy as np
 
 from navexp.config.scenarios import ORCA_GOAL_APPROACHES
 from navexp.kernels.crowds import agents as crowd_agents
-from navexp.kernels.crowds.agents import (
-    acceleration_bound,
-    disc_at,
-    place,
-    robot_agent,
-    speed_bound,
-)
+from navexp.kernels.crowds.agents import disc_at, place, robot_agent, speed_bound
 from navexp.kernels.jit import jit
 from navexp.kernels.orca_geometry import (
     LINE_COLUMNS,
@@ -155,4 +149,4 @@ def max_speed(state, obs):
     return crowd_agents.fastest_preferred(state.agents) * (1.0 + 1e-12)
 
 
-__all__ = ["acceleration_bound", "crowdnav_preferred_velocity", "disc_at", "place", "speed_bound"]
+__all__ = ["crowdnav_preferred_velocity", "disc_at", "place", "speed_bound"]

@@ -153,12 +153,6 @@ def speed_bound(state, obs, i, t, dt):
 
 
 @jit
-def acceleration_bound(state, obs, i, t, dt):
-    """``inf``: a recorded track may turn at a frame within the period (a kink)."""
-    return math.inf
-
-
-@jit
 def max_speed(state, obs):
     """A bound on every pedestrian's speed for the whole episode (m/s): the fastest
     recorded segment of the episode's pedestrians."""

@@ -32,13 +32,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.kernels.crowds import agents as crowd_agents
-from navexp.kernels.crowds.agents import (
-    acceleration_bound,
-    disc_at,
-    place,
-    robot_agent,
-    speed_bound,
-)
+from navexp.kernels.crowds.agents import disc_at, place, robot_agent, speed_bound
 from navexp.kernels.jit import jit
 
 GOAL_THRESHOLD = 0.2  # m, PySocialForce's DesiredForce goal_threshold
@@ -196,4 +190,4 @@ def max_speed(state, obs):
     return crowd_agents.fastest_preferred(state.agents) * state.speed_cap * (1.0 + 1e-12)
 
 
-__all__ = ["acceleration_bound", "disc_at", "place", "speed_bound"]
+__all__ = ["disc_at", "place", "speed_bound"]
