@@ -8,7 +8,14 @@ import pytest
 from navexp import reference
 from navexp.kernels.geometry import ray_disc_distance
 from navexp.kernels.jit import jit
-from navexp.kernels.sensing import beam_offsets, clearance, corrupt_scan, scan_exact
+from navexp.kernels.sensing import (
+    beam_offsets,
+    clearance,
+    clearance_and_near,
+    corrupt_scan,
+    scan_exact,
+)
+from tests.helpers.kernel_records import obstacles
 
 
 def random_scene(rng, n_discs=30, n_walls=3):
@@ -215,3 +222,36 @@ def test_clearance_culls_change_nothing(rng):
             assert got == max(want, 0.0)
             inside += want < 0.0
     assert inside < 100  # most scenes have the robot outside every disc (a clearance > 0)
+
+
+def test_clearance_and_near_lists_every_disc_within_reach_and_few_more(rng):
+    # the contact search looks only at the listed discs: one left out within reach would
+    # be a contact missed; the clearance must be clearance's own, bit for bit
+    radius, listed_total = 0.3, 0
+    for _ in range(200):
+        discs, walls = random_scene(rng, n_discs=40)
+        discs[rng.random(40) < 0.1, 2] = 0.0  # absent discs
+        x, y = rng.uniform(-3, 3, 2)
+        reach = rng.choice([0.0, 0.05, 0.2, 1.0])
+        gaps = np.hypot(discs[:, 0] - x, discs[:, 1] - y) - discs[:, 2] - radius
+        ring = rng.integers(0, 40, 6)  # some exactly at the edge of reach, either side
+        for i, rel in zip(ring, [-1e-12, -1e-15, 0.0, 1e-15, 1e-12, 1e-6], strict=True):
+            a = rng.uniform(-math.pi, math.pi)
+            dist = (reach + discs[i, 2] + radius) * (1 + rel)
+            discs[i, :2] = x + dist * math.cos(a), y + dist * math.sin(a)
+        gaps = np.hypot(discs[:, 0] - x, discs[:, 1] - y) - discs[:, 2] - radius
+        ox, oy, orad = (discs[:, k].copy() for k in range(3))
+        obs = obstacles(
+            ox, oy, np.zeros(40), np.zeros(40), orad, np.arange(40), np.zeros(40), np.zeros(40)
+        )
+        obs = obs._replace(walls=walls, n_walls=len(walls))
+        near = np.full(40, -1, dtype=np.int64)
+        d, n = clearance_and_near(x, y, obs, reach, radius, near)
+        assert d == clearance(x, y, ox, oy, orad, 40, walls, len(walls))
+        listed = near[:n]
+        assert (np.diff(listed) > 0).all()
+        present = discs[:, 2] > 0
+        assert set(np.flatnonzero(present & (gaps <= reach))) <= set(listed.tolist())
+        assert (gaps[listed] <= reach + 1e-9).all() and present[listed].all()
+        listed_total += n
+    assert listed_total > 200  # the edge discs, and some others, are listed

@@ -9,7 +9,10 @@ gap is within ``CONTACT_TOL`` (1 mm), a short window ahead is searched for the
 gap's minimum: a contact is reported only where the gap reaches 0 (found by
 bisection, exact to rounding), so a near miss by less than 1 mm is not a
 collision and a collision is never missed. Obstacles that cannot reach the robot
-within the period (``g(0) > L dt``) are skipped at the cost of one distance.
+within the period (``g(0) > L dt``) are skipped at the cost of one distance; the
+discs that may are listed by the sample's clearance pass
+(:func:`navexp.kernels.sensing.clearance_and_near`), so the search does not loop over
+the whole crowd a second time.
 
 Reference: conservative advancement, B. Mirtich, "Impulse-based dynamic
 simulation of rigid body systems", PhD thesis, UC Berkeley, 1996, ch. 2.
@@ -93,16 +96,23 @@ def _contact_with(state, obs, i, x, y, theta, u, speed, radius, t, dt, gap0, lip
     return math.inf, math.inf
 
 
-def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
+def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, near):
     """The first time (s into the period that began at ``t``) at which the robot
     touches an obstacle, the clearance ``d`` then (``<= radius``) and the obstacle's
     index (discs, then walls); ``(inf, inf, -1)`` when it touches none. ``speed_cap`` bounds every obstacle's speed in the episode:
     obstacles farther than ``(V + speed_cap) dt`` are skipped at the cost of one
-    distance (from the positions placed at ``t``)."""
+    distance (from the positions placed at ``t``). ``near`` is ``(reach, n, indices)``
+    from :func:`navexp.kernels.sensing.clearance_and_near` at this sample: when
+    ``(V + speed_cap) dt <= reach`` only those ``n`` discs can pass that first test,
+    and only they are looked at (else every disc)."""
     first, clear, hit = math.inf, math.inf, -1
     reach = (speed + speed_cap) * dt
-    for i in range(obs.count + obs.n_walls):
-        if i < obs.count:
+    listed = reach <= near[0]
+    n_discs = near[1] if listed else obs.count
+    indices = near[2]
+    for k in range(n_discs + obs.n_walls):
+        if k < n_discs:
+            i = indices[k] if listed else k
             if obs.radius[i] <= 0.0:
                 continue
             dx = obs.x[i] - x
@@ -114,6 +124,7 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
                 continue
             lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)
         else:
+            i = obs.count + k - n_discs
             w = obs.walls[i - obs.count]
             gap0 = point_segment_distance(x, y, w[0], w[1], w[2], w[3]) - radius
             lipschitz = speed
@@ -123,6 +134,13 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
         if tau < first:
             first, clear, hit = tau, radius + g, i
     return first, clear, hit
+
+
+@jit
+def every_disc(obs):
+    """The ``near`` of :func:`_first_contact` that has it look at every disc (its index
+    array, any int64 array, is then never read)."""
+    return -math.inf, 0, obs.group
 
 
 @jit

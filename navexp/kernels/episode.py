@@ -66,7 +66,7 @@ from navexp.kernels.records import (
     T_Y,
     CrowdInputs,
 )
-from navexp.kernels.sensing import clearance
+from navexp.kernels.sensing import clearance_and_near
 from navexp.kernels.separation import crowd_separation, group_leads
 
 COLLISION_CROWDNAV = COLLISION_RULES.index("crowdnav")
@@ -129,6 +129,8 @@ def _run_episode(
     obs, state = crowd_start(crowd, setup, e, seed)
     ws = controller_workspace(params, setup, (offsets, beam_cos, beam_sin), obs)
     speed_cap = crowd_max_speed(state, obs)
+    near_reach = (setup.robot.speed + speed_cap) * dt  # the contact search's reach at V
+    near = np.empty(obs.count, dtype=np.int64)  # the discs within it, at each sample
     x = poses[e, S_X]
     y = poses[e, S_Y]
     theta = poses[e, S_THETA]
@@ -156,7 +158,7 @@ def _run_episode(
             break
         t = step * dt
         crowd_place(state, obs, t)
-        d = clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls)
+        d, n_near = clearance_and_near(x, y, obs, near_reach, radius, near)
         if crowd_separation_tracked:  # a constant of the crowd model
             sep, begun = crowd_separation(obs, last_touch, step, order, lead)
             crowd_min_sep = min(crowd_min_sep, sep)
@@ -217,7 +219,18 @@ def _run_episode(
         else:
             reached = path_enters(x, y, heading, u, speed, dt, x1, y1, tx, ty, target_r, to_target)
             touch, touch_clear, hit = first_contact(
-                state, obs, x, y, heading, u, speed, radius, t, dt, speed_cap
+                state,
+                obs,
+                x,
+                y,
+                heading,
+                u,
+                speed,
+                radius,
+                t,
+                dt,
+                speed_cap,
+                (near_reach, n_near, near),
             )
             if touch <= dt and (
                 not reached or touch < first_entry(x, y, heading, u, speed, dt, tx, ty, target_r)

@@ -33,6 +33,7 @@ import types
 import numpy as np
 
 from navexp.kernels.binding import bind, unbound
+from navexp.kernels.contact import every_disc
 from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity
 from navexp.kernels.episode import contact_kernels
 from navexp.kernels.escape_geometry import (
@@ -136,6 +137,7 @@ def _search_episode(
             j * dt,
             dt,
             speed_cap,
+            every_disc(obs),
         )
         if touch <= dt:
             hit = touched
@@ -320,7 +322,8 @@ def _escapes_from(e, k0, k_end, setup, controls, search, crowd, seeds, poses, tr
 def _period_fate(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, target):
     """One period under ``u``: FATE_TARGET (the target entered before any contact),
     FATE_CONTACT or FATE_MOVED, and the pose after it."""
-    touch, _, _ = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap)
+    near = every_disc(obs)
+    touch, _, _ = first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, near)
     if first_entry(x, y, theta, u, speed, dt, target[0], target[1], target[2]) < touch:
         return FATE_TARGET, x, y, theta
     if touch <= dt:

@@ -200,3 +200,31 @@ def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
     for w in range(n_walls):
         d = min(d, point_segment_distance(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
     return max(d, 0.0)
+
+
+@jit
+def clearance_and_near(x, y, obs, reach, radius, near):
+    """:func:`clearance` of ``obs`` and, in one pass, the discs a robot of ``radius`` (m)
+    moving at most ``reach`` (m, with the discs' own travel) may touch before the next
+    sample: ``(d, n)``, their indices in ``near[:n]`` ascending. A disc is left out only
+    when :func:`surely_beyond` ``reach + r + radius``, the exact contact search's own
+    first test (:mod:`navexp.kernels.contact`), so that search can look at these alone.
+    """
+    d = math.inf
+    n = 0
+    ox, oy, orad = obs.x, obs.y, obs.radius
+    for i in range(obs.count):
+        r = orad[i]
+        if r > 0.0:
+            dx = ox[i] - x
+            dy = oy[i] - y
+            if not surely_beyond(dx, dy, reach + r + radius):
+                near[n] = i
+                n += 1
+            if surely_beyond(dx, dy, d + r):
+                continue  # sqrt(dx^2 + dy^2) - r > d, as computed
+            d = min(d, math.sqrt(dx * dx + dy * dy) - r)
+    walls = obs.walls
+    for w in range(obs.n_walls):
+        d = min(d, point_segment_distance(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
+    return max(d, 0.0), n

@@ -48,10 +48,10 @@ def _react_twice(state, obs, setup, x, y, robot_vx, robot_vy):
     stage_hook(state, obs, setup, x, y, robot_vx, robot_vy)
 
 
-def _contact_twice(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap):
-    first = stage_hook(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap)
+def _contact_twice(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, near):
+    first = stage_hook(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, near)
     same = radius + min(first[0], 0.0) * 0.0  # = radius (the time is >= 0), not provably
-    return stage_hook(state, obs, x, y, theta, u, speed, same, t, dt, speed_cap)
+    return stage_hook(state, obs, x, y, theta, u, speed, same, t, dt, speed_cap, near)
 
 
 TEMPLATES = {
