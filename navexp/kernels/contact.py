@@ -124,8 +124,8 @@ def _first_contact(state, obs, x, y, theta, u, speed, radius, t, dt, speed_cap, 
                 continue
             lipschitz = speed + crowd_speed_bound(state, obs, i, t, dt)
         else:
-            i = obs.count + k - n_discs
-            w = obs.walls[i - obs.count]
+            i = obs.count + k - n_discs  # a wall's index follows the discs'
+            w = obs.walls[k - n_discs]
             gap0 = point_segment_distance(x, y, w[0], w[1], w[2], w[3]) - radius
             lipschitz = speed
         if gap0 > lipschitz * dt:
