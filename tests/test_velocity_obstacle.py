@@ -7,11 +7,15 @@ import pytest
 
 from navexp import reference
 from navexp.kernels.controllers.velocity_obstacle import (
+    SHAPES,
     WORK_COLUMNS,
     Workspace,
     decide,
+    group_discs,
     observe,
+    single_discs,
     time_to_collision,
+    workspace,
 )
 from navexp.kernels.enclosing_circle import enclosing_circle
 from tests.helpers.kernel_records import obstacles, setup, vo_params
@@ -29,6 +33,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty((21, 2)),
         np.empty(21, dtype=np.int64),
         np.empty(21),
+        np.zeros(1, dtype=np.bool_),  # observe is not called: the discs are given
     )
     ws.discs[:n] = discs
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
@@ -37,8 +42,10 @@ def vo_control(theta, target_x, target_y, discs, params=None):
 
 def vo_discs(obs, shape):
     """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
+    single = np.full(1, single_discs(obs))  # as the workspace tells observe
+    n = len(obs.x) + len(obs.wall_discs)
     ws = Workspace(
-        np.zeros((5, 5)), None, None, None, np.zeros(1, dtype=np.int64), None, None, None
+        np.zeros((n, 5)), None, None, None, np.zeros(1, dtype=np.int64), None, None, None, single
     )
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
     return ws.discs[: ws.count[0]]
@@ -221,3 +228,44 @@ def test_vo_obstacles_groups_and_walls():
     out = vo_discs(obs, "members")
     assert len(out) == 4
     assert out[1, :3] == pytest.approx([1.0, 0.0, 0.3])
+
+
+def test_single_discs_tells_groups_of_one_from_larger_groups():
+    def obs_of(group):
+        n = len(group)
+        return obstacles(*np.ones((5, n)), np.asarray(group), np.zeros(n), np.zeros(n))
+
+    assert single_discs(obs_of([0, 1, 2, 3]))
+    assert single_discs(obs_of([5]))
+    assert not single_discs(obs_of([0, 1, 1, 2]))
+    assert not single_discs(obs_of([0, 1, 2, 2]))  # the last pair counts too
+    assert not single_discs(obs_of([3, 3, 4]))  # and the first
+
+
+def test_the_workspace_tells_observe_whether_every_group_is_one_disc():
+    beams = (np.zeros(1), np.ones(1), np.zeros(1))  # VO has no scan
+    for group, single in (([0, 1, 2], True), ([0, 0, 1], False)):
+        obs = obstacles(*np.ones((5, 3)), np.array(group), np.zeros(2), np.zeros(2))
+        ws = workspace(vo_params(), setup(), beams, obs)
+        assert ws.single[0] == single
+
+
+def test_single_discs_are_given_as_the_walk_over_groups_gives_them(rng):
+    # groups of one, some discs absent (radius <= 0: a recorded pedestrian out of view)
+    for _ in range(30):
+        n = int(rng.integers(1, 40))
+        discs = rng.uniform(-5, 5, (4, n))
+        radius = np.where(rng.random(n) < 0.3, rng.choice([0.0, -1.0], n), rng.uniform(0.1, 1, n))
+        walls = rng.uniform(-5, 5, (int(rng.integers(0, 4)), 2))
+        obs = obstacles(
+            *discs, radius, np.arange(n) * 2, np.zeros(2 * n), np.zeros(2 * n), wall_discs=walls
+        )
+        for shape in ("enclosing", "members"):
+            fast = vo_discs(obs, shape)  # single: the present discs copied
+            walked = np.zeros((n + len(walls), 5))
+            k = group_discs(SHAPES[shape], obs, walked)
+            present = radius > 0.0
+            assert k == present.sum()
+            assert np.array_equal(fast[:k], walked[:k])
+            assert np.array_equal(fast[:k], np.column_stack([*discs, radius])[present])
+            assert len(fast) == k + len(walls)

@@ -63,6 +63,7 @@ class Workspace(NamedTuple):
     cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
     cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
     cand_t: np.ndarray  # (M,) s, its time to collision with that disc
+    single: np.ndarray  # (1,) bool, every group of the episode is one disc (:func:`single_discs`)
 
 
 def params(run) -> np.ndarray:
@@ -116,6 +117,16 @@ def time_to_collision(px, py, wx, wy, reach, horizon):
 
 
 @jit
+def single_discs(obs) -> bool:
+    """Whether every group of ``obs`` is one disc (no two consecutive discs share a group).
+    Groups are fixed for an episode: :func:`workspace` asks once."""
+    for i in range(1, obs.count):
+        if obs.group[i] == obs.group[i - 1]:
+            return False
+    return True
+
+
+@jit
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
     ``ws.discs``, their number in ``ws.count[0]``.
@@ -123,11 +134,42 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     Discs of one group are consecutive and share ``obs.group[i]``; with
     ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
     enclosing circle moving with the group's velocity. Walls come as discs of
-    ``wall_disc_radius``.
+    ``wall_disc_radius``. When every group is one disc (``ws.single``) the present
+    discs are copied as they are (:func:`present_discs`): what the walk over groups
+    (:func:`group_discs`) gives then, at a fraction of its cost.
     """
     out = ws.discs
-    shape = p.shape
-    wall_radius = p.wall_disc_radius
+    n = present_discs(obs, out) if ws.single[0] else group_discs(p.shape, obs, out)
+    for w in range(obs.n_wall_discs):
+        out[n, 0] = obs.wall_discs[w, 0]
+        out[n, 1] = obs.wall_discs[w, 1]
+        out[n, 2] = 0.0
+        out[n, 3] = 0.0
+        out[n, 4] = p.wall_disc_radius
+        n += 1
+    ws.count[0] = n
+
+
+@jit
+def present_discs(obs, out):
+    """The present discs of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``; their number."""
+    n = 0
+    for i in range(obs.count):
+        if obs.radius[i] > 0.0:
+            out[n, 0] = obs.x[i]
+            out[n, 1] = obs.y[i]
+            out[n, 2] = obs.vx[i]
+            out[n, 3] = obs.vy[i]
+            out[n, 4] = obs.radius[i]
+            n += 1
+    return n
+
+
+@jit
+def group_discs(shape, obs, out):
+    """The present groups of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``, each as its
+    member discs (``SHAPE_MEMBERS``, or a group of one) or its enclosing circle; their
+    number. A group is present when its first disc is."""
     ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
     n_obs = obs.count
     n = 0
@@ -156,14 +198,7 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
             out[n, 4] = r
             n += 1
         i = j
-    for w in range(obs.n_wall_discs):
-        out[n, 0] = obs.wall_discs[w, 0]
-        out[n, 1] = obs.wall_discs[w, 1]
-        out[n, 2] = 0.0
-        out[n, 3] = 0.0
-        out[n, 4] = wall_radius
-        n += 1
-    ws.count[0] = n
+    return n
 
 
 @jit
@@ -363,4 +398,7 @@ def workspace(p, setup, beams, obs):
     count = np.zeros(1, dtype=np.int64)
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
     work = np.empty((discs.shape[0], WORK_COLUMNS))
-    return Workspace(discs, work, cand_d, done, count, velocities, hit, np.empty_like(cand_d))
+    single = np.full(1, single_discs(obs))
+    return Workspace(
+        discs, work, cand_d, done, count, velocities, hit, np.empty_like(cand_d), single
+    )
