@@ -27,15 +27,18 @@ from navexp.bench.stages import stage_records
 from navexp.cli.hydra_store import one_line_errors, run_cli
 
 
+def _cell(value) -> str:
+    """A table cell: a count or a speed to the unit, a ratio (below 100) to 2 decimals."""
+    if isinstance(value, float):
+        return f"{value:,.2f}" if abs(value) < 100 else f"{value:,.0f}"
+    return str(value)
+
+
 def print_table(rows, keys):
-    widths = [
-        max(len(k), *(len(f"{r[k]:,.0f}" if isinstance(r[k], float) else str(r[k])) for r in rows))
-        for k in keys
-    ]
+    widths = [max(len(k), *(len(_cell(r[k])) for r in rows)) for k in keys]
     print("  ".join(k.rjust(w) for k, w in zip(keys, widths, strict=True)))
     for r in rows:
-        cells = [f"{r[k]:,.0f}" if isinstance(r[k], float) else str(r[k]) for k in keys]
-        print("  ".join(c.rjust(w) for c, w in zip(cells, widths, strict=True)))
+        print("  ".join(_cell(r[k]).rjust(w) for k, w in zip(keys, widths, strict=True)))
 
 
 def crowd_table(cfg: DictConfig) -> list[dict]:
@@ -118,8 +121,8 @@ def main(cfg: DictConfig) -> None:
     for c in cfg.controllers:
         for n in cfg.obstacles:
             for k in cfg.beams:
-                for t in sorted({1, all_threads}):
-                    r = B.throughput(c, n, k, t, cfg.episodes, cfg.max_time)
+                counts = tuple(sorted({1, all_threads}))
+                for r in B.throughput(c, n, k, counts, cfg.episodes, cfg.max_time):
                     rows.append({**r, "compile_s": compile_s[c]})
     print(f"\nkernel throughput ({cfg.episodes} episodes of up to {cfg.max_time:g} s, crowd):")
     print_table(
@@ -131,6 +134,7 @@ def main(cfg: DictConfig) -> None:
             "threads",
             "steps_per_s",
             "steps_per_s_per_thread",
+            "scaling",
             "episodes_per_s",
         ],
     )
@@ -141,7 +145,7 @@ def main(cfg: DictConfig) -> None:
             print(f"  {c}: no plain-NumPy reference of its law (its check is in the tests)")
             continue
         ref = B.numpy_reference_speed(c, 50, 360, cfg.numpy_episodes)
-        fast = B.throughput(c, 50, 360, 1, cfg.episodes, cfg.max_time)
+        fast = B.throughput(c, 50, 360, (1,), cfg.episodes, cfg.max_time)[0]
         ratios.append(
             {
                 **ref,

@@ -53,12 +53,18 @@ def throughput(
     controller: str,
     obstacles: int,
     beams: int,
-    threads: int,
+    threads: tuple[int, ...],
     episodes: int,
     max_time: float = 30.0,
     repeats: int = 5,
-) -> dict:
-    """Best-of-``repeats`` kernel throughput on one chunk of ``episodes`` episodes."""
+) -> list[dict]:
+    """Kernel throughput on one chunk of ``episodes`` episodes at each count of
+    ``threads``: one record per count, its best of ``repeats`` runs.
+
+    The counts take turns round by round on the same chunk, so that a slow spell of
+    the machine slows every count's runs of that spell, not one count's all; a
+    record's ``scaling`` is its speed over the first count's (the 2-thread speed-up,
+    with ``threads=(1, 2)``)."""
     cfg = bench_config(controller, obstacles, beams, episodes, max_time)
     scenario = scenario_of(cfg)
     bk = batch_kernel(cfg, scenario)
@@ -69,26 +75,31 @@ def throughput(
     metrics = np.empty((episodes, R.N_METRICS))
     no_trace_r = np.empty((0, max_steps(cfg) + 1, R.N_TRACE))
     no_trace_o = np.empty((0, max_steps(cfg) + 1, chunk.crowd.discs.shape[1], 2))
-    numba.set_num_threads(threads)
-    best = np.inf
+    best = dict.fromkeys(threads, np.inf)
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        run_chunk(bk, chunk, outcome, metrics, no_trace_r, no_trace_o)
-        best = min(best, time.perf_counter() - t0)
+        for count in threads:
+            numba.set_num_threads(count)
+            t0 = time.perf_counter()
+            run_chunk(bk, chunk, outcome, metrics, no_trace_r, no_trace_o)
+            best[count] = min(best[count], time.perf_counter() - t0)
     steps = float(metrics[:, R.M_STEPS].sum())
-    return {
-        "controller": controller,
-        "obstacles": obstacles,
-        "beams": beams,
-        "threads": threads,
-        "episodes": episodes,
-        "steps": steps,
-        "run_s": best,
-        "steps_per_s": steps / best,
-        "steps_per_s_per_thread": steps / best / threads,
-        "episodes_per_s": episodes / best,
-        "sample_s": sample_s,
-    }
+    return [
+        {
+            "controller": controller,
+            "obstacles": obstacles,
+            "beams": beams,
+            "threads": count,
+            "episodes": episodes,
+            "steps": steps,
+            "run_s": best[count],
+            "steps_per_s": steps / best[count],
+            "steps_per_s_per_thread": steps / best[count] / count,
+            "episodes_per_s": episodes / best[count],
+            "scaling": best[threads[0]] / best[count],
+            "sample_s": sample_s,
+        }
+        for count in threads
+    ]
 
 
 def numpy_reference_speed(
