@@ -6,9 +6,10 @@ velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
 
 __version__ = "0.1.0"
 
-from navexp.environment import exit_on_bad_environment  # noqa: E402 (before numba)
+from navexp.environment import exit_on_bad_environment, plain_numba_messages  # noqa: E402
 
-exit_on_bad_environment()
+exit_on_bad_environment()  # both before numba is imported
+plain_numba_messages()
 
 from navexp.errors import ConfigError  # noqa: E402
 from navexp.run_config import Config, config_from_dict, validate  # noqa: E402

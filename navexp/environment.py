@@ -1,9 +1,10 @@
-"""Environment variables navexp depends on, checked before numba is imported, and the
-cache root they name.
+"""Environment variables navexp depends on, checked (or set) before numba is imported,
+and the cache root they name.
 
 numba reads ``NUMBA_NUM_THREADS`` when it is imported and raises a bare
 ``ValueError`` for a bad value; navexp says what is wrong in one line instead and
-exits with status 2, as for any other bad input.
+exits with status 2, as for any other bad input. It also turns off numba's
+colouring of its error messages (:func:`plain_numba_messages`).
 """
 
 from __future__ import annotations
@@ -32,6 +33,20 @@ def exit_on_bad_environment() -> None:
     if problem:
         print(f"navexp: error: {problem}", file=sys.stderr)
         raise SystemExit(EXIT_BAD_INPUT)
+
+
+def plain_numba_messages() -> None:
+    """Turn off numba's colouring of its error messages, unless the variable
+    ``NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING`` is set already (numba reads it once,
+    when it is imported).
+
+    Where colorama is installed, numba colours the message of every overload it tries
+    and rejects while it types a kernel (16,901 in a cold compile of the integrated
+    controller's kernels), each through colorama's ``init`` and ``deinit``: 0.7-0.8 s
+    in the colouring alone, and 1.3-1.5 s less for the whole 23-25 s compile when it
+    is off. navexp reports its own errors in one plain line anyway.
+    """
+    os.environ.setdefault("NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", "1")
 
 
 def cache_root() -> tuple[str, Path]:

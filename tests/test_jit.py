@@ -181,3 +181,28 @@ def test_compile_parts_counts_each_compile_once_by_what_python_called():
         parts = compile_parts(recorder.buffer)
         assert parts[part] == pytest.approx(max(ends) - min(starts))
         assert sum(parts.values()) == parts[part]
+
+
+SCHEME_AFTER_IMPORT = (
+    "import navexp; from numba.core import errors; print(type(errors.termcolor()).__name__)"
+)
+
+
+def test_numba_messages_are_plain_unless_the_user_set_the_variable():
+    # with colorama installed numba colours every rejected overload's message while it
+    # types a kernel (0.7-0.8 s of a cold compile): importing navexp turns that off
+    pytest.importorskip("colorama")  # without it numba's messages are plain anyway
+    variable = "NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING"
+    env = {k: v for k, v in os.environ.items() if k != variable}
+    schemes = []
+    for setting in (None, ""):  # unset: navexp's default; set (to "", numba's "no"): the user's
+        run_env = env if setting is None else {**env, variable: setting}
+        proc = subprocess.run(
+            [sys.executable, "-c", SCHEME_AFTER_IMPORT],
+            env=run_env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        schemes.append(proc.stdout.strip())
+    assert schemes == ["NOPColorScheme", "HighlightColorScheme"]
