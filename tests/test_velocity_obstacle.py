@@ -6,14 +6,12 @@ import numpy as np
 import pytest
 
 from navexp import reference
+from navexp.kernels.controllers.given_discs import group_discs, single_discs
 from navexp.kernels.controllers.velocity_obstacle import (
-    SHAPES,
     WORK_COLUMNS,
     Workspace,
     decide,
-    group_discs,
     observe,
-    single_discs,
     time_to_collision,
     workspace,
 )
@@ -263,7 +261,7 @@ def test_single_discs_are_given_as_the_walk_over_groups_gives_them(rng):
         for shape in ("enclosing", "members"):
             fast = vo_discs(obs, shape)  # single: the present discs copied
             walked = np.zeros((n + len(walls), 5))
-            k = group_discs(SHAPES[shape], obs, walked)
+            k = group_discs(shape == "members", obs, walked)
             present = radius > 0.0
             assert k == present.sum()
             assert np.array_equal(fast[:k], walked[:k])

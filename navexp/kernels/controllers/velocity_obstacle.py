@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.config.vo import SHAPES as SHAPE_NAMES
-from navexp.kernels.enclosing_circle import enclosing_circle
+from navexp.kernels.controllers.given_discs import group_discs, present_discs, single_discs
 from navexp.kernels.geometry import surely_beyond, wrap_angle
 from navexp.kernels.jit import jit
 from navexp.kernels.records import record
@@ -117,16 +117,6 @@ def time_to_collision(px, py, wx, wy, reach, horizon):
 
 
 @jit
-def single_discs(obs) -> bool:
-    """Whether every group of ``obs`` is one disc (no two consecutive discs share a group).
-    Groups are fixed for an episode: :func:`workspace` asks once."""
-    for i in range(1, obs.count):
-        if obs.group[i] == obs.group[i - 1]:
-            return False
-    return True
-
-
-@jit
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
     ``ws.discs``, their number in ``ws.count[0]``.
@@ -139,7 +129,8 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     (:func:`group_discs`) gives then, at a fraction of its cost.
     """
     out = ws.discs
-    n = present_discs(obs, out) if ws.single[0] else group_discs(p.shape, obs, out)
+    members = p.shape == SHAPE_MEMBERS
+    n = present_discs(obs, out) if ws.single[0] else group_discs(members, obs, out)
     for w in range(obs.n_wall_discs):
         out[n, 0] = obs.wall_discs[w, 0]
         out[n, 1] = obs.wall_discs[w, 1]
@@ -148,57 +139,6 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
         out[n, 4] = p.wall_disc_radius
         n += 1
     ws.count[0] = n
-
-
-@jit
-def present_discs(obs, out):
-    """The present discs of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``; their number."""
-    n = 0
-    for i in range(obs.count):
-        if obs.radius[i] > 0.0:
-            out[n, 0] = obs.x[i]
-            out[n, 1] = obs.y[i]
-            out[n, 2] = obs.vx[i]
-            out[n, 3] = obs.vy[i]
-            out[n, 4] = obs.radius[i]
-            n += 1
-    return n
-
-
-@jit
-def group_discs(shape, obs, out):
-    """The present groups of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``, each as its
-    member discs (``SHAPE_MEMBERS``, or a group of one) or its enclosing circle; their
-    number. A group is present when its first disc is."""
-    ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
-    n_obs = obs.count
-    n = 0
-    i = 0
-    while i < n_obs:
-        j = i + 1
-        while j < n_obs and group[j] == group[i]:
-            j += 1
-        if orad[i] <= 0.0:
-            i = j
-            continue
-        if shape == SHAPE_MEMBERS or j - i == 1:
-            for m in range(i, j):
-                out[n, 0] = ox[m]
-                out[n, 1] = oy[m]
-                out[n, 2] = ovx[m]
-                out[n, 3] = ovy[m]
-                out[n, 4] = orad[m]
-                n += 1
-        else:
-            cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
-            out[n, 0] = cx
-            out[n, 1] = cy
-            out[n, 2] = obs.group_vx[group[i]]
-            out[n, 3] = obs.group_vy[group[i]]
-            out[n, 4] = r
-            n += 1
-        i = j
-    return n
 
 
 @jit

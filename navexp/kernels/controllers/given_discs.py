@@ -1,0 +1,72 @@
+"""The obstacles as the discs a controller given disc shapes sees (the VO baseline's
+observation, :func:`navexp.kernels.controllers.velocity_obstacle.observe`): rows ``x, y,
+vx, vy, r``, each group as its member discs or as its enclosing circle.
+
+Discs of one group are consecutive in :class:`~navexp.kernels.records.Obstacles` and
+share ``obs.group[i]``; groups are fixed for an episode.
+"""
+
+from navexp.kernels.enclosing_circle import enclosing_circle
+from navexp.kernels.jit import jit
+
+
+@jit
+def single_discs(obs) -> bool:
+    """Whether every group of ``obs`` is one disc (no two consecutive discs share a group):
+    then :func:`present_discs` gives what :func:`group_discs` would. Groups are fixed for
+    an episode, so the VO baseline's workspace asks once."""
+    for i in range(1, obs.count):
+        if obs.group[i] == obs.group[i - 1]:
+            return False
+    return True
+
+
+@jit
+def present_discs(obs, out):
+    """The present discs of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``; their number."""
+    n = 0
+    for i in range(obs.count):
+        if obs.radius[i] > 0.0:
+            out[n, 0] = obs.x[i]
+            out[n, 1] = obs.y[i]
+            out[n, 2] = obs.vx[i]
+            out[n, 3] = obs.vy[i]
+            out[n, 4] = obs.radius[i]
+            n += 1
+    return n
+
+
+@jit
+def group_discs(members, obs, out):
+    """The present groups of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``, each as its
+    member discs (``members``, or a group of one) or else its enclosing circle moving
+    with the group's velocity; their number. A group is present when its first disc is."""
+    ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
+    n_obs = obs.count
+    n = 0
+    i = 0
+    while i < n_obs:
+        j = i + 1
+        while j < n_obs and group[j] == group[i]:
+            j += 1
+        if orad[i] <= 0.0:
+            i = j
+            continue
+        if members or j - i == 1:
+            for m in range(i, j):
+                out[n, 0] = ox[m]
+                out[n, 1] = oy[m]
+                out[n, 2] = ovx[m]
+                out[n, 3] = ovy[m]
+                out[n, 4] = orad[m]
+                n += 1
+        else:
+            cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
+            out[n, 0] = cx
+            out[n, 1] = cy
+            out[n, 2] = obs.group_vx[group[i]]
+            out[n, 3] = obs.group_vy[group[i]]
+            out[n, 4] = r
+            n += 1
+        i = j
+    return n
