@@ -11,6 +11,7 @@ from navexp.kernels.controllers.velocity_obstacle import (
     WORK_COLUMNS,
     Workspace,
     decide,
+    nearest_first,
     observe,
     time_to_collision,
     workspace,
@@ -27,6 +28,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty((max(n, 1), WORK_COLUMNS)),
         np.empty(21),
         np.empty(21, dtype=np.bool_),
+        np.empty(21, dtype=np.int64),
         np.array([n]),
         np.empty((21, 2)),
         np.empty(21, dtype=np.int64),
@@ -43,7 +45,16 @@ def vo_discs(obs, shape):
     single = np.full(1, single_discs(obs))  # as the workspace tells observe
     n = len(obs.x) + len(obs.wall_discs)
     ws = Workspace(
-        np.zeros((n, 5)), None, None, None, np.zeros(1, dtype=np.int64), None, None, None, single
+        np.zeros((n, 5)),
+        None,
+        None,
+        None,
+        None,
+        np.zeros(1, dtype=np.int64),
+        None,
+        None,
+        None,
+        single,
     )
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
     return ws.discs[: ws.count[0]]
@@ -267,3 +278,50 @@ def test_single_discs_are_given_as_the_walk_over_groups_gives_them(rng):
             assert np.array_equal(fast[:k], walked[:k])
             assert np.array_equal(fast[:k], np.column_stack([*discs, radius])[present])
             assert len(fast) == k + len(walls)
+
+
+def taken_in_turn(d):
+    """The order of taking, again and again, the first least value not yet taken."""
+    left, order = list(range(len(d))), []
+    while left:
+        j = left[0]
+        for k in left[1:]:
+            if d[k] < d[j]:
+                j = k
+        order.append(j)
+        left.remove(j)
+    return order
+
+
+def test_candidates_are_tried_in_the_order_of_taking_the_nearest_in_turn(rng):
+    def order_of(d):
+        d = np.asarray(d, dtype=float)
+        order = np.full(len(d), -1, dtype=np.int64)
+        nearest_first(d, np.empty(len(d), dtype=np.bool_), order)
+        return list(order)
+
+    # the candidates' own distances, the target anywhere (behind: not one least value),
+    # spans of headings up to a full turn and more
+    merged = 0
+    for _ in range(400):
+        m = int(rng.choice([1, 2, 3, 5, 21, 40]))
+        theta, target = rng.uniform(-math.pi, math.pi, 2)
+        span = rng.choice([0.2, 1.0, 4.0, 8.0])
+        psi = theta + np.linspace(-span / 2, span / 2, m)
+        d = np.abs((psi - target + math.pi) % (2 * math.pi) - math.pi)
+        assert order_of(d) == taken_in_turn(d)
+        merged += bool(np.all(np.diff(d[: np.argmin(d) + 1]) < 0))
+    assert merged > 200
+    # equal values on the two sides (the left one first), next to each other on one
+    # side, a least value at either end, a hump, NaN
+    for d in (
+        [3.0, 2.0, 1.0, 0.0, 1.0, 2.0, 3.0],
+        [2.0, 1.0, 0.0, 1.0, 1.5, 2.0, 3.0],
+        [2.0, 1.0, 1.0, 0.0, 1.0],
+        [0.0, 1.0, 1.0, 2.0],
+        [3.0, 2.0, 1.0, 0.0],
+        [0.1, 0.2, 0.3, 0.2, 0.1],
+        [1.0, math.nan, 0.0, 1.0],
+        [math.nan, 1.0, 0.0],
+    ):
+        assert order_of(d) == taken_in_turn(d), d

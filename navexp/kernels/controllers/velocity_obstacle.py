@@ -58,7 +58,8 @@ class Workspace(NamedTuple):
     discs: np.ndarray  # (D, 5) the discs observe gives: x, y, vx, vy, r (m, m/s)
     work: np.ndarray  # (D, WORK_COLUMNS) those within reach: relative x, y, vx, vy, r + d_safe
     cand_d: np.ndarray  # (M,) candidates' angular distances to the target direction, rad
-    cand_done: np.ndarray  # (M,) bool, candidates tried
+    cand_done: np.ndarray  # (M,) bool, candidates taken (:func:`nearest_first`)
+    cand_order: np.ndarray  # (M,) int64, candidates in the order they are tried
     count: np.ndarray  # (1,) int64, the number of rows of discs in use
     cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
     cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
@@ -228,6 +229,49 @@ def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
 
 
 @jit
+def nearest_first(d, done, order):
+    """The indices of ``d`` from its least value up, equal values in index order, into
+    ``order``: the order in which taking, again and again, the first least value not yet
+    taken visits them (``done``: scratch flags).
+
+    The candidates' headings are evenly spaced, so their distances to the target
+    direction mostly fall strictly to one least value and rise strictly after it. The
+    order is then a merge of the two sides outwards (on equal values the left one, of
+    the lower index), in O(M). Otherwise (a target behind, equal or NaN distances) it is
+    that taking itself, in O(M^2).
+    """
+    m = d.shape[0]
+    low = 0
+    for k in range(1, m):
+        if d[k] < d[low]:
+            low = k
+    v_shaped = True
+    for k in range(1, m):
+        if not (d[k] < d[k - 1] if k <= low else d[k] > d[k - 1]):
+            v_shaped = False
+            break
+    if v_shaped:
+        order[0] = low
+        left, right = low - 1, low + 1
+        for q in range(1, m):
+            if right == m or (left >= 0 and d[left] <= d[right]):
+                order[q] = left
+                left -= 1
+            else:
+                order[q] = right
+                right += 1
+        return
+    done[:] = False
+    for q in range(m):
+        j = -1
+        for k in range(m):
+            if not done[k] and (j < 0 or d[k] < d[j]):
+                j = k
+        done[j] = True
+        order[q] = j
+
+
+@jit
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
 
@@ -239,7 +283,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
     ``ws`` is this module's :class:`Workspace`.
     """
-    work, cand_d, cand_done, cand_v = ws.work, ws.cand_d, ws.cand_done, ws.cand_v
+    work, cand_d, cand_v = ws.work, ws.cand_d, ws.cand_v
     cand_hit, cand_t = ws.cand_hit, ws.cand_t
     speed = setup.robot.speed
     u_max = setup.robot.max_turn_rate
@@ -250,13 +294,9 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     target = math.atan2(target_y - y, target_x - x)
     for j in range(m):
         cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
-        cand_done[j] = False
-    for _ in range(m):
-        j = -1
-        for k in range(m):
-            if not cand_done[k] and (j < 0 or cand_d[k] < cand_d[j]):
-                j = k
-        cand_done[j] = True
+    nearest_first(cand_d, ws.cand_done, ws.cand_order)
+    for q in range(m):
+        j = ws.cand_order[q]
         u = _candidate_rate(j, m, u_max)
         vx = speed * math.cos(theta + u * dt)
         vy = speed * math.sin(theta + u * dt)
@@ -334,11 +374,12 @@ def workspace(p, setup, beams, obs):
     discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
     cand_d = np.empty(max(p.candidates, 1))
     done = np.empty(cand_d.shape[0], dtype=np.bool_)
+    order = np.empty(cand_d.shape[0], dtype=np.int64)
     velocities = np.empty((cand_d.shape[0], 2))
     count = np.zeros(1, dtype=np.int64)
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
     work = np.empty((discs.shape[0], WORK_COLUMNS))
     single = np.full(1, single_discs(obs))
     return Workspace(
-        discs, work, cand_d, done, count, velocities, hit, np.empty_like(cand_d), single
+        discs, work, cand_d, done, order, count, velocities, hit, np.empty_like(cand_d), single
     )
