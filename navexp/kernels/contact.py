@@ -36,7 +36,7 @@ from navexp.kernels.geometry import (
     surely_beyond,
     wrap_angle,
 )
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 CONTACT_TOL = 1e-3  # m: below this gap the window ahead is searched for a contact
 FINITE_DIFFERENCE = 1e-6  # s: an obstacle's velocity at a contact, from its positions
@@ -173,7 +173,7 @@ def _attribute_contact(state, obs, hit, x, y, theta, u, speed, t, tau):
     return closing(rx, ry, heading, speed, cx, cy, (cx - bx) / h, (cy - by) / h)
 
 
-@jit
+@jit_borrowing
 def attribute_sample(obs, x, y, theta, speed, radius):
     """:func:`closing` for an overlap found at a sample: the nearest obstacle as placed
     (a disc with its velocity, a wall's nearest point at rest)."""
@@ -192,7 +192,7 @@ def attribute_sample(obs, x, y, theta, speed, radius):
     return closing(x, y, theta, speed, cx, cy, cvx, cvy)
 
 
-@jit
+@jit_borrowing
 def crowdnav_contact(obs, x, y, x1, y1, radius, dt):
     """CrowdNav's collision check of one period (its ``CrowdSim.step``): each present
     disc moving on with its velocity at the sample, against the robot's straight move

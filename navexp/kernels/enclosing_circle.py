@@ -9,7 +9,7 @@ equations and a quadratic in the radius.
 
 import math
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 
 @jit
@@ -20,7 +20,7 @@ def _encloses(xs, ys, rs, start, stop, cx, cy, r):
     return True
 
 
-@jit
+@jit_borrowing
 def _circle_touching_three(xs, ys, rs, i, j, k):
     """Circle internally tangent to discs i, j, k (Apollonius): ``(cx, cy, r)`` or r = inf."""
     # 2 (c_n - c_i) . x - 2 (r_n - r_i) R = |c_n|^2 - |c_i|^2 - r_n^2 + r_i^2, n = j, k
@@ -57,7 +57,7 @@ def _circle_touching_three(xs, ys, rs, i, j, k):
     return px + qx * best, py + qy * best, best
 
 
-@jit
+@jit_borrowing
 def enclosing_circle(xs, ys, rs, start, stop):
     """Minimal circle containing the discs ``start:stop``, ``(cx, cy, r)``.
 

@@ -36,7 +36,7 @@ from navexp.kernels import contact, stage_twice
 from navexp.kernels.binding import bind, unbound
 from navexp.kernels.contact import crowdnav_contact
 from navexp.kernels.dubins import dubins_step, first_entry, heading_velocity, path_enters
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.parallel_loop import EpisodeLoop, episode_types, run_episodes
 from navexp.kernels.records import (
     M_CONTACT_BEARING,
@@ -329,7 +329,7 @@ def episode_kernel(
         hook = stage_twice.HOOKS[twice]
         template = stage_twice.TEMPLATES[twice]
         doubled = bind(template, dict(vars(stage_twice), stage_hook=bound[hook]), f"{name}_{hook}")
-        bound[hook] = jit(doubled)
+        bound[hook] = jit_borrowing(doubled)
     episode = jit(bind(_run_episode, bound, f"{name}_one"), by_address=True)
     return EpisodeLoop(run_episodes, episode, episode_types)
 
@@ -348,5 +348,7 @@ def contact_kernels(crowd_model: types.ModuleType):
         contact._first_contact,
         contact._attribute_contact,
     ):
-        touching[template.__name__] = jit(bind(template, touching, f"{template.__name__}_{short}"))
+        touching[template.__name__] = jit_borrowing(
+            bind(template, touching, f"{template.__name__}_{short}")
+        )
     return touching["_first_contact"], touching["_attribute_contact"]

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from navexp.kernels.geometry import point_segment_distance
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.sensing import clearance
 
 CELL_KEY_BITS = 20  # per cell coordinate: exact keys while |x| / cell_xy < 2**19
@@ -39,7 +39,7 @@ def circle_clear(obs, x, y, theta, turn_radius, left, radius):
     return True
 
 
-@jit
+@jit_borrowing
 def surface_distance(obs, i, x, y):
     """Distance (m) from ``(x, y)`` to obstacle ``i``'s surface (discs, then walls);
     ``inf`` for an absent disc."""
@@ -50,7 +50,7 @@ def surface_distance(obs, i, x, y):
     return point_segment_distance(x, y, w[0], w[1], w[2], w[3])
 
 
-@jit
+@jit_borrowing
 def nearest_obstacle(obs, x, y):
     """Index of the obstacle whose surface is nearest ``(x, y)`` (discs, then walls)."""
     best, hit = math.inf, -1
@@ -91,7 +91,7 @@ def merge_cells(xs, ys, ths, n, cell_xy, cell_theta, out_x, out_y, out_th):
     return kept
 
 
-@jit
+@jit_borrowing
 def circling_clear(obs, x, y, theta, turn_radius, radius):
     """Whether the left or the right full turning circle from ``(x, y, theta)`` is clear."""
     return circle_clear(obs, x, y, theta, turn_radius, True, radius) or circle_clear(
@@ -99,7 +99,7 @@ def circling_clear(obs, x, y, theta, turn_radius, radius):
     )
 
 
-@jit
+@jit_borrowing
 def clear_at(obs, x, y, radius):
     """Whether a robot of ``radius`` at ``(x, y)`` touches none of the obstacles as placed."""
     return clearance(x, y, obs.x, obs.y, obs.radius, obs.count, obs.walls, obs.n_walls) > radius

@@ -17,6 +17,14 @@ project (a second clone, a test's copy) loads what this one compiled
 A kernel's own code has no wrapper for calls from Python; a call from Python runs a
 twin with one, cached beside it in the folder's name plus ``-python`` (:class:`Kernel`).
 
+A kernel that only reads and writes the arrays it is given, allocates none and
+returns none (the hooks called every period and their helpers) is compiled by
+:func:`jit_borrowing`: numba counts no references in it. Its callers own the arrays
+for the whole call, so counting them in it only costs time: an atomic increment and
+decrement for every array of every record it is passed, at every call (about 40 ns
+for a record of six arrays). Every other kernel counts them (:func:`jit`); numba would
+otherwise give a kernel the setting of the one that compiles it first.
+
 A function outside the package (a test's helper kernel), or one bound to a kernel
 outside it, is compiled without a cache: code outside the package is not digested,
 so its folder could not tell when that code changes, and numba would load the old
@@ -33,9 +41,9 @@ import threading
 from pathlib import Path
 
 import numba
-from numba.core import typeinfer
+from numba.core import typeinfer, types
 from numba.core.caching import CompileResultCacheImpl, FunctionCache, UserProvidedCacheLocator
-from numba.core.registry import CPUDispatcher
+from numba.core.registry import CPUDispatcher, cpu_target
 
 from navexp.code_digest import code_digest, module_file
 from navexp.environment import cache_root
@@ -159,6 +167,7 @@ class Kernel(CPUDispatcher):
                     options = {
                         k: v for k, v in self.targetoptions.items() if not k.startswith("no_")
                     }
+                    options["_nrt"] = True  # Python's arrays: counted (a borrowing kernel's too)
                     twin = _dispatcher(CPUDispatcher, self.py_func, "-python", options)
                     self._python_twin = twin
         return twin
@@ -180,20 +189,81 @@ def _dispatcher(kind, func, folder_suffix: str, options: dict):
     return disp
 
 
+class BorrowingKernel(Kernel):
+    """A :class:`Kernel` compiled without reference counting (:func:`jit_borrowing`).
+
+    Each compiled version is checked before numba keeps it: it must return no array
+    (its caller would release a reference it was never given), and call no kernel that
+    returns one (that reference would never be released). Allocating an array fails
+    in numba's typing, which is told as this kernel's.
+    """
+
+    def compile(self, sig):
+        try:
+            return super().compile(sig)
+        except numba.core.errors.TypingError as err:
+            if "borrowing kernel" in str(err):
+                raise
+            raise TypeError(
+                f"{self.py_func.__qualname__}: a borrowing kernel (jit_borrowing) that numba "
+                "cannot type; if it allocates an array (np.empty, np.argsort, ...), compile "
+                f"it with jit\n{err}"
+            ) from err
+
+    def add_overload(self, cres):
+        problem = owned_array(cres)
+        if problem:
+            raise TypeError(
+                f"{self.py_func.__qualname__}: a borrowing kernel (jit_borrowing) {problem}; "
+                "compile it with jit, which counts references"
+            )
+        super().add_overload(cres)
+
+
+def counted(numba_type) -> bool:
+    """Whether values of ``numba_type`` hold arrays that numba counts references to
+    (an array, or a tuple or record with one)."""
+    return cpu_target.target_context.data_model_manager[numba_type].contains_nrt_meminfo()
+
+
+def owned_array(cres) -> str | None:
+    """What makes a compiled function unfit to borrow (see :class:`BorrowingKernel`), or
+    None. The calls are checked where numba still has their types (not in a version
+    loaded from its cache: that one passed when it was compiled)."""
+    if counted(cres.signature.return_type):
+        return f"returns {cres.signature.return_type}"
+    for expr, sig in (getattr(cres.fndesc, "calltypes", None) or {}).items():
+        if getattr(expr, "op", None) != "call" or sig is None:
+            continue
+        made = sig.return_type
+        if counted(made) and not isinstance(made, types.IteratorType):  # enumerate, zip: local
+            return f"calls a function that returns {made} ({expr.loc.short()})"
+    return None
+
+
 def jit(func, by_address: bool = False):
-    """Compile ``func`` as a serial kernel (a :class:`Kernel`), cached by the code it
-    uses; ``by_address``: also callable at a C address (an episode function, an argument
-    of a parallel loop of :mod:`navexp.kernels.parallel_loop`)."""
-    return _dispatcher(
-        Kernel, func, "", {"no_cpython_wrapper": True, "no_cfunc_wrapper": not by_address}
-    )
+    """Compile ``func`` as a serial kernel (a :class:`Kernel`) that counts references to
+    its arrays, cached by the code it uses; ``by_address``: also callable at a C address
+    (an episode function, an argument of a parallel loop of
+    :mod:`navexp.kernels.parallel_loop`)."""
+    options = {"no_cpython_wrapper": True, "no_cfunc_wrapper": not by_address, "_nrt": True}
+    return _dispatcher(Kernel, func, "", options)
+
+
+def jit_borrowing(func):
+    """Compile ``func`` as a borrowing kernel (a :class:`BorrowingKernel`): it reads and
+    writes the arrays it is given, allocates none and returns none, so it counts no
+    references to them (see the module docstring); cached as :func:`jit` caches."""
+    options = {"no_cpython_wrapper": True, "no_cfunc_wrapper": True, "_nrt": False}
+    return _dispatcher(BorrowingKernel, func, "", options)
 
 
 def jit_parallel(func, signature):
     """Compile ``func`` with ``parallel=True`` (for ``prange`` over episodes) for the
     argument types of ``signature`` alone, now (numba compiles no other). It is called
     from Python, never by address."""
-    disp = _dispatcher(CPUDispatcher, func, "", {"parallel": True, "no_cfunc_wrapper": True})
+    options = {"parallel": True, "no_cfunc_wrapper": True, "_nrt": True}
+    disp = _dispatcher(CPUDispatcher, func, "", options)
     with typeinfer.register_dispatcher(disp):  # as numba.njit(signature) does
         disp.compile(signature)
     disp.disable_compile()

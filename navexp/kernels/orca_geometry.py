@@ -8,7 +8,7 @@ RVO2 computes in single precision; these kernels in double.
 
 import math
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 RVO_EPSILON = 1e-5  # RVO2's tolerance for parallel lines
 LINE_COLUMNS = 4  # point x, point y, direction x, direction y
@@ -56,7 +56,7 @@ def linear_program1(lines, line_no, radius, opt_x, opt_y, direction_opt, res_x, 
     return True, px + t * dx, py + t * dy
 
 
-@jit
+@jit_borrowing
 def linear_program2(lines, count, radius, opt_x, opt_y, direction_opt):
     """RVO2 ``linearProgram2``: the velocity nearest ``opt`` within the speed circle
     satisfying lines ``0..count-1``: ``(first failing line or count, x, y)``."""
@@ -78,7 +78,7 @@ def linear_program2(lines, count, radius, opt_x, opt_y, direction_opt):
     return count, res_x, res_y
 
 
-@jit
+@jit_borrowing
 def linear_program3(lines, count, begin, radius, res_x, res_y, proj):
     """RVO2 ``linearProgram3`` (no obstacle lines): the velocity that minimises the
     largest violation of lines ``begin..count-1``; ``proj`` is a scratch buffer."""
@@ -111,7 +111,7 @@ def linear_program3(lines, count, begin, radius, res_x, res_y, proj):
     return res_x, res_y
 
 
-@jit
+@jit_borrowing
 def orca_line(px, py, vx, vy, r, ox, oy, ovx, ovy, o_r, inv_horizon, dt, lines, m):
     """Row ``m`` of ``lines``: the ORCA half-plane of an agent at ``(px, py)`` moving at
     ``(vx, vy)`` with respect to a neighbour (RVO2, agent-agent part)."""
@@ -155,7 +155,7 @@ def orca_line(px, py, vx, vy, r, ox, oy, ovx, ovy, o_r, inv_horizon, dt, lines, 
     lines[m, 3] = dir_y
 
 
-@jit
+@jit_borrowing
 def neighbours(
     px, py, active, n, i, robot_x, robot_y, visible, range_sq, max_neighbors, dist, index
 ):

@@ -14,7 +14,7 @@ pair ``(hi, lo)`` of uint64; all arithmetic wraps as the C code's does.
 
 import numpy as np
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 _MULT_HI = np.uint64(0x2360ED051FC65DA4)  # PCG_DEFAULT_MULTIPLIER_128
 _MULT_LO = np.uint64(0x4385DF649FCCF645)
@@ -174,7 +174,7 @@ def stream_of(rng: np.random.Generator) -> np.ndarray:
     return np.array([s >> 64, s & _LOW64, inc >> 64, inc & _LOW64], dtype=np.uint64)
 
 
-@jit
+@jit_borrowing
 def skip_words(words, steps):
     """Move the stream ``words`` (from :func:`stream_of`) ``steps`` steps on, in place."""
     words[0], words[1] = skip(words[0], words[1], words[2], words[3], np.uint64(steps))

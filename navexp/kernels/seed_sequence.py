@@ -11,7 +11,7 @@ product, so the arithmetic wraps as the C code's does.
 import numpy as np
 
 from navexp.kernels import pcg64
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 POOL_SIZE = 4  # SeedSequence's default pool
 _INIT_A = np.uint64(0x43B0D7E5)
@@ -84,7 +84,7 @@ def _pool(entropy):
     return pool
 
 
-@jit
+@jit_borrowing
 def _generated_uint64(pool, out):
     """``generate_state(len(out), np.uint64)`` of the SeedSequence with ``pool``, into ``out``."""
     hash_const = _INIT_B

@@ -36,7 +36,7 @@ from navexp.kernels.geometry import (
     surely_beyond,
     wrap_angle,
 )
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.rng import STREAM_DROPOUT, STREAM_RANGE_NOISE, normal, uniform
 
 WINDOW_SLACK = 5.0 * ATAN2_ERROR  # rad: a disc's beam window is widened by this each side
@@ -57,7 +57,7 @@ def _beam_window(rel_lo, rel_hi, fov, beams, margin):
     return max(k_lo, 0), min(k_hi, beams - 1)
 
 
-@jit
+@jit_borrowing
 def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay, bx, by, out):
     """Segment ``[a, b]`` into the ranges ``out``; ``c, s``: the heading's cosine and sine."""
     if point_segment_distance(x, y, ax, ay, bx, by) >= max_range:
@@ -78,7 +78,7 @@ def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay,
                 out[k] = t
 
 
-@jit
+@jit_borrowing
 def scan_exact(
     x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out
 ):
@@ -166,7 +166,7 @@ def scan_exact(
         )
 
 
-@jit
+@jit_borrowing
 def corrupt_scan(ranges, max_range, noise_std, dropout, seed, step):
     """Apply beam dropout and Gaussian range noise in place (counter-based, reproducible)."""
     if noise_std <= 0.0 and dropout <= 0.0:
@@ -182,7 +182,7 @@ def corrupt_scan(ranges, max_range, noise_std, dropout, seed, step):
             ranges[k] = min(max(rho, 0.0), max_range)
 
 
-@jit
+@jit_borrowing
 def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
     """True distance d(t) from the robot centre to the nearest obstacle point, m (>= 0).
 
@@ -202,7 +202,7 @@ def clearance(x, y, ox, oy, orad, n_obs, walls, n_walls):
     return max(d, 0.0)
 
 
-@jit
+@jit_borrowing
 def clearance_and_near(x, y, obs, reach, radius, near):
     """:func:`clearance` of ``obs`` and, in one pass, the discs a robot of ``radius`` (m)
     moving at most ``reach`` (m, with the discs' own travel) may touch before the next

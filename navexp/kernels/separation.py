@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 
 @jit
@@ -29,7 +29,7 @@ def group_leads(obs):
     return lead
 
 
-@jit
+@jit_borrowing
 def crowd_separation(obs, last_touch, sample, order, lead):
     """The smallest member-member separation at this sample (m; inf with fewer than two
     members present) and the number of contacts begun at it.

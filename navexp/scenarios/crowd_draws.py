@@ -14,11 +14,11 @@ by the same operation as before.
 import numpy as np
 
 from navexp.kernels import pcg64
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.scenarios.placement import place_stream
 
 
-@jit
+@jit_borrowing
 def uniform_into(s_hi, s_lo, inc_hi, inc_lo, low, span, out):
     """``out[:] = Generator.uniform(low, low + span, len(out))`` from state ``s``; the
     state after the draws."""

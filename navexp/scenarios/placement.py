@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.kernels import pcg64
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.pcg64 import skip_draws, skip_words, stream_of
 
 CANDIDATES = 64  # positions drawn at once per body
@@ -265,7 +265,7 @@ def _overlaps_placed(mx, my, r, radii, origin, cell, shape, head, nxt, px, py, l
     return False
 
 
-@jit
+@jit_borrowing
 def _place_sequential(
     first,
     last,

@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from navexp.kernels.geometry import TWO_PI
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 GRID_EPS = 1e-9  # in grid steps: a half-width this close to a whole number of steps is one
 TABLE_BINS = 2048  # bins of rho over (d_safe, look_ahead + d_safe)
@@ -129,7 +129,7 @@ def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
     return m
 
 
-@jit
+@jit_borrowing
 def mark(blocked, lo, hi):
     """Mark the grid headings ``lo, ..., hi`` (indices taken around the circle) in
     ``blocked``; nothing when ``hi < lo``, all of them when the interval holds a lap."""
@@ -148,7 +148,7 @@ def mark(blocked, lo, hi):
     blocked[lo : hi + 1] = True
 
 
-@jit
+@jit_borrowing
 def blocked_headings(ranges, max_range, fov, look_ahead, d_safe, blocked, lookup):
     """Mark the blocked headings of the grid (one heading per beam) in ``blocked``.
 

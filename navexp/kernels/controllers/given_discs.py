@@ -7,10 +7,10 @@ share ``obs.group[i]``; groups are fixed for an episode.
 """
 
 from navexp.kernels.enclosing_circle import enclosing_circle
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit_borrowing
 
 
-@jit
+@jit_borrowing
 def single_discs(obs) -> bool:
     """Whether every group of ``obs`` is one disc (no two consecutive discs share a group):
     then :func:`present_discs` gives what :func:`group_discs` would. Groups are fixed for
@@ -21,7 +21,7 @@ def single_discs(obs) -> bool:
     return True
 
 
-@jit
+@jit_borrowing
 def present_discs(obs, out):
     """The present discs of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``; their number."""
     n = 0
@@ -36,7 +36,7 @@ def present_discs(obs, out):
     return n
 
 
-@jit
+@jit_borrowing
 def group_discs(members, obs, out):
     """The present groups of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``, each as its
     member discs (``members``, or a group of one) or else its enclosing circle moving

@@ -15,7 +15,7 @@ import math
 
 from navexp.config.integrated import HEADING_RULES as RULE_NAMES
 from navexp.kernels.geometry import wrap_angle
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 HEADING_RULES = {name: code for code, name in enumerate(RULE_NAMES)}
 RULE_NEAREST = HEADING_RULES["nearest"]
@@ -39,7 +39,7 @@ def _better(d, turn, signed, best_d, best_turn, best_side):
     return False
 
 
-@jit
+@jit_borrowing
 def choose_free_heading(target_rel, offsets, blocked):
     """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
 
@@ -48,7 +48,7 @@ def choose_free_heading(target_rel, offsets, blocked):
     return nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], 0)
 
 
-@jit
+@jit_borrowing
 def nearest_free(target_rel, offsets, blocked, start, length, side):
     """As :func:`choose_free_heading` among the grid headings ``start``, ...,
     ``start + length - 1`` that lie on ``side`` of the target (+1 left, -1 right, 0
@@ -70,7 +70,7 @@ def nearest_free(target_rel, offsets, blocked, start, length, side):
     return best
 
 
-@jit
+@jit_borrowing
 def nearest_in_free_run(target_rel, offsets, blocked, start, length):
     """As :func:`nearest_free` (either side) over a run of free headings ``start, ...,
     start + length - 1`` of ``blocked``, trying a few headings instead of all.
@@ -122,7 +122,7 @@ def nearest_in_free_run(target_rel, offsets, blocked, start, length):
     return best
 
 
-@jit
+@jit_borrowing
 def ahead_index(offsets):
     """The grid heading nearest the current heading (offset 0; ties: the left one)."""
     k0 = 0
@@ -132,7 +132,7 @@ def ahead_index(offsets):
     return k0
 
 
-@jit
+@jit_borrowing
 def current_free_arc(offsets, blocked, k0):
     """The free headings the turn law reaches from the current heading without turning
     across a blocked one: the run of free grid headings around ``k0``, the one nearest
@@ -151,7 +151,7 @@ def current_free_arc(offsets, blocked, k0):
     return start, stop - start + 1
 
 
-@jit
+@jit_borrowing
 def rule_heading(p, setup, target_rel, offsets, blocked, side, ahead):
     """Step 3 under ``p.heading_rule``: the chosen free grid heading's index, -1 if none.
     ``ahead`` is :func:`ahead_index` of ``offsets`` (the same for every period).

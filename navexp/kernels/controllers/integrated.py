@@ -60,7 +60,7 @@ from navexp.kernels.controllers.heading_rules import (
     rule_heading,
 )
 from navexp.kernels.geometry import TWO_PI, wrap_angle
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import record
 from navexp.kernels.sensing import corrupt_scan, scan_exact
 
@@ -167,7 +167,7 @@ def target_inside_turn(x, y, theta, target_x, target_y, turn_sign, turn_radius, 
     return math.hypot(target_x - cx, target_y - cy) < turn_radius - target_radius
 
 
-@jit
+@jit_borrowing
 def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     """Steps 1-3 of the law: ``(desired, target, turn)``, the heading to steer for and the
     target's direction (rad, relative to ``theta``), or ``turn = +-U_max`` when the
@@ -215,7 +215,7 @@ def desired_heading(p, setup, x, y, theta, target_x, target_y, ws):
     return offsets[best], target_rel, 0.0
 
 
-@jit
+@jit_borrowing
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) of the integrated-representation controller.
 
@@ -273,7 +273,7 @@ def blocked_lookup(p, setup, beams):
     return no_table()
 
 
-@jit
+@jit_borrowing
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """Scan the obstacles into ``ws.ranges``: exact ranges, then noise and dropout."""
     sensor = setup.sensor

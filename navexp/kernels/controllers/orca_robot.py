@@ -20,7 +20,7 @@ import numpy as np
 
 from navexp.config.scenarios import ORCA_GOAL_APPROACHES
 from navexp.kernels.crowds.agents import preferred_velocity
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.orca_geometry import (
     LINE_COLUMNS,
     crowdnav_preferred_velocity,
@@ -99,7 +99,7 @@ def workspace(p, setup, beams, obs):
     )
 
 
-@jit
+@jit_borrowing
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """What the robot sees: every disc's position, velocity and radius (absent: inactive)."""
     n = obs.count
@@ -113,7 +113,7 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     ws.count[0] = n
 
 
-@jit
+@jit_borrowing
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """The velocity ``(vx, vy)`` (m/s) ORCA gives the robot for the coming period.
 

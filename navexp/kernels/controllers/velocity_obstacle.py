@@ -26,7 +26,7 @@ import numpy as np
 from navexp.config.vo import SHAPES as SHAPE_NAMES
 from navexp.kernels.controllers.given_discs import group_discs, present_discs, single_discs
 from navexp.kernels.geometry import surely_beyond, wrap_angle
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import record
 from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
 
@@ -117,7 +117,7 @@ def time_to_collision(px, py, wx, wy, reach, horizon):
     return t if t <= horizon else math.inf
 
 
-@jit
+@jit_borrowing
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
     """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
     ``ws.discs``, their number in ``ws.count[0]``.
@@ -148,7 +148,7 @@ def _candidate_rate(j, m, u_max):
     return -u_max + 2.0 * u_max * j / (m - 1)
 
 
-@jit
+@jit_borrowing
 def reachable(p, setup, x, y, seed, step, ws):
     """The observed discs that could come within reach inside the horizon (distance
     culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
@@ -199,7 +199,7 @@ def reachable(p, setup, x, y, seed, step, ws):
     return n
 
 
-@jit
+@jit_borrowing
 def first_collision(work, n, vx, vy, horizon):
     """The first time (s) the robot moving at ``(vx, vy)`` collides with one of the ``n``
     reachable discs of ``work`` within the horizon; inf if none."""
@@ -214,7 +214,7 @@ def first_collision(work, n, vx, vy, horizon):
     return t_min
 
 
-@jit
+@jit_borrowing
 def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
     """Every candidate's first time to collision within the horizon into ``out`` (s, inf
     when free): what :func:`decide` weighs, for replays (after :func:`observe`)."""
@@ -228,7 +228,7 @@ def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
         out[j] = first_collision(work, n, vx, vy, p.horizon)
 
 
-@jit
+@jit_borrowing
 def nearest_first(d, done, order):
     """The indices of ``d`` from its least value up, equal values in index order, into
     ``order``: the order in which taking, again and again, the first least value not yet
@@ -271,7 +271,7 @@ def nearest_first(d, done, order):
         order[q] = j
 
 
-@jit
+@jit_borrowing
 def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     """Turn rate u (rad/s) chosen by the velocity-obstacle baseline.
 
@@ -319,7 +319,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     )
 
 
-@jit
+@jit_borrowing
 def latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t):
     """The candidate whose first collision within the horizon comes latest (ties: nearer
     the target direction, then the lower ``u``), when every candidate collides: after

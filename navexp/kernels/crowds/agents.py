@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import (
     G_ENTER,
     G_GOAL_X,
@@ -133,7 +133,7 @@ def start(crowd, setup, e, seed):
     return obs, agents
 
 
-@jit
+@jit_borrowing
 def place(state, obs, t):
     """The agents at time ``t``: positions, last velocities, radius 0 where absent."""
     a = state.agents
@@ -170,7 +170,7 @@ def preferred_velocity(x, y, goal_x, goal_y, speed, dt):
     return speed * dx / dist, speed * dy / dist
 
 
-@jit
+@jit_borrowing
 def advance_agents(agents, dt, arrival, by_radius):
     """Move every present agent one period with its new velocity, then apply the goal
     rule (within ``arrival`` m of its goal, or its radius when ``by_radius``) and let
@@ -220,7 +220,7 @@ def advance_agents(agents, dt, arrival, by_radius):
             enter[i] = math.inf  # left: never enters again
 
 
-@jit
+@jit_borrowing
 def disc_at(state, obs, i, t):
     """Agent ``i`` at time ``t`` of the period begun at the last :func:`place`, moving
     with its new velocity: ``(x, y, radius)``, radius 0 where absent."""
@@ -238,14 +238,14 @@ def disc_at(state, obs, i, t):
     return px[i] + new_vx[i] * tau, py[i] + new_vy[i] * tau, radius[i] if active[i] else 0.0
 
 
-@jit
+@jit_borrowing
 def speed_bound(state, obs, i, t, dt):
     """Agent ``i``'s speed during the period (m/s; constant on the segment)."""
     new_vx, new_vy = state.agents.new_vx, state.agents.new_vy
     return math.sqrt(new_vx[i] * new_vx[i] + new_vy[i] * new_vy[i]) * (1.0 + 1e-12)
 
 
-@jit
+@jit_borrowing
 def fastest_preferred(agents):
     """The largest preferred speed of the episode's agents (m/s)."""
     speed, n = agents.speed, agents.n

@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import (
     A_VX,
     A_VY,
@@ -86,7 +86,7 @@ def start(crowd, setup, e, seed):
     return obstacles_for(crowd, e, avx, avy), state
 
 
-@jit
+@jit_borrowing
 def place(state, obs, t):
     """Positions, velocities and radii of the member discs at time ``t`` (s) into ``obs``."""
     ax, ay, avx, avy, discs = state.ax, state.ay, state.avx, state.avy, state.discs
@@ -111,12 +111,12 @@ def place(state, obs, t):
         obs.vy[i] = avy[a] + amp * freq * c
 
 
-@jit
+@jit_borrowing
 def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Nothing to choose: this crowd does not react to the robot or to each other."""
 
 
-@jit
+@jit_borrowing
 def advance(state, dt):
     """Anchors one period on, along straight lines, reflecting off the region edges."""
     ax, ay, avx, avy, n = state.ax, state.ay, state.avx, state.avy, state.n_anchors
@@ -126,7 +126,7 @@ def advance(state, dt):
         ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
 
 
-@jit
+@jit_borrowing
 def disc_at(state, obs, i, t):
     """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`
     (its anchor moved on as :func:`advance` would): ``(x, y, radius)``."""
@@ -144,7 +144,7 @@ def disc_at(state, obs, i, t):
     return x, y, discs[i, D_RADIUS]
 
 
-@jit
+@jit_borrowing
 def speed_bound(state, obs, i, t, dt):
     """The largest speed of disc ``i`` during ``[t, t + dt]``: its anchor's speed plus
     its jitter's (m/s)."""
@@ -153,7 +153,7 @@ def speed_bound(state, obs, i, t, dt):
     return math.sqrt(avx[a] * avx[a] + avy[a] * avy[a]) + abs(discs[i, D_AMP] * discs[i, D_FREQ])
 
 
-@jit
+@jit_borrowing
 def max_speed(state, obs):
     """A bound on every disc's speed for the whole episode (m/s): anchor speeds do not
     change (reflections flip components), jitter adds ``amplitude * frequency``."""

@@ -25,7 +25,7 @@ import numpy as np
 from navexp.config.scenarios import ORCA_GOAL_APPROACHES
 from navexp.kernels.crowds import agents as crowd_agents
 from navexp.kernels.crowds.agents import disc_at, place, robot_agent, speed_bound
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.orca_geometry import (
     LINE_COLUMNS,
     crowdnav_preferred_velocity,
@@ -67,7 +67,7 @@ def start(crowd, setup, e, seed):
     )
 
 
-@jit
+@jit_borrowing
 def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Every present agent's ORCA velocity for the coming period (``new_v``)."""
     a = state.agents
@@ -137,13 +137,13 @@ def react(state, obs, setup, x, y, robot_vx, robot_vy):
         new_vy[i] = res_y
 
 
-@jit
+@jit_borrowing
 def advance(state, dt):
     """Agents one period on; an agent is at its goal within its radius (CrowdNav)."""
     crowd_agents.advance_agents(state.agents, dt, 0.0, True)
 
 
-@jit
+@jit_borrowing
 def max_speed(state, obs):
     """A bound on every agent's speed (m/s): ORCA keeps ``|v| <= s_i``."""
     return crowd_agents.fastest_preferred(state.agents) * (1.0 + 1e-12)

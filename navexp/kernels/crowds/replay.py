@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import D_RADIUS, obstacles_for
 
 FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
@@ -24,7 +24,7 @@ FRAME_EPS = 1e-9  # in frames: times this close to an annotated frame are on it
 SEPARATION_TRACKED = True  # crowd_min_separation, crowd_collisions: how close they came
 
 
-@jit
+@jit_borrowing
 def track_at(t, frame_dt, track_x, track_y, p):
     """Pedestrian ``p`` at time ``t`` (s from the first frame): ``(x, y, vx, vy, present)``.
 
@@ -58,7 +58,7 @@ def track_at(t, frame_dt, track_x, track_y, p):
     return x0 + alpha * (x1 - x0), y0 + alpha * (y1 - y0), vx, vy, True
 
 
-@jit
+@jit_borrowing
 def replay_tracks(t, frame_dt, track_x, track_y, columns, n, radius, ox, oy, ovx, ovy, orad):
     """The recorded pedestrians ``columns[:n]`` at time ``t`` into the output arrays
     (:func:`track_at`; ``orad`` is 0 where a pedestrian is absent)."""
@@ -91,7 +91,7 @@ def start(crowd, setup, e, seed):
     return obstacles_for(crowd, e, no_groups, no_groups), state
 
 
-@jit
+@jit_borrowing
 def place(state, obs, t):
     """The pedestrians recorded at ``t0 + t``."""
     replay_tracks(
@@ -110,17 +110,17 @@ def place(state, obs, t):
     )
 
 
-@jit
+@jit_borrowing
 def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Nothing to choose: this crowd does not react to the robot or to each other."""
 
 
-@jit
+@jit_borrowing
 def advance(state, dt):
     """Nothing to advance: positions are read from the recording at each time."""
 
 
-@jit
+@jit_borrowing
 def disc_at(state, obs, i, t):
     """Disc ``i`` at time ``t`` of the period that began at the last :func:`place`:
     ``(x, y, radius)``, radius 0 where absent."""
@@ -129,7 +129,7 @@ def disc_at(state, obs, i, t):
     return x, y, s.radius if present else 0.0
 
 
-@jit
+@jit_borrowing
 def _fastest_segment(track_x, track_y, p, first, last, frame_dt):
     """The largest speed (m/s) of pedestrian ``p`` over the recorded segments from frame
     ``f`` to ``f + 1``, ``first <= f < last``."""
@@ -142,7 +142,7 @@ def _fastest_segment(track_x, track_y, p, first, last, frame_dt):
     return fastest
 
 
-@jit
+@jit_borrowing
 def speed_bound(state, obs, i, t, dt):
     """The largest speed of disc ``i`` during ``[t, t + dt]`` (m/s): the fastest
     recorded segment the interval touches."""
@@ -152,7 +152,7 @@ def speed_bound(state, obs, i, t, dt):
     return _fastest_segment(track_x, track_y, obs.group[i], first, last, frame_dt)
 
 
-@jit
+@jit_borrowing
 def max_speed(state, obs):
     """A bound on every pedestrian's speed for the whole episode (m/s): the fastest
     recorded segment of the episode's pedestrians."""

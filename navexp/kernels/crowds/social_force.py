@@ -33,7 +33,7 @@ import numpy as np
 
 from navexp.kernels.crowds import agents as crowd_agents
 from navexp.kernels.crowds.agents import disc_at, place, robot_agent, speed_bound
-from navexp.kernels.jit import jit
+from navexp.kernels.jit import jit, jit_borrowing
 
 GOAL_THRESHOLD = 0.2  # m, PySocialForce's DesiredForce goal_threshold
 STOP_DISTANCE = 0.5  # m, PySocialForce stops an agent this near its goal
@@ -107,7 +107,7 @@ def social_term(px, py, vx, vy, ox, oy, ovx, ovy, c):
     )
 
 
-@jit
+@jit_borrowing
 def wall_term(px, py, r, walls, points, c):
     """The wall force on an agent of radius ``r`` at ``(px, py)``."""
     x, y, first = points
@@ -131,7 +131,7 @@ def wall_term(px, py, r, walls, points, c):
     return c.sf_obstacle_factor * fx, c.sf_obstacle_factor * fy
 
 
-@jit
+@jit_borrowing
 def react(state, obs, setup, x, y, robot_vx, robot_vy):
     """Every present agent's velocity for the coming period (``new_v``)."""
     a, points = state.agents, state.wall_points
@@ -177,13 +177,13 @@ def react(state, obs, setup, x, y, robot_vx, robot_vy):
         new_vy[i] = uy
 
 
-@jit
+@jit_borrowing
 def advance(state, dt):
     """Agents one period on; an agent is at its goal within the stop distance."""
     crowd_agents.advance_agents(state.agents, dt, STOP_DISTANCE, False)
 
 
-@jit
+@jit_borrowing
 def max_speed(state, obs):
     """A bound on every agent's speed (m/s): the cap, ``multiplier`` times the fastest
     preferred speed."""
