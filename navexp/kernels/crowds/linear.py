@@ -118,12 +118,19 @@ def react(state, obs, setup, x, y, robot_vx, robot_vy):
 
 @jit_borrowing
 def advance(state, dt):
-    """Anchors one period on, along straight lines, reflecting off the region edges."""
+    """Anchors one period on, along straight lines, reflecting off the region edges:
+    every anchor moves on (a loop the compiler vectorises), then those now outside the
+    region are reflected (what :func:`reflect` does to those inside is nothing)."""
     ax, ay, avx, avy, n = state.ax, state.ay, state.avx, state.avy, state.n_anchors
     x_min, x_max, y_min, y_max = state.region
     for i in range(n):
-        ax[i], avx[i] = reflect(ax[i] + avx[i] * dt, avx[i], x_min, x_max)
-        ay[i], avy[i] = reflect(ay[i] + avy[i] * dt, avy[i], y_min, y_max)
+        ax[i] += avx[i] * dt
+        ay[i] += avy[i] * dt
+    for i in range(n):
+        if not x_min <= ax[i] <= x_max:
+            ax[i], avx[i] = reflect(ax[i], avx[i], x_min, x_max)
+        if not y_min <= ay[i] <= y_max:
+            ay[i], avy[i] = reflect(ay[i], avy[i], y_min, y_max)
 
 
 @jit_borrowing
