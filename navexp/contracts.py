@@ -33,7 +33,7 @@ class Hook(NamedTuple):
     arguments: tuple[str, ...]
     returns: str
     meaning: str
-    jitted: bool = True  # compiled with navexp.kernels.jit.jit (numba), else plain Python
+    jitted: bool = True  # compiled with navexp.kernels.jit (jit or jit_borrowing), else Python
 
 
 class Contract(NamedTuple):
