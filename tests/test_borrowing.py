@@ -132,16 +132,6 @@ def _use_first(n):
     return first_of(a, a)[0]
 
 
-first_of = jit_borrowing(_first_of)
-use_first = jit(_use_first)
-
-
-def test_a_borrowing_kernel_that_returns_an_array_is_refused():
-    # its caller would release a reference the kernel never took
-    with pytest.raises(TypeError, match=r"_first_of: a borrowing kernel .* returns array"):
-        use_first(3)
-
-
 def _fresh(n):
     return np.zeros(n)
 
@@ -154,17 +144,6 @@ def _use_fresh(n):
     return first_of_fresh(n)
 
 
-fresh = jit(_fresh)
-first_of_fresh = jit_borrowing(_first_of_fresh)
-use_fresh = jit(_use_fresh)
-
-
-def test_a_borrowing_kernel_that_takes_an_array_from_a_call_is_refused():
-    # the array's reference would never be released
-    with pytest.raises(TypeError, match=r"_first_of_fresh: a borrowing kernel .* calls"):
-        use_fresh(3)
-
-
 def _allocates(n):
     return np.empty(n).shape[0]
 
@@ -173,10 +152,23 @@ def _use_allocates(n):
     return allocates(n)
 
 
+first_of = jit_borrowing(_first_of)
+fresh = jit(_fresh)
+first_of_fresh = jit_borrowing(_first_of_fresh)
 allocates = jit_borrowing(_allocates)
-use_allocates = jit(_use_allocates)
 
 
-def test_a_borrowing_kernel_cannot_allocate():
-    with pytest.raises(TypeError, match="_allocates: a borrowing kernel .* allocates an array"):
-        use_allocates(3)
+@pytest.mark.parametrize(
+    "caller,refusal",
+    [
+        # its caller would release a reference the kernel never took
+        (_use_first, r"_first_of: a borrowing kernel .* returns array"),
+        # the array's reference would never be released
+        (_use_fresh, r"_first_of_fresh: a borrowing kernel .* calls"),
+        (_use_allocates, r"_allocates: a borrowing kernel .* allocates an array"),
+    ],
+    ids=["returns-an-array", "takes-an-array-from-a-call", "allocates"],
+)
+def test_a_borrowing_kernel_that_would_lose_or_double_a_reference_is_refused(caller, refusal):
+    with pytest.raises(TypeError, match=refusal):
+        jit(caller)(3)
