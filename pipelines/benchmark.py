@@ -162,7 +162,10 @@ def main(cfg: DictConfig) -> None:
     )
     studies = [B.study_point(c, cfg.study_obstacles, cfg.study_episodes) for c in cfg.controllers]
     for s in studies:
-        print(f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB")
+        print(
+            f"  {s['controller']}: {s['wall_s']:.1f} s, peak memory {s['peak_rss_mb']:.0f} MB"
+            f" ({s['library_floor_mb']:.0f} MB of it the libraries' floor)"
+        )
     print()
     crowd = crowd_table(cfg)
     stages = stages_table(cfg)

@@ -7,6 +7,7 @@ one, the plain-NumPy reference's speed, and a whole study point with its peak me
 
 from __future__ import annotations
 
+import inspect
 import json
 import os
 import subprocess
@@ -17,6 +18,7 @@ import numba
 import numpy as np
 
 from navexp import reference, registry
+from navexp.bench import peak_memory
 from navexp.config.groups import SensorConfig, SimConfig
 from navexp.config.scenarios import ScenarioConfig
 from navexp.kernels import records as R
@@ -145,6 +147,14 @@ print(json.dumps(out))
 """
 
 
+def probe(code: str, *args: str, env: dict | None = None) -> dict:
+    """The JSON that ``code`` prints last, run with ``args`` in a fresh Python process."""
+    out = subprocess.run(
+        [sys.executable, "-c", code, *args], env=env, capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def compile_parts(events) -> dict:
     """Seconds that numba spent compiling (or loading) what a run called from Python,
     from its ``numba:compile`` events: the episode function of the run's kernel
@@ -174,30 +184,22 @@ def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
     """First-call times of ``controllers`` in a fresh process with an empty numba cache,
     then with it warm."""
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
-    runs = []
-    for _ in range(2):
-        out = subprocess.run(
-            [sys.executable, "-c", _COMPILE_PROBE, *controllers],
-            env=env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    return runs[0], runs[1]
+    return probe(_COMPILE_PROBE, *controllers, env=env), probe(
+        _COMPILE_PROBE, *controllers, env=env
+    )
 
 
 _STUDY_PROBE = """
-import json, resource, sys, time
+import json, sys, time
 from navexp import run_batch
 from navexp.bench.benchmark import study_config
+from navexp.bench.peak_memory import peak_rss_mb
 cfg = study_config(sys.argv[1], int(sys.argv[2]), int(sys.argv[3]))
 run_batch(study_config(sys.argv[1], int(sys.argv[2]), 2))  # compile or load outside the timing
 t0 = time.perf_counter()
 df = run_batch(cfg)
 print(json.dumps({"wall_s": time.perf_counter() - t0, "episodes": len(df),
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                  "success": float(df.success.mean())}))
+                  "peak_rss_mb": peak_rss_mb(), "success": float(df.success.mean())}))
 """
 
 
@@ -212,13 +214,33 @@ def study_config(controller: str, obstacles: int, episodes: int) -> Config:
     )
 
 
+_FLOOR_PROBE = (
+    inspect.getsource(peak_memory)
+    + """
+import json
+import numba, numpy, pandas, pyarrow.parquet
+numba.njit(lambda x: x + 1)(1)  # numba's compiler and runtime started, as by a first kernel
+print(json.dumps({"peak_rss_mb": peak_rss_mb()}))
+"""
+)
+
+
+def library_floor_mb() -> float:
+    """Peak memory (MB) of a fresh process that imports what a run needs (NumPy, numba,
+    pandas, pyarrow's Parquet) and compiles one trivial function, without navexp: the
+    part of a study point's peak that no change to navexp can remove."""
+    return probe(_FLOOR_PROBE)["peak_rss_mb"]
+
+
 def study_point(controller: str, obstacles: int, episodes: int) -> dict:
-    """Wall time and peak memory of ``run_batch`` on one study point, in a fresh process."""
-    out = subprocess.run(
-        [sys.executable, "-c", _STUDY_PROBE, controller, str(obstacles), str(episodes)],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    rec = json.loads(out.stdout.strip().splitlines()[-1])
-    return {"controller": controller, "obstacles": obstacles, **rec}
+    """Wall time and peak memory of ``run_batch`` on one study point, in a fresh process,
+    with the libraries' floor (:func:`library_floor_mb`) beside it."""
+    rec = probe(_STUDY_PROBE, controller, str(obstacles), str(episodes))
+    floor = library_floor_mb()
+    return {
+        "controller": controller,
+        "obstacles": obstacles,
+        **rec,
+        "library_floor_mb": floor,
+        "navexp_mb": rec["peak_rss_mb"] - floor,
+    }

@@ -10,14 +10,13 @@ frame, and writing the part (Arrow table, rows digest, Parquet); with peak memor
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
+from navexp.bench.benchmark import probe
 
 _PROBE = """
-import dataclasses, json, resource, sys, tempfile, time
+import dataclasses, json, sys, tempfile, time
 from pathlib import Path
 from navexp.bench.benchmark import study_config
+from navexp.bench.peak_memory import peak_rss_mb
 from navexp.sim.batch import run_batch_with_traces
 from navexp.study.fingerprint import part_fingerprint
 from navexp.study.sweep_point import write_rows
@@ -33,7 +32,7 @@ with tempfile.TemporaryDirectory() as folder:
     write_rows(cfg, {}, part_fingerprint(cfg), rows, Path(folder) / "part.parquet")
     clock["write_s"] = time.perf_counter() - written
 clock["total_s"] = time.perf_counter() - began
-clock["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+clock["peak_rss_mb"] = peak_rss_mb()
 clock["steps"] = int(rows.steps.sum())
 clock["success"] = float(rows.success.mean())
 print(json.dumps(clock))
@@ -43,12 +42,6 @@ print(json.dumps(clock))
 def end_to_end(controller: str, obstacles: int, episodes: int, chunk_size: int = 256) -> dict:
     """Seconds per stage of one study point of ``episodes`` episodes among ``obstacles``
     discs (default crowd otherwise, 100 s max time), run in a fresh process."""
-    out = subprocess.run(
-        [sys.executable, "-c", _PROBE, controller, str(obstacles), str(episodes), str(chunk_size)],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    rec = probe(_PROBE, controller, str(obstacles), str(episodes), str(chunk_size))
     rec["episodes_per_s"] = episodes / rec["total_s"]
     return {"controller": controller, "obstacles": obstacles, "episodes": episodes, **rec}
