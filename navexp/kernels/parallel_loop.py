@@ -23,6 +23,22 @@ from numba import prange, types
 from navexp.kernels.jit import jit, jit_parallel
 
 
+def array_kind(value) -> tuple:
+    """What sets the numba type of ``value``, if an array, as numba's ``typeof`` reads it
+    (class, dtype, dimensions, C or F order, writeable); else its numba type."""
+    if isinstance(value, np.ndarray):
+        flags = value.flags
+        return (
+            type(value),
+            value.dtype,
+            value.ndim,
+            flags.c_contiguous,
+            flags.f_contiguous,
+            flags.writeable,
+        )
+    return (type(value), numba.typeof(value))
+
+
 class EpisodeLoop:
     """``loop(*args)`` runs ``template(episode, *args)``, compiled for the types of ``args``.
 
@@ -41,14 +57,25 @@ class EpisodeLoop:
         self.template = template
         self.episode = episode
         self.episode_types = episode_types
+        self._loops: dict[tuple, object] = {}  # by array_kinds of the arguments
 
     def __call__(self, *args):
         return self.loop_for(*args)(self.episode, *args)
 
     def loop_for(self, *args):
-        """The loop compiled for the types of ``args`` (compiled or loaded on first use)."""
-        arg_types = tuple(numba.typeof(a) for a in args)
-        return compiled_loop(self.template, self.episode_types, arg_types)
+        """The loop compiled for the types of ``args`` (compiled or loaded on first use).
+
+        Looked up by what of each array sets its numba type (:func:`array_kind`), so
+        that a call does not pay for ``numba.typeof``: about 1 ms a call with the
+        records (570 us for the setup's nested record alone). The loop, compiled for
+        those types alone, still checks the arguments' types when called.
+        """
+        key = tuple(array_kind(a) for a in args)
+        loop = self._loops.get(key)
+        if loop is None:
+            arg_types = tuple(numba.typeof(a) for a in args)
+            loop = self._loops[key] = compiled_loop(self.template, self.episode_types, arg_types)
+        return loop
 
     def dispatchers(self) -> list:
         """The episode function and every loop compiled so far for its template (numba
