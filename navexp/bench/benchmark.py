@@ -184,9 +184,8 @@ def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
     """First-call times of ``controllers`` in a fresh process with an empty numba cache,
     then with it warm."""
     env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
-    return probe(_COMPILE_PROBE, *controllers, env=env), probe(
-        _COMPILE_PROBE, *controllers, env=env
-    )
+    cold = probe(_COMPILE_PROBE, *controllers, env=env)
+    return cold, probe(_COMPILE_PROBE, *controllers, env=env)
 
 
 _STUDY_PROBE = """
