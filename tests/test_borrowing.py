@@ -9,6 +9,7 @@ import pytest
 from numba.core.runtime import _nrt_python, rtsys
 
 from navexp.config.groups import SimConfig
+from navexp.kernels.binding import bind, unbound
 from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import N_METRICS, N_TRACE
 from navexp.run_config import config_from_dict, max_steps, validate
@@ -40,24 +41,24 @@ borrowed_sum = jit_borrowing(_weighted_sum)
 counted_sum = jit(_weighted_sum)
 
 
-def _run_borrowed(n):
+weighted_sum = unbound  # bound below to each build
+
+
+def _run_sums(n):
     arrays = (np.arange(5.0), np.ones(5), np.zeros(1))
     total = 0.0
     for i in range(n):
-        total += borrowed_sum(arrays, float(i))
+        total += weighted_sum(arrays, float(i))
     return total, arrays[2][0]
 
 
-def _run_counted(n):
-    arrays = (np.arange(5.0), np.ones(5), np.zeros(1))
-    total = 0.0
-    for i in range(n):
-        total += counted_sum(arrays, float(i))
-    return total, arrays[2][0]
+def _runner(kernel, name):
+    """``_run_sums`` compiled with ``kernel`` as its ``weighted_sum``."""
+    return jit(bind(_run_sums, dict(_run_sums.__globals__, weighted_sum=kernel), name))
 
 
-run_borrowed = jit(_run_borrowed)
-run_counted = jit(_run_counted)
+run_borrowed = _runner(borrowed_sum, "run_borrowed")
+run_counted = _runner(counted_sum, "run_counted")
 
 
 def _ir(kernel):
