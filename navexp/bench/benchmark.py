@@ -7,6 +7,7 @@ one, the plain-NumPy reference's speed, and a whole study point with its peak me
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import os
@@ -224,10 +225,12 @@ print(json.dumps({"peak_rss_mb": peak_rss_mb()}))
 )
 
 
+@functools.cache
 def library_floor_mb() -> float:
     """Peak memory (MB) of a fresh process that imports what a run needs (NumPy, numba,
     pandas, pyarrow's Parquet) and compiles one trivial function, without navexp: the
-    part of a study point's peak that no change to navexp can remove."""
+    part of a study point's peak that no change to navexp can remove (measured once per
+    process)."""
     return probe(_FLOOR_PROBE)["peak_rss_mb"]
 
 
