@@ -13,9 +13,9 @@ from navexp.kernels.controllers.velocity_obstacle import (
     decide,
     nearest_first,
     observe,
-    time_to_collision,
     workspace,
 )
+from navexp.kernels.controllers.vo_geometry import candidate_spread, time_to_collision
 from navexp.kernels.enclosing_circle import enclosing_circle
 from tests.helpers.kernel_records import obstacles, setup, vo_params
 
@@ -23,6 +23,7 @@ from tests.helpers.kernel_records import obstacles, setup, vo_params
 def vo_control(theta, target_x, target_y, discs, params=None):
     """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r)."""
     n = len(discs)
+    p = params or vo_params()
     ws = Workspace(
         np.zeros((max(n, 1), 5)),
         np.empty((max(n, 1), WORK_COLUMNS)),
@@ -34,10 +35,11 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty(21, dtype=np.int64),
         np.empty(21),
         np.zeros(1, dtype=np.bool_),  # observe is not called: the discs are given
+        np.full(1, candidate_spread(1.0, 1.0, 0.1) * p["horizon"]),  # setup()'s robot
     )
     ws.discs[:n] = discs
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
-    return decide(params or vo_params(), setup(), 0.0, 0.0, *pose, 1, 0, ws)
+    return decide(p, setup(), 0.0, 0.0, *pose, 1, 0, ws)
 
 
 def vo_discs(obs, shape):
@@ -55,6 +57,7 @@ def vo_discs(obs, shape):
         None,
         None,
         single,
+        None,
     )
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
     return ws.discs[: ws.count[0]]

@@ -25,7 +25,12 @@ import numpy as np
 
 from navexp.config.vo import SHAPES as SHAPE_NAMES
 from navexp.kernels.controllers.given_discs import group_discs, present_discs, single_discs
-from navexp.kernels.geometry import surely_beyond, wrap_angle
+from navexp.kernels.controllers.vo_geometry import (
+    beyond_every_candidate,
+    candidate_spread,
+    time_to_collision,
+)
+from navexp.kernels.geometry import wrap_angle
 from navexp.kernels.jit import jit, jit_borrowing
 from navexp.kernels.records import record
 from navexp.kernels.rng import STREAM_VELOCITY_NOISE, normal
@@ -34,7 +39,7 @@ SHAPES = {name: code for code, name in enumerate(SHAPE_NAMES)}
 SHAPE_ENCLOSING = SHAPES["enclosing"]
 SHAPE_MEMBERS = SHAPES["members"]
 NEAR_FRACTION = 0.2  # reachable: discs that could reach the robot this early in the horizon first
-CROWDED = 24  # reachable: with more discs than this, the near ones first and a cull by squares
+CROWDED = 24  # reachable: with more discs than this, the near ones first
 WORK_COLUMNS = 6  # Workspace.work: x, y, vx, vy, r + d_safe (relative), how near
 
 
@@ -65,6 +70,7 @@ class Workspace(NamedTuple):
     cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
     cand_t: np.ndarray  # (M,) s, its time to collision with that disc
     single: np.ndarray  # (1,) bool, every group of the episode is one disc (:func:`single_discs`)
+    spread: np.ndarray  # (1,) m, rho * horizon (:func:`candidate_spread`), for :func:`reachable`
 
 
 def params(run) -> np.ndarray:
@@ -79,42 +85,6 @@ def params(run) -> np.ndarray:
         velocity_noise_std=c.velocity_noise_std,
         wall_disc_radius=c.wall_disc_radius,
     )
-
-
-@jit
-def time_to_collision(px, py, wx, wy, reach, horizon):
-    """First time in [0, horizon] at which ``|p - w t| < reach``; ``inf`` if none.
-
-    Parameters
-    ----------
-    px, py : float
-        Obstacle centre relative to the robot, m.
-    wx, wy : float
-        Robot velocity relative to the obstacle, m/s.
-    reach : float
-        r_i + d_safe, m.
-    horizon : float
-        tau, s.
-
-    Notes
-    -----
-    Already inside the inflated disc, a candidate collides at ``t = 0`` only if it
-    closes the distance (``p . w > 0``); moving away is allowed, as in the
-    integrated controller's rule for points within ``d_safe``.
-    """
-    p2 = px * px + py * py
-    b = px * wx + py * wy
-    c = p2 - reach * reach
-    if c < 0.0:
-        return 0.0 if b > 0.0 else math.inf
-    if b <= 0.0:
-        return math.inf
-    a = wx * wx + wy * wy
-    disc = b * b - a * c
-    if disc < 0.0:
-        return math.inf
-    t = (b - math.sqrt(disc)) / a
-    return t if t <= horizon else math.inf
 
 
 @jit_borrowing
@@ -149,23 +119,29 @@ def _candidate_rate(j, m, u_max):
 
 
 @jit_borrowing
-def reachable(p, setup, x, y, seed, step, ws):
-    """The observed discs that could come within reach inside the horizon (distance
-    culling), relative to the robot and with their (noisy) velocities, into ``ws``'s
+def reachable(p, setup, x, y, theta, seed, step, ws):
+    """The observed discs that some candidate could come within reach of inside the
+    horizon, relative to the robot and with their (noisy) velocities, into ``ws``'s
     ``work`` (``x, y, vx, vy, r + d_safe``, and how far beyond ``NEAR_FRACTION`` of the
     horizon's reach it is); their number.
 
+    A disc is culled when every candidate's path surely misses it
+    (:func:`~navexp.kernels.controllers.vo_geometry.beyond_every_candidate`): every
+    candidate's time to collision with it would be ``inf``, so no choice changes.
+
     Among more than ``CROWDED`` discs, those that could come within reach in the first
-    ``NEAR_FRACTION`` of the horizon come first: a candidate that collides is most often
-    told so by one of them, which ends :func:`decide`'s look at it; and a disc surely
-    beyond reach is culled from squares. Neither changes a time to collision or a
-    choice; among a few discs they cost more than they save.
+    ``NEAR_FRACTION`` of the horizon at the closing speed ``V + |v_i|`` come first: a
+    candidate that collides is most often told so by one of them, which ends
+    :func:`decide`'s look at it. That changes no time to collision or choice; among a
+    few discs it costs more than it saves.
     """
     discs, work, count = ws.discs, ws.work, ws.count
     speed = setup.robot.speed
     horizon = p.horizon
     noise = p.velocity_noise_std
-    crowded = count[0] > CROWDED
+    spread = ws.spread[0]
+    heading_x = speed * math.cos(theta)
+    heading_y = speed * math.sin(theta)
     n = 0
     for i in range(count[0]):
         px = discs[i, 0] - x
@@ -176,12 +152,13 @@ def reachable(p, setup, x, y, seed, step, ws):
             ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
             ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
         reach = discs[i, 4] + p.d_safe
+        cx = heading_x - ovx  # the middle candidate's velocity relative to the disc
+        cy = heading_y - ovy
+        scale = abs(px) + abs(py) + (abs(cx) + abs(cy)) * horizon + 2.0 * (reach + spread) + 1.0
+        if beyond_every_candidate(px, py, cx, cy, reach + spread, horizon, scale):
+            continue  # no candidate's path comes within reach inside the horizon
         closing = (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
-        if crowded and surely_beyond(px, py, reach + closing):
-            continue  # as the test below would decide, without its sqrt (hypot's margin)
         gap = math.sqrt(px * px + py * py) - reach
-        if gap > closing:
-            continue  # cannot come within reach inside the horizon
         work[n, 0] = px
         work[n, 1] = py
         work[n, 2] = ovx
@@ -219,7 +196,7 @@ def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
     """Every candidate's first time to collision within the horizon into ``out`` (s, inf
     when free): what :func:`decide` weighs, for replays (after :func:`observe`)."""
     work = ws.work
-    n = reachable(p, setup, x, y, seed, step, ws)
+    n = reachable(p, setup, x, y, theta, seed, step, ws)
     m = p.candidates
     for j in range(m):
         u = _candidate_rate(j, m, setup.robot.max_turn_rate)
@@ -290,7 +267,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     dt = setup.sim.dt
     horizon = p.horizon
     m = p.candidates
-    n = reachable(p, setup, x, y, seed, step, ws)
+    n = reachable(p, setup, x, y, theta, seed, step, ws)
     target = math.atan2(target_y - y, target_x - x)
     for j in range(m):
         cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
@@ -380,6 +357,18 @@ def workspace(p, setup, beams, obs):
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
     work = np.empty((discs.shape[0], WORK_COLUMNS))
     single = np.full(1, single_discs(obs))
+    rho = candidate_spread(setup.robot.speed, setup.robot.max_turn_rate, setup.sim.dt)
+    spread = np.full(1, rho * p.horizon)
     return Workspace(
-        discs, work, cand_d, done, order, count, velocities, hit, np.empty_like(cand_d), single
+        discs,
+        work,
+        cand_d,
+        done,
+        order,
+        count,
+        velocities,
+        hit,
+        np.empty_like(cand_d),
+        single,
+        spread,
     )
