@@ -25,7 +25,7 @@ def vo_control(theta, target_x, target_y, discs, params=None):
     n = len(discs)
     p = params or vo_params()
     ws = Workspace(
-        np.zeros((max(n, 1), 5)),
+        np.zeros((5, max(n, 1))),
         np.empty((max(n, 1), WORK_COLUMNS)),
         np.empty(21),
         np.empty(21, dtype=np.bool_),
@@ -36,18 +36,20 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.empty(21),
         np.zeros(1, dtype=np.bool_),  # observe is not called: the discs are given
         np.full(1, candidate_spread(1.0, 1.0, 0.1) * p["horizon"]),  # setup()'s robot
+        np.empty((2, max(n, 1))),
+        np.empty(max(n, 1), dtype=np.bool_),
     )
-    ws.discs[:n] = discs
+    ws.discs[:, :n] = np.reshape(discs, (n, 5)).T
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
     return decide(p, setup(), 0.0, 0.0, *pose, 1, 0, ws)
 
 
 def vo_discs(obs, shape):
-    """The discs the VO baseline is given for ``obs`` (:func:`observe`), as an array."""
+    """The discs the VO baseline is given for ``obs`` (:func:`observe`), as rows."""
     single = np.full(1, single_discs(obs))  # as the workspace tells observe
     n = len(obs.x) + len(obs.wall_discs)
     ws = Workspace(
-        np.zeros((n, 5)),
+        np.zeros((5, n)),
         None,
         None,
         None,
@@ -58,9 +60,11 @@ def vo_discs(obs, shape):
         None,
         single,
         None,
+        None,
+        None,
     )
     observe(vo_params(shape=shape), setup(), 0.0, 0.0, 0.0, obs, 1, 0, ws)
-    return ws.discs[: ws.count[0]]
+    return ws.discs[:, : ws.count[0]].T
 
 
 def test_time_to_collision_matches_dense_sampling(rng):
@@ -274,8 +278,9 @@ def test_single_discs_are_given_as_the_walk_over_groups_gives_them(rng):
         )
         for shape in ("enclosing", "members"):
             fast = vo_discs(obs, shape)  # single: the present discs copied
-            walked = np.zeros((n + len(walls), 5))
+            walked = np.zeros((5, n + len(walls)))
             k = group_discs(shape == "members", obs, walked)
+            walked = walked.T
             present = radius > 0.0
             assert k == present.sum()
             assert np.array_equal(fast[:k], walked[:k])

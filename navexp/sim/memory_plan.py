@@ -46,9 +46,9 @@ def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]
             f"traces of {traced} episode(s) of {steps} steps (sim.max_time={sim.max_time})",
         ),
         (
-            # per thread and disc: the obstacles (6), the state's anchors (4), VO's discs (5)
-            # and their reachable rows (6)
-            8.0 * discs * (3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 21)
+            # per thread and disc: the obstacles (6), the state's anchors (4), VO's discs (5),
+            # their noisy velocities (2) and flags (1), and their reachable rows (6)
+            8.0 * discs * (3 * chunk * (R.N_DISC + R.N_AGENT + R.N_ANCHOR + 2) + threads * 24)
             + (4.0 * threads * discs**2 if tracked else 0.0),
             sizes or f"scenario={sc.name}",
             f"crowds of up to {discs} discs",

@@ -1,6 +1,6 @@
 """The obstacles as the discs a controller given disc shapes sees (the VO baseline's
-observation, :func:`navexp.kernels.controllers.velocity_obstacle.observe`): rows ``x, y,
-vx, vy, r``, each group as its member discs or as its enclosing circle.
+observation, :func:`navexp.kernels.controllers.velocity_obstacle.observe`): columns ``x,
+y, vx, vy, r``, each group as its member discs or as its enclosing circle.
 
 Discs of one group are consecutive in :class:`~navexp.kernels.records.Obstacles` and
 share ``obs.group[i]``; groups are fixed for an episode.
@@ -23,22 +23,22 @@ def single_discs(obs) -> bool:
 
 @jit_borrowing
 def present_discs(obs, out):
-    """The present discs of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``; their number."""
+    """The present discs of ``obs`` as columns ``x, y, vx, vy, r`` of ``out``; their number."""
     n = 0
     for i in range(obs.count):
         if obs.radius[i] > 0.0:
-            out[n, 0] = obs.x[i]
-            out[n, 1] = obs.y[i]
-            out[n, 2] = obs.vx[i]
-            out[n, 3] = obs.vy[i]
-            out[n, 4] = obs.radius[i]
+            out[0, n] = obs.x[i]
+            out[1, n] = obs.y[i]
+            out[2, n] = obs.vx[i]
+            out[3, n] = obs.vy[i]
+            out[4, n] = obs.radius[i]
             n += 1
     return n
 
 
 @jit_borrowing
 def group_discs(members, obs, out):
-    """The present groups of ``obs`` as rows ``x, y, vx, vy, r`` of ``out``, each as its
+    """The present groups of ``obs`` as columns ``x, y, vx, vy, r`` of ``out``, each as its
     member discs (``members``, or a group of one) or else its enclosing circle moving
     with the group's velocity; their number. A group is present when its first disc is."""
     ox, oy, ovx, ovy, orad, group = obs.x, obs.y, obs.vx, obs.vy, obs.radius, obs.group
@@ -54,19 +54,19 @@ def group_discs(members, obs, out):
             continue
         if members or j - i == 1:
             for m in range(i, j):
-                out[n, 0] = ox[m]
-                out[n, 1] = oy[m]
-                out[n, 2] = ovx[m]
-                out[n, 3] = ovy[m]
-                out[n, 4] = orad[m]
+                out[0, n] = ox[m]
+                out[1, n] = oy[m]
+                out[2, n] = ovx[m]
+                out[3, n] = ovy[m]
+                out[4, n] = orad[m]
                 n += 1
         else:
             cx, cy, r = enclosing_circle(ox, oy, orad, i, j)
-            out[n, 0] = cx
-            out[n, 1] = cy
-            out[n, 2] = obs.group_vx[group[i]]
-            out[n, 3] = obs.group_vy[group[i]]
-            out[n, 4] = r
+            out[0, n] = cx
+            out[1, n] = cy
+            out[2, n] = obs.group_vx[group[i]]
+            out[3, n] = obs.group_vy[group[i]]
+            out[4, n] = r
             n += 1
         i = j
     return n

@@ -60,17 +60,19 @@ PARAMS = np.dtype(
 class Workspace(NamedTuple):
     """One episode's scratch arrays (D discs and wall discs, M candidates)."""
 
-    discs: np.ndarray  # (D, 5) the discs observe gives: x, y, vx, vy, r (m, m/s)
+    discs: np.ndarray  # (5, D) the discs observe gives, by column: x, y, vx, vy, r (m, m/s)
     work: np.ndarray  # (D, WORK_COLUMNS) those within reach: relative x, y, vx, vy, r + d_safe
     cand_d: np.ndarray  # (M,) candidates' angular distances to the target direction, rad
     cand_done: np.ndarray  # (M,) bool, candidates taken (:func:`nearest_first`)
     cand_order: np.ndarray  # (M,) int64, candidates in the order they are tried
-    count: np.ndarray  # (1,) int64, the number of rows of discs in use
+    count: np.ndarray  # (1,) int64, the number of discs in use
     cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
     cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
     cand_t: np.ndarray  # (M,) s, its time to collision with that disc
     single: np.ndarray  # (1,) bool, every group of the episode is one disc (:func:`single_discs`)
     spread: np.ndarray  # (1,) m, rho * horizon (:func:`candidate_spread`), for :func:`reachable`
+    noisy: np.ndarray  # (2, D) m/s, the discs' velocities with noise (:func:`reachable`)
+    keep: np.ndarray  # (D,) bool, the discs some candidate may reach (:func:`reachable`)
 
 
 def params(run) -> np.ndarray:
@@ -89,8 +91,8 @@ def params(run) -> np.ndarray:
 
 @jit_borrowing
 def observe(p, setup, x, y, theta, obs, seed, step, ws):
-    """What the VO baseline is given: the obstacles as discs (rows ``x, y, vx, vy, r``) in
-    ``ws.discs``, their number in ``ws.count[0]``.
+    """What the VO baseline is given: the obstacles as discs (columns ``x, y, vx, vy, r``
+    of ``ws.discs``), their number in ``ws.count[0]``.
 
     Discs of one group are consecutive and share ``obs.group[i]``; with
     ``shape == SHAPE_MEMBERS`` each disc is kept, else each group becomes its
@@ -103,11 +105,11 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
     members = p.shape == SHAPE_MEMBERS
     n = present_discs(obs, out) if ws.single[0] else group_discs(members, obs, out)
     for w in range(obs.n_wall_discs):
-        out[n, 0] = obs.wall_discs[w, 0]
-        out[n, 1] = obs.wall_discs[w, 1]
-        out[n, 2] = 0.0
-        out[n, 3] = 0.0
-        out[n, 4] = p.wall_disc_radius
+        out[0, n] = obs.wall_discs[w, 0]
+        out[1, n] = obs.wall_discs[w, 1]
+        out[2, n] = 0.0
+        out[3, n] = 0.0
+        out[4, n] = p.wall_disc_radius
         n += 1
     ws.count[0] = n
 
@@ -135,34 +137,40 @@ def reachable(p, setup, x, y, theta, seed, step, ws):
     :func:`decide`'s look at it. That changes no time to collision or choice; among a
     few discs it costs more than it saves.
     """
-    discs, work, count = ws.discs, ws.work, ws.count
+    discs, work, count, keep = ws.discs, ws.work, ws.count[0], ws.keep
     speed = setup.robot.speed
     horizon = p.horizon
     noise = p.velocity_noise_std
     spread = ws.spread[0]
     heading_x = speed * math.cos(theta)
     heading_y = speed * math.sin(theta)
-    n = 0
-    for i in range(count[0]):
-        px = discs[i, 0] - x
-        py = discs[i, 1] - y
-        ovx = discs[i, 2]
-        ovy = discs[i, 3]
-        if noise > 0.0:
-            ovx += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
-            ovy += noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
-        reach = discs[i, 4] + p.d_safe
-        cx = heading_x - ovx  # the middle candidate's velocity relative to the disc
-        cy = heading_y - ovy
+    vx, vy = discs[2], discs[3]
+    if noise > 0.0:
+        vx, vy = ws.noisy[0], ws.noisy[1]
+        for i in range(count):
+            vx[i] = discs[2, i] + noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i)
+            vy[i] = discs[3, i] + noise * normal(seed, step, STREAM_VELOCITY_NOISE, 2 * i + 1)
+    for i in range(count):  # no branch: the compiler tests four discs at once
+        px = discs[0, i] - x
+        py = discs[1, i] - y
+        reach = discs[4, i] + p.d_safe
+        cx = heading_x - vx[i]  # the middle candidate's velocity relative to the disc
+        cy = heading_y - vy[i]
         scale = abs(px) + abs(py) + (abs(cx) + abs(cy)) * horizon + 2.0 * (reach + spread) + 1.0
-        if beyond_every_candidate(px, py, cx, cy, reach + spread, horizon, scale):
+        keep[i] = not beyond_every_candidate(px, py, cx, cy, reach + spread, horizon, scale)
+    n = 0
+    for i in range(count):
+        if not keep[i]:
             continue  # no candidate's path comes within reach inside the horizon
-        closing = (speed + math.sqrt(ovx * ovx + ovy * ovy)) * horizon
+        px = discs[0, i] - x
+        py = discs[1, i] - y
+        reach = discs[4, i] + p.d_safe
+        closing = (speed + math.sqrt(vx[i] * vx[i] + vy[i] * vy[i])) * horizon
         gap = math.sqrt(px * px + py * py) - reach
         work[n, 0] = px
         work[n, 1] = py
-        work[n, 2] = ovx
-        work[n, 3] = ovy
+        work[n, 2] = vx[i]
+        work[n, 3] = vy[i]
         work[n, 4] = reach
         work[n, 5] = gap - NEAR_FRACTION * closing  # <= 0: near
         n += 1
@@ -348,14 +356,14 @@ def latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t):
 @jit
 def workspace(p, setup, beams, obs):
     """Scratch of one episode (:class:`Workspace`)."""
-    discs = np.empty((obs.x.shape[0] + obs.wall_discs.shape[0], 5))
+    discs = np.empty((5, obs.x.shape[0] + obs.wall_discs.shape[0]))
     cand_d = np.empty(max(p.candidates, 1))
     done = np.empty(cand_d.shape[0], dtype=np.bool_)
     order = np.empty(cand_d.shape[0], dtype=np.int64)
     velocities = np.empty((cand_d.shape[0], 2))
     count = np.zeros(1, dtype=np.int64)
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
-    work = np.empty((discs.shape[0], WORK_COLUMNS))
+    work = np.empty((discs.shape[1], WORK_COLUMNS))
     single = np.full(1, single_discs(obs))
     rho = candidate_spread(setup.robot.speed, setup.robot.max_turn_rate, setup.sim.dt)
     spread = np.full(1, rho * p.horizon)
@@ -371,4 +379,6 @@ def workspace(p, setup, beams, obs):
         np.empty_like(cand_d),
         single,
         spread,
+        np.empty((2, discs.shape[1])),
+        np.empty(discs.shape[1], dtype=np.bool_),
     )

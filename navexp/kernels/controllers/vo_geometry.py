@@ -73,14 +73,15 @@ def beyond_every_candidate(px, py, cx, cy, reach, horizon, scale):
 
     ``scale`` (m) bounds the lengths of the test: ``|p|``, ``|c| horizon`` and ``reach``.
     The margin covers the rounding of :func:`time_to_collision`, at worst about
-    ``3e-8 |p|`` near a grazing path, and of this test. False when unsure. The nearest
-    point of the path is at ``t = p.c / |c|^2`` clipped to the horizon; with no branch
-    on which, as the discs of a crowd fall on either side at random.
+    ``3e-8 |p|`` near a grazing path, and of this test. False when unsure (and when
+    ``c = 0``). The nearest point of the path is at ``t = p.c / |c|^2`` clipped to the
+    horizon; the test is the same with every length times ``|c|^2``, so it has neither a
+    division nor a branch, and a loop over discs computes four at once.
     """
     bound = reach + MISS_MARGIN * scale
     pc = px * cx + py * cy
     c2 = cx * cx + cy * cy
-    t = min(max(pc, 0.0), horizon * c2) / c2 if c2 > 0.0 else 0.0
-    ex = px - cx * t
-    ey = py - cy * t
-    return ex * ex + ey * ey > bound * bound
+    k = min(max(pc, 0.0), horizon * c2)  # the nearest point's time, times c2
+    ex = px * c2 - cx * k
+    ey = py * c2 - cy * k
+    return ex * ex + ey * ey > (bound * c2) * (bound * c2)
