@@ -10,6 +10,7 @@ from navexp.kernels.controllers.given_discs import group_discs, single_discs
 from navexp.kernels.controllers.velocity_obstacle import (
     WORK_COLUMNS,
     Workspace,
+    candidate_turns,
     decide,
     nearest_first,
     observe,
@@ -38,7 +39,10 @@ def vo_control(theta, target_x, target_y, discs, params=None):
         np.full(1, candidate_spread(1.0, 1.0, 0.1) * p["horizon"]),  # setup()'s robot
         np.empty((2, max(n, 1))),
         np.empty(max(n, 1), dtype=np.bool_),
+        np.empty(21),
+        np.empty(21),
     )
+    candidate_turns(21, 1.0, 0.1, ws.cand_u, ws.cand_turn)  # setup()'s robot and period
     ws.discs[:, :n] = np.reshape(discs, (n, 5)).T
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
     return decide(p, setup(), 0.0, 0.0, *pose, 1, 0, ws)
@@ -59,6 +63,8 @@ def vo_discs(obs, shape):
         None,
         None,
         single,
+        None,
+        None,
         None,
         None,
         None,

@@ -73,6 +73,8 @@ class Workspace(NamedTuple):
     spread: np.ndarray  # (1,) m, rho * horizon (:func:`candidate_spread`), for :func:`reachable`
     noisy: np.ndarray  # (2, D) m/s, the discs' velocities with noise (:func:`reachable`)
     keep: np.ndarray  # (D,) bool, the discs some candidate may reach (:func:`reachable`)
+    cand_u: np.ndarray  # (M,) rad/s, the candidates' turn rates (:func:`candidate_turns`)
+    cand_turn: np.ndarray  # (M,) rad, each one's turn in a period, u dt
 
 
 def params(run) -> np.ndarray:
@@ -118,6 +120,15 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
 def _candidate_rate(j, m, u_max):
     """Turn rate of candidate ``j`` of ``m``, evenly spaced in [-U_max, U_max] (rad/s)."""
     return -u_max + 2.0 * u_max * j / (m - 1)
+
+
+@jit_borrowing
+def candidate_turns(m, u_max, dt, rates, turns):
+    """The ``m`` candidates' turn rates (rad/s) into ``rates`` and their turns in a period,
+    ``u dt`` (rad), into ``turns``: once per episode, the same values each step."""
+    for j in range(m):
+        rates[j] = _candidate_rate(j, m, u_max)
+        turns[j] = rates[j] * dt
 
 
 @jit_borrowing
@@ -205,11 +216,9 @@ def candidate_times(p, setup, x, y, theta, seed, step, ws, out):
     when free): what :func:`decide` weighs, for replays (after :func:`observe`)."""
     work = ws.work
     n = reachable(p, setup, x, y, theta, seed, step, ws)
-    m = p.candidates
-    for j in range(m):
-        u = _candidate_rate(j, m, setup.robot.max_turn_rate)
-        vx = setup.robot.speed * math.cos(theta + u * setup.sim.dt)
-        vy = setup.robot.speed * math.sin(theta + u * setup.sim.dt)
+    for j in range(p.candidates):
+        vx = setup.robot.speed * math.cos(theta + ws.cand_turn[j])
+        vy = setup.robot.speed * math.sin(theta + ws.cand_turn[j])
         out[j] = first_collision(work, n, vx, vy, p.horizon)
 
 
@@ -269,22 +278,19 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     ``ws`` is this module's :class:`Workspace`.
     """
     work, cand_d, cand_v = ws.work, ws.cand_d, ws.cand_v
-    cand_hit, cand_t = ws.cand_hit, ws.cand_t
+    cand_hit, cand_t, rates, turns = ws.cand_hit, ws.cand_t, ws.cand_u, ws.cand_turn
     speed = setup.robot.speed
-    u_max = setup.robot.max_turn_rate
-    dt = setup.sim.dt
     horizon = p.horizon
     m = p.candidates
     n = reachable(p, setup, x, y, theta, seed, step, ws)
     target = math.atan2(target_y - y, target_x - x)
     for j in range(m):
-        cand_d[j] = abs(wrap_angle(theta + _candidate_rate(j, m, u_max) * dt - target))
+        cand_d[j] = abs(wrap_angle(theta + turns[j] - target))
     nearest_first(cand_d, ws.cand_done, ws.cand_order)
     for q in range(m):
         j = ws.cand_order[q]
-        u = _candidate_rate(j, m, u_max)
-        vx = speed * math.cos(theta + u * dt)
-        vy = speed * math.sin(theta + u * dt)
+        vx = speed * math.cos(theta + turns[j])
+        vy = speed * math.sin(theta + turns[j])
         cand_v[j, 0] = vx
         cand_v[j, 1] = vy
         hit = n
@@ -297,11 +303,9 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
                 cand_t[j] = w
                 break
         if hit == n:
-            return u  # free
+            return rates[j]  # free
         cand_hit[j] = hit
-    return _candidate_rate(
-        latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t), m, u_max
-    )
+    return rates[latest_collision(work, n, horizon, cand_d, cand_v, cand_hit, cand_t)]
 
 
 @jit_borrowing
@@ -365,6 +369,9 @@ def workspace(p, setup, beams, obs):
     hit = np.empty(cand_d.shape[0], dtype=np.int64)
     work = np.empty((discs.shape[1], WORK_COLUMNS))
     single = np.full(1, single_discs(obs))
+    rates = np.empty(cand_d.shape[0])
+    turns = np.empty(cand_d.shape[0])
+    candidate_turns(p.candidates, setup.robot.max_turn_rate, setup.sim.dt, rates, turns)
     rho = candidate_spread(setup.robot.speed, setup.robot.max_turn_rate, setup.sim.dt)
     spread = np.full(1, rho * p.horizon)
     return Workspace(
@@ -381,4 +388,6 @@ def workspace(p, setup, beams, obs):
         spread,
         np.empty((2, discs.shape[1])),
         np.empty(discs.shape[1], dtype=np.bool_),
+        rates,
+        turns,
     )
