@@ -144,8 +144,8 @@ def test_never_picks_a_colliding_candidate_when_a_free_one_exists(rng):
 
 def test_dense_crowds_choose_as_every_candidate_against_every_disc(rng):
     # crowds where every candidate mostly collides: the latest collision is chosen with
-    # most times left uncomputed, the near discs tried first, the far ones culled by
-    # squares; inside inflated discs (time 0) many candidates tie, and groups of discs
+    # most times left uncomputed, the near discs tried first, those no candidate reaches
+    # culled; inside inflated discs (time 0) many candidates tie, and groups of discs
     # share one time (copies), so ties on time are decided by the target direction; a
     # ring closing in gives times of a few ms
     all_collide = tied = 0
@@ -186,8 +186,8 @@ def test_dense_crowds_choose_as_every_candidate_against_every_disc(rng):
 
 
 def test_far_fast_discs_among_many_are_seen(rng):
-    # a crowd (more than CROWDED discs) culls far discs from squares: a disc almost as far
-    # as it can be and still reach the robot within the horizon, closing fast, must count
+    # reachable culls the discs no candidate can reach: a disc almost as far as it can be
+    # and still reach the robot within the horizon, closing fast, must count
     for _ in range(100):
         calm = np.column_stack(
             [

@@ -39,7 +39,6 @@ SHAPES = {name: code for code, name in enumerate(SHAPE_NAMES)}
 SHAPE_ENCLOSING = SHAPES["enclosing"]
 SHAPE_MEMBERS = SHAPES["members"]
 NEAR_FRACTION = 0.2  # reachable: discs that could reach the robot this early in the horizon first
-CROWDED = 24  # reachable: with more discs than this, the near ones first
 WORK_COLUMNS = 6  # Workspace.work: x, y, vx, vy, r + d_safe (relative), how near
 
 
@@ -142,11 +141,10 @@ def reachable(p, setup, x, y, theta, seed, step, ws):
     (:func:`~navexp.kernels.controllers.vo_geometry.beyond_every_candidate`): every
     candidate's time to collision with it would be ``inf``, so no choice changes.
 
-    Among more than ``CROWDED`` discs, those that could come within reach in the first
-    ``NEAR_FRACTION`` of the horizon at the closing speed ``V + |v_i|`` come first: a
-    candidate that collides is most often told so by one of them, which ends
-    :func:`decide`'s look at it. That changes no time to collision or choice; among a
-    few discs it costs more than it saves.
+    The discs that could come within reach in the first ``NEAR_FRACTION`` of the horizon
+    at the closing speed ``V + |v_i|`` come first: a candidate that collides is most often
+    told so by one of them, which ends :func:`decide`'s look at it. That changes no time
+    to collision or choice.
     """
     discs, work, count, keep = ws.discs, ws.work, ws.count[0], ws.keep
     speed = setup.robot.speed
@@ -185,13 +183,12 @@ def reachable(p, setup, x, y, theta, seed, step, ws):
         work[n, 4] = reach
         work[n, 5] = gap - NEAR_FRACTION * closing  # <= 0: near
         n += 1
-    if n > CROWDED:
-        front = 0
-        for i in range(n):
-            if work[i, 5] <= 0.0:
-                for c in range(WORK_COLUMNS):
-                    work[i, c], work[front, c] = work[front, c], work[i, c]
-                front += 1
+    front = 0
+    for i in range(n):
+        if work[i, 5] <= 0.0:
+            for c in range(WORK_COLUMNS):
+                work[i, c], work[front, c] = work[front, c], work[i, c]
+            front += 1
     return n
 
 
