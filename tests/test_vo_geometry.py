@@ -39,9 +39,8 @@ def scene(rng):
 
 
 def cull(p, c, reach, spread, horizon):
-    """The cull as ``reachable`` calls it, with its scale of the scene's lengths."""
-    scale = abs(p[0]) + abs(p[1]) + (abs(c[0]) + abs(c[1])) * horizon + 2 * (reach + spread) + 1
-    return beyond_every_candidate(p[0], p[1], c[0], c[1], reach + spread, horizon, scale)
+    """The cull as ``reachable`` calls it."""
+    return beyond_every_candidate(p[0], p[1], c[0], c[1], reach + spread, horizon)
 
 
 def test_a_culled_disc_is_free_of_every_candidate_even_at_the_boundary(rng):

@@ -165,8 +165,7 @@ def reachable(p, setup, x, y, theta, seed, step, ws):
         reach = discs[4, i] + p.d_safe
         cx = heading_x - vx[i]  # the middle candidate's velocity relative to the disc
         cy = heading_y - vy[i]
-        scale = abs(px) + abs(py) + (abs(cx) + abs(cy)) * horizon + 2.0 * (reach + spread) + 1.0
-        keep[i] = not beyond_every_candidate(px, py, cx, cy, reach + spread, horizon, scale)
+        keep[i] = not beyond_every_candidate(px, py, cx, cy, reach + spread, horizon)
     n = 0
     for i in range(count):
         if not keep[i]:

@@ -65,19 +65,20 @@ def candidate_spread(speed, max_turn_rate, dt):
 
 
 @jit
-def beyond_every_candidate(px, py, cx, cy, reach, horizon, scale):
+def beyond_every_candidate(px, py, cx, cy, reach, horizon):
     """Whether the middle path ``p - c t``, ``t`` in ``[0, horizon]``, stays farther than
-    ``reach`` from the origin by more than ``MISS_MARGIN * scale``: with ``reach`` the
-    disc's reach plus ``rho * horizon`` (:func:`candidate_spread`), then no candidate
-    collides with the disc within the horizon, as :func:`time_to_collision` computes it.
+    ``reach`` from the origin by more than ``MISS_MARGIN`` times the test's lengths (a
+    bound on ``|p| + |c| horizon + reach``, plus 1 m): with ``reach`` the disc's reach
+    plus ``rho * horizon`` (:func:`candidate_spread`), then no candidate collides with
+    the disc within the horizon, as :func:`time_to_collision` computes it.
 
-    ``scale`` (m) bounds the lengths of the test: ``|p|``, ``|c| horizon`` and ``reach``.
     The margin covers the rounding of :func:`time_to_collision`, at worst about
     ``3e-8 |p|`` near a grazing path, and of this test. False when unsure (and when
     ``c = 0``). The nearest point of the path is at ``t = p.c / |c|^2`` clipped to the
     horizon; the test is the same with every length times ``|c|^2``, so it has neither a
     division nor a branch, and a loop over discs computes four at once.
     """
+    scale = abs(px) + abs(py) + (abs(cx) + abs(cy)) * horizon + reach + 1.0
     bound = reach + MISS_MARGIN * scale
     pc = px * cx + py * cy
     c2 = cx * cx + cy * cy
