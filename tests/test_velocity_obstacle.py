@@ -8,42 +8,28 @@ import pytest
 from navexp import reference
 from navexp.kernels.controllers.given_discs import group_discs, single_discs
 from navexp.kernels.controllers.velocity_obstacle import (
-    WORK_COLUMNS,
     Workspace,
-    candidate_turns,
     decide,
     nearest_first,
     observe,
     workspace,
 )
-from navexp.kernels.controllers.vo_geometry import candidate_spread, time_to_collision
+from navexp.kernels.controllers.vo_geometry import time_to_collision
 from navexp.kernels.enclosing_circle import enclosing_circle
 from tests.helpers.kernel_records import obstacles, setup, vo_params
 
 
 def vo_control(theta, target_x, target_y, discs, params=None):
-    """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r)."""
+    """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r): the
+    episode's workspace, its discs set directly (``observe`` is not called)."""
     n = len(discs)
     p = params or vo_params()
-    ws = Workspace(
-        np.zeros((5, max(n, 1))),
-        np.empty((max(n, 1), WORK_COLUMNS)),
-        np.empty(21),
-        np.empty(21, dtype=np.bool_),
-        np.empty(21, dtype=np.int64),
-        np.array([n]),
-        np.empty((21, 2)),
-        np.empty(21, dtype=np.int64),
-        np.empty(21),
-        np.zeros(1, dtype=np.bool_),  # observe is not called: the discs are given
-        np.full(1, candidate_spread(1.0, 1.0, 0.1) * p["horizon"]),  # setup()'s robot
-        np.empty((2, max(n, 1))),
-        np.empty(max(n, 1), dtype=np.bool_),
-        np.empty(21),
-        np.empty(21),
-    )
-    candidate_turns(21, 1.0, 0.1, ws.cand_u, ws.cand_turn)  # setup()'s robot and period
+    zeros = np.zeros(max(n, 1))
+    room = obstacles(zeros, zeros, zeros, zeros, zeros, np.arange(max(n, 1)), zeros, zeros)
+    beams = (np.zeros(1), np.ones(1), np.zeros(1))  # VO has no scan
+    ws = workspace(p, setup(), beams, room)
     ws.discs[:, :n] = np.reshape(discs, (n, 5)).T
+    ws.count[0] = n
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
     return decide(p, setup(), 0.0, 0.0, *pose, 1, 0, ws)
 
