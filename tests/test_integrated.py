@@ -259,3 +259,40 @@ def test_half_width_lookup_gives_the_computed_steps_at_every_change(rng, look_ah
         want = half_steps(rho, look_ahead, d_safe, step)
         got = tabled_half_steps(rho, look_ahead, d_safe, step, lookup)
         assert got == want, (rho, got, want)
+
+
+def reference_table(look_ahead, d_safe, step):
+    """The lookup's bins by their definition (module docstring of ``blocked_set``), bin by
+    bin: a bin is UNSURE when a change of m or a branch point of h lies within its margin,
+    else it holds the m of its ranges, the changes above it less one."""
+    far = look_ahead + d_safe
+    margin = 1e-7 * far  # blocked_set.TABLE_MARGIN
+    width = look_ahead / TABLE_BINS
+    changes, j = [], 0
+    while (j + 1e-9) * step < 0.5 * math.pi:
+        changes.append(change_range((j + 1e-9) * step, look_ahead, d_safe))
+        j += 1
+    points = [*changes, d_safe, math.hypot(look_ahead, d_safe), far]
+    table = np.empty(TABLE_BINS, dtype=np.int32)
+    for b in range(TABLE_BINS):
+        lo = d_safe + b * width
+        hi = lo + width
+        if any(lo - margin <= p <= hi + margin for p in points):
+            table[b] = UNSURE
+        else:
+            table[b] = sum(c > hi + margin for c in changes) - 1
+    return table
+
+
+@pytest.mark.parametrize(
+    ("look_ahead", "d_safe", "beams"),
+    [(3.0, 0.5, 360), (1.0, 0.3, 36), (5.0, 1.0, 1440), (0.4, 2.0, 360), (2.0, 0.05, 90),
+     (1e-4, 5.0, 360), (50.0, 0.01, 720)],
+)  # fmt: skip
+def test_half_width_lookup_equals_its_definition_bin_by_bin(look_ahead, d_safe, beams):
+    # the kernel fills the bins in one pass and marks UNSURE only the bins around each
+    # change and branch point; a point whose bins it misses (a margin wider than a bin,
+    # as with look_ahead 1e-4 m), or a bin it leaves UNSURE for nothing, fails here
+    step = 2 * math.pi / beams
+    got = half_steps_table(look_ahead, d_safe, step).table
+    np.testing.assert_array_equal(got, reference_table(look_ahead, d_safe, step))

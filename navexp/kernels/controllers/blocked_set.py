@@ -99,20 +99,32 @@ def half_steps_table(look_ahead, d_safe, step):
     changes = np.empty(count)
     for j in range(count):
         changes[j] = change_range((j + GRID_EPS) * step, look_ahead, d_safe)
-    branch = (d_safe, math.hypot(look_ahead, d_safe), far)
     above = count  # changes[:above] lie above the current bin (and its margin)
     for b in range(TABLE_BINS):
-        lo = d_safe + b * width
-        hi = lo + width
+        hi = (d_safe + b * width) + width
         while above > 0 and changes[above - 1] <= hi + margin:
             above -= 1
-        sure = above == count or changes[above] < lo - margin
-        for point in branch:
-            if lo - margin <= point <= hi + margin:
-                sure = False
-        if sure:
-            table[b] = above - 1
+        table[b] = above - 1
+    # a bin holding a change or a branch point of h within its margin is UNSURE
+    for j in range(count):
+        unsure_around(table, changes[j], d_safe, width, margin)
+    for point in (d_safe, math.hypot(look_ahead, d_safe), far):
+        unsure_around(table, point, d_safe, width, margin)
     return HalfSteps(table, TABLE_BINS / look_ahead, within)
+
+
+@jit
+def unsure_around(table, point, d_safe, width, margin):
+    """Mark ``UNSURE`` the bins ``[lo - margin, hi + margin]`` of the table that hold
+    ``point`` (m): bin ``b`` spans ``lo = d_safe + b width`` to ``hi = lo + width``."""
+    reach = int(margin / width) + 2  # bins each side of the point's own that may hold it
+    at = min(max((point - d_safe) / width, -1.0), TABLE_BINS + 1.0)
+    b0 = int(math.floor(at))
+    for b in range(max(b0 - reach, 0), min(b0 + reach + 1, TABLE_BINS)):
+        lo = d_safe + b * width
+        hi = lo + width
+        if lo - margin <= point <= hi + margin:
+            table[b] = UNSURE
 
 
 @jit
