@@ -114,6 +114,35 @@ def test_target_test_matches_direct_check(rng, fov, beams):
     assert checked >= (40 if fov >= math.pi else 0)  # a narrow field holds no such pair
 
 
+@pytest.mark.parametrize("fov", [2 * math.pi, math.radians(300)])
+@pytest.mark.parametrize("beams", [7, 36, 360, 1440])
+def test_target_test_sees_a_lone_return_at_every_beam(fov, beams):
+    # the kernel tests the quarter turns' beams in one or two pieces, split where the
+    # indices wrap: a return at any beam, for a target direction at any beam (next to
+    # the grid's ends too), is found as the direct check finds it; a piece one beam
+    # short, or one wrapped wrongly, fails here
+    offsets = beam_offsets(beams, fov)
+    cos, sin = np.cos(offsets), np.sin(offsets)
+    d_safe, length = 0.5, 2.0
+    targets = sorted(
+        {0, 1, 2, 15, 16, 17, beams // 2, beams - 18, beams - 17, beams - 2, beams - 1}
+    )
+    blocked = 0
+    for c in [t for t in targets if 0 <= t < beams]:
+        rel = offsets[c] + 0.3 * (fov / beams)  # inside beam c's cell
+        for k in range(beams):
+            off = (offsets[k] - rel + math.pi) % (2 * math.pi) - math.pi
+            if abs(abs(off) - 0.5 * math.pi) < 1e-9:
+                continue  # a quarter turn off: either answer is the rounding's
+            lone = np.full(beams, 5.0)
+            lone[k] = 0.4  # within d_safe: blocks every heading less than 90 degrees off
+            got = integrated.heading_is_free(rel, length, lone, cos, sin, 5.0, d_safe, fov)
+            want = not reference.blocked_headings(lone, offsets, 5.0, length, d_safe, rel)[0]
+            assert got == want, (c, k)
+            blocked += not want
+    assert blocked > 0
+
+
 @pytest.mark.parametrize("fov", [2 * math.pi, math.radians(300), math.pi])
 @pytest.mark.parametrize("beams", [36, 360])
 def test_blocked_set_of_runs_of_returns_matches_direct_check(rng, fov, beams):

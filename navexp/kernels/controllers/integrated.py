@@ -117,42 +117,56 @@ def heading_is_free(rel, length, ranges, beam_cos, beam_sin, max_range, d_safe, 
     point within ``d_safe`` of the segment, and none within ``d_safe`` of the robot less
     than 90 degrees off it.
 
-    Only a return point ahead of the heading (``s > 0`` below) can block it, so only
-    beams less than a quarter turn off it are tested: from the beam nearest ``rel``
-    outwards, alternately left and right, so that a blocked heading is found near its
-    blocker. ``reach`` beams to each side cover a quarter turn with a beam to spare
-    beyond the rounding of ``c``; past the field's edges the indices wrap, which in a
-    partial field of view reaches beams nearer, not farther, behind the robot.
+    Only a return point ahead of the heading (``s > 0`` in :func:`blocks_any`) can
+    block it, so only the beams less than a quarter turn off it are tested: ``reach``
+    beams to each side of the beam nearest ``rel`` cover a quarter turn with a beam to
+    spare beyond the rounding of ``c``; past the field's edges the indices wrap, which in
+    a partial field of view reaches beams nearer, not farther, behind the robot.
     """
     hx = math.cos(rel)
     hy = math.sin(rel)
-    d2 = d_safe * d_safe
     beams = ranges.shape[0]
     step = fov / beams
     c = min(max(int((rel + 0.5 * fov) / step), 0), beams - 1)  # the beam whose cell holds rel
     reach = int(0.5 * math.pi / step) + 2
-    near = length + d_safe
-    for i in range(min(2 * reach + 1, beams)):
-        j = (i + 1) >> 1
-        k = c + j if i & 1 else c - j
-        if k >= beams:
-            k -= beams
-        elif k < 0:
-            k += beams
+    if 2 * reach + 1 >= beams:  # the quarter turns hold every beam
+        left, right = (beams - 1) // 2, beams // 2
+    else:
+        left, right = reach, reach
+    lo, hi = c - left, c + right + 1  # the beams lo, ..., hi - 1 around the circle
+    if lo < 0:  # the same beams, from an index in [0, K)
+        lo += beams
+        hi += beams
+    args = (ranges, beam_cos, beam_sin, hx, hy, length, max_range, d_safe)
+    if hi <= beams:
+        return not blocks_any(lo, hi, *args)
+    return not (blocks_any(lo, beams, *args) or blocks_any(0, hi - beams, *args))
+
+
+@jit
+def blocks_any(lo, hi, ranges, beam_cos, beam_sin, hx, hy, length, max_range, d_safe):
+    """Whether a return of beams ``lo, ..., hi - 1`` (``0 <= lo``) blocks the heading
+    ``(hx, hy)`` for :func:`heading_is_free`: one within ``d_safe`` of the robot lies
+    ahead of it, or one ahead lies within ``d_safe`` of the segment of ``length`` m.
+
+    Every beam is tested, without a branch, so that the compiler tests four at once
+    (about twice as fast as stopping at the first blocking return). ``lo`` is clipped
+    at 0 so that LLVM sees the indices are not negative and drops numba's wrap.
+    """
+    d2 = d_safe * d_safe
+    near = min(length + d_safe, max_range)  # nearer returns only: farther ones block nothing
+    lo = max(lo, 0)
+    hits = 0
+    for j in range(hi - lo):
+        k = lo + j
         rho = ranges[k]
-        if rho >= max_range or rho >= near:
-            continue
         s = rho * (beam_cos[k] * hx + beam_sin[k] * hy)  # return point along the heading
-        if rho <= d_safe:
-            if s > 0.0:
-                return False
-        elif s > 0.0:
-            if s <= length:
-                if rho * rho - s * s < d2:
-                    return False
-            elif rho * rho + length * length - 2.0 * s * length < d2:
-                return False
-    return True
+        if s <= length:
+            q = rho * rho - s * s  # its squared distance from the segment
+        else:
+            q = rho * rho + length * length - 2.0 * s * length  # from the segment's end
+        hits += np.int64((rho < near) & (s > 0.0) & ((rho <= d_safe) | (q < d2)))
+    return hits > 0
 
 
 @jit
