@@ -9,6 +9,7 @@ import pytest
 from navexp import reference
 from navexp.kernels.controllers import integrated
 from navexp.kernels.controllers.blocked_set import (
+    SPLIT,
     TABLE_BINS,
     UNSURE,
     blocked_half_width,
@@ -259,8 +260,9 @@ def test_choose_free_heading_prefers_current_heading_on_ties():
 )
 def test_half_width_lookup_gives_the_computed_steps_at_every_change(rng, look_ahead, d_safe, beams):
     # the lookup must give the m that asin / acos give, also a few ulps either side of
-    # every range where m changes and of the branch points; a table off by one bin, or
-    # with no margin, fails here
+    # every range where m changes and of the branch points, and about the margin of a
+    # split bin; a table off by one bin, with no margin, or a split with the sides'
+    # m swapped, fails here
     step = 2 * math.pi / beams
     lookup = half_steps_table(look_ahead, d_safe, step)
     assert (lookup.table != UNSURE).mean() > 0.8  # the lookup does look up
@@ -282,6 +284,10 @@ def test_half_width_lookup_gives_the_computed_steps_at_every_change(rng, look_ah
             near = np.nextafter(near, np.inf)
             probes.append(near)
         probes += [rho, rho * (1 + 1e-12), rho * (1 - 1e-12)]
+        margin = 1e-7 * far  # a split bin looks m up this far from its point and farther
+        probes += [
+            rho + f * margin for f in (-3, -1.5, -1.000001, -0.999999, 0.999999, 1.000001, 1.5, 3)
+        ]
     edges = d_safe + np.arange(TABLE_BINS + 1) * (look_ahead / TABLE_BINS)
     probes += list(edges) + list(rng.uniform(0.5 * d_safe, 1.2 * far, 20_000))
     for rho in probes:
@@ -292,8 +298,9 @@ def test_half_width_lookup_gives_the_computed_steps_at_every_change(rng, look_ah
 
 def reference_table(look_ahead, d_safe, step):
     """The lookup's bins by their definition (module docstring of ``blocked_set``), bin by
-    bin: a bin is UNSURE when a change of m or a branch point of h lies within its margin,
-    else it holds the m of its ranges, the changes above it less one."""
+    bin, as ``(m,)``, ``(point, m below, m above)`` for a split bin, or ``()`` for an
+    UNSURE one: a change of m or a branch point of h lies within a bin's margin or not;
+    elsewhere m is the number of changes above less one."""
     far = look_ahead + d_safe
     margin = 1e-7 * far  # blocked_set.TABLE_MARGIN
     width = look_ahead / TABLE_BINS
@@ -302,15 +309,35 @@ def reference_table(look_ahead, d_safe, step):
         changes.append(change_range((j + 1e-9) * step, look_ahead, d_safe))
         j += 1
     points = [*changes, d_safe, math.hypot(look_ahead, d_safe), far]
-    table = np.empty(TABLE_BINS, dtype=np.int32)
+    bins = []
     for b in range(TABLE_BINS):
         lo = d_safe + b * width
         hi = lo + width
-        if any(lo - margin <= p <= hi + margin for p in points):
-            table[b] = UNSURE
+        held = [p for p in points if lo - margin <= p <= hi + margin]
+        m = sum(c > hi + margin for c in changes) - 1
+        if not held:
+            bins.append((m,))
+        elif len(held) == 1:
+            bins.append((held[0], m + (held[0] in changes), m))
         else:
-            table[b] = sum(c > hi + margin for c in changes) - 1
-    return table
+            bins.append(())
+    return bins, margin
+
+
+def kernel_table(look_ahead, d_safe, step):
+    """The kernel's lookup, bin by bin, in :func:`reference_table`'s form."""
+    lookup = half_steps_table(look_ahead, d_safe, step)
+    bins = []
+    for m in lookup.table:
+        if m > UNSURE:
+            bins.append((m,))
+        elif m == UNSURE:
+            bins.append(())
+        else:
+            lo, hi = lookup.split_at[SPLIT - m]
+            bins.append((0.5 * (lo + hi), *lookup.split_m[SPLIT - m]))
+    used = SPLIT - lookup.table[lookup.table < UNSURE]
+    return bins, lookup.split_at[used]
 
 
 @pytest.mark.parametrize(
@@ -319,9 +346,18 @@ def reference_table(look_ahead, d_safe, step):
      (1e-4, 5.0, 360), (50.0, 0.01, 720)],
 )  # fmt: skip
 def test_half_width_lookup_equals_its_definition_bin_by_bin(look_ahead, d_safe, beams):
-    # the kernel fills the bins in one pass and marks UNSURE only the bins around each
-    # change and branch point; a point whose bins it misses (a margin wider than a bin,
-    # as with look_ahead 1e-4 m), or a bin it leaves UNSURE for nothing, fails here
+    # the kernel fills the bins in one pass and splits only the bins around each change
+    # and branch point; a point whose bins it misses (a margin wider than a bin, as with
+    # look_ahead 1e-4 m), a split with the wrong m on a side, or a bin split or UNSURE
+    # for nothing, fails here
     step = 2 * math.pi / beams
-    got = half_steps_table(look_ahead, d_safe, step).table
-    np.testing.assert_array_equal(got, reference_table(look_ahead, d_safe, step))
+    got, split_at = kernel_table(look_ahead, d_safe, step)
+    want, margin = reference_table(look_ahead, d_safe, step)
+    for b, (g, w) in enumerate(zip(got, want, strict=True)):
+        assert len(g) == len(w), b
+        if len(w) == 3:  # the point to rounding (the kernel keeps it less and plus the margin)
+            assert g[0] == pytest.approx(w[0], rel=1e-14, abs=1e-14), b
+            assert g[1:] == w[1:], b
+        else:
+            assert g == w, b
+    np.testing.assert_allclose(split_at[:, 1] - split_at[:, 0], 2 * margin, rtol=1e-6)

@@ -9,9 +9,11 @@ steps to each side; the union over the scan is marked run by run (:func:`blocked
 ``m`` by a lookup instead, over bins of ``rho`` in ``(d_safe, C + d_safe)``: ``m``
 changes at known ranges (``h(rho) = (j + GRID_EPS) step``, solved in closed form),
 and a bin holds the ``m`` of all its ranges only when none of these ranges, nor a
-branch point of ``h``, lies within ``TABLE_MARGIN`` of it; elsewhere the bin says
-``UNSURE`` and ``m`` is computed as above. The margin is far above the rounding of
-either computation, so the table gives exactly the computed ``m`` (checked in
+branch point of ``h``, lies within ``TABLE_MARGIN`` of it. A bin that holds one such
+point within its margin holds the ``m`` on either side of it (a *split* bin), and
+``m`` is computed only within the margin of the point; a bin that holds two says
+``UNSURE`` and ``m`` is computed. The margin is far above the rounding of either
+computation, so the table gives exactly the computed ``m`` (checked in
 ``tests/test_integrated.py`` at and around every such range).
 """
 
@@ -28,15 +30,18 @@ TABLE_BINS = 2048  # bins of rho over (d_safe, look_ahead + d_safe)
 TABLE_MARGIN = 1e-7  # relative to look_ahead + d_safe: a bin this near a change is UNSURE
 UNSURE = -3  # a bin whose m is computed, not looked up (-1 and -2 below are values of m)
 NOTHING = -2  # m of a return point that blocks nothing (half-width 0)
+SPLIT = -4  # table value SPLIT - s: a split bin, whose point is entry s of the splits
 
 
 class HalfSteps(NamedTuple):
     """The lookup of ``m`` by ``rho`` (:func:`half_steps_table`); an empty ``table``
     means none (every ``m`` is computed)."""
 
-    table: np.ndarray  # (TABLE_BINS,) int32: m of the bin, or UNSURE
+    table: np.ndarray  # (TABLE_BINS,) int32: m of the bin, UNSURE, or SPLIT - s
     scale: float  # bins per m of rho
     within: int  # m of rho <= d_safe (half-width pi / 2)
+    split_at: np.ndarray  # (S, 2) m: split s's point less and plus the margin
+    split_m: np.ndarray  # (S, 2) int32: its m below and above them
 
 
 @jit
@@ -78,7 +83,9 @@ def change_range(theta, look_ahead, d_safe):
 @jit
 def no_table():
     """A :class:`HalfSteps` that looks nothing up (every ``m`` is computed)."""
-    return HalfSteps(np.zeros(0, dtype=np.int32), 0.0, 0)
+    return HalfSteps(
+        np.zeros(0, dtype=np.int32), 0.0, 0, np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int32)
+    )
 
 
 @jit
@@ -88,7 +95,7 @@ def half_steps_table(look_ahead, d_safe, step):
     within = int(math.ceil(0.5 * math.pi / step - GRID_EPS)) - 1
     table = np.full(TABLE_BINS, UNSURE, dtype=np.int32)
     if not (look_ahead > 0.0 and d_safe > 0.0 and step > 0.0):
-        return HalfSteps(table, 0.0, within)
+        return HalfSteps(table, 0.0, within, np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int32))
     far = look_ahead + d_safe
     margin = TABLE_MARGIN * far
     width = look_ahead / TABLE_BINS
@@ -105,40 +112,53 @@ def half_steps_table(look_ahead, d_safe, step):
         while above > 0 and changes[above - 1] <= hi + margin:
             above -= 1
         table[b] = above - 1
-    # a bin holding a change or a branch point of h within its margin is UNSURE
-    for j in range(count):
-        unsure_around(table, changes[j], d_safe, width, margin)
-    for point in (d_safe, math.hypot(look_ahead, d_safe), far):
-        unsure_around(table, point, d_safe, width, margin)
-    return HalfSteps(table, TABLE_BINS / look_ahead, within)
-
-
-@jit
-def unsure_around(table, point, d_safe, width, margin):
-    """Mark ``UNSURE`` the bins ``[lo - margin, hi + margin]`` of the table that hold
-    ``point`` (m): bin ``b`` spans ``lo = d_safe + b width`` to ``hi = lo + width``."""
-    reach = int(margin / width) + 2  # bins each side of the point's own that may hold it
-    at = min(max((point - d_safe) / width, -1.0), TABLE_BINS + 1.0)
-    b0 = int(math.floor(at))
-    for b in range(max(b0 - reach, 0), min(b0 + reach + 1, TABLE_BINS)):
-        lo = d_safe + b * width
-        hi = lo + width
-        if lo - margin <= point <= hi + margin:
-            table[b] = UNSURE
+    # a bin holding a change or a branch point of h within its margin is split at it, or
+    # UNSURE when it holds two
+    reach = int(margin / width) + 2  # bins each side of a point's own that may hold it
+    split_at = np.empty((2 * reach * (count + 3), 2))
+    split_m = np.empty((2 * reach * (count + 3), 2), dtype=np.int32)
+    splits = 0
+    points = (d_safe, math.hypot(look_ahead, d_safe), far)
+    for j in range(count + 3):
+        point = changes[j] if j < count else points[j - count]
+        at = min(max((point - d_safe) / width, -1.0), TABLE_BINS + 1.0)
+        b0 = int(math.floor(at))
+        for b in range(max(b0 - reach, 0), min(b0 + reach + 1, TABLE_BINS)):
+            lo = d_safe + b * width
+            hi = lo + width
+            if not (lo - margin <= point <= hi + margin):
+                continue
+            if table[b] <= UNSURE:  # a second point in the bin
+                table[b] = UNSURE
+                continue
+            split_at[splits, 0] = point - margin
+            split_at[splits, 1] = point + margin
+            split_m[splits, 0] = table[b] + (1 if j < count else 0)  # a change adds one
+            split_m[splits, 1] = table[b]
+            table[b] = SPLIT - splits
+            splits += 1
+    return HalfSteps(table, TABLE_BINS / look_ahead, within, split_at, split_m)
 
 
 @jit
 def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
     """:func:`half_steps` by the lookup ``lookup`` (:func:`half_steps_table` of these
-    ``look_ahead``, ``d_safe`` and ``step``), computed only in an ``UNSURE`` bin."""
+    ``look_ahead``, ``d_safe`` and ``step``), computed only in an ``UNSURE`` bin or
+    within the margin of a split bin's point."""
     if rho <= d_safe:
         return lookup.within
     if rho >= look_ahead + d_safe:
         return NOTHING
     m = lookup.table[min(int((rho - d_safe) * lookup.scale), TABLE_BINS - 1)]
-    if m == UNSURE:
-        return half_steps(rho, look_ahead, d_safe, step)
-    return m
+    if m > UNSURE:
+        return m
+    if m < UNSURE:  # a split bin
+        s = SPLIT - m
+        if rho < lookup.split_at[s, 0]:
+            return lookup.split_m[s, 0]
+        if rho > lookup.split_at[s, 1]:
+            return lookup.split_m[s, 1]
+    return half_steps(rho, look_ahead, d_safe, step)
 
 
 @jit_borrowing
