@@ -111,6 +111,42 @@ def test_a_free_run_gives_what_a_scan_of_every_heading_gives(beams, fov):
     assert fast > 0  # the few-headings path was taken, not only the full scan
 
 
+@pytest.mark.parametrize("beams", [9, 10, 36, 359, 360, 361, 1440])
+def test_nearest_free_on_the_circle_gives_what_a_scan_of_every_heading_gives(beams):
+    # nearest_free_on_circle walks from the target to the first free heading each way;
+    # nearest_free tries every heading. Blocked sets of every kind: none, all, one free
+    # heading anywhere, runs around the target, random ones, and the two headings
+    # farthest behind the target (the walks' ends, tied on an odd grid)
+    offsets = beam_offsets(beams, 2 * math.pi)
+    rng = np.random.default_rng(beams)
+    sets = [np.zeros(beams, dtype=np.bool_), np.ones(beams, dtype=np.bool_)]
+    for k in (0, 1, beams // 2, beams - 1):
+        lone = np.ones(beams, dtype=np.bool_)
+        lone[k] = False
+        sets.append(lone)
+    for p_blocked in (0.3, 0.7, 0.95):
+        sets += [rng.random(beams) < p_blocked for _ in range(4)]
+    for _ in range(6):  # a run blocked, whose ends are the nearest free headings
+        run = np.zeros(beams, dtype=np.bool_)
+        start, length = rng.integers(beams), rng.integers(1, beams)
+        run[(start + np.arange(length)) % beams] = True
+        sets.append(run)
+    assert heading_rules.walks_circle(offsets) == (beams > 8)  # the walk is taken
+    assert not heading_rules.walks_circle(beam_offsets(beams, 6.0))  # not on a part
+    for blocked in sets:
+        for target in _targets(offsets, rng):
+            got = heading_rules.nearest_free_on_circle(target, offsets, blocked)
+            want = heading_rules.nearest_free(target, offsets, blocked, 0, beams, 0)
+            assert got == want, (target, np.flatnonzero(~blocked)[:8])
+    for j in range(0, beams, max(1, beams // 12)):  # the two headings behind the target free
+        behind = np.ones(beams, dtype=np.bool_)
+        behind[[(j + beams // 2) % beams, (j + beams // 2 + 1) % beams]] = False
+        for shift in (0.0, 4e-10, -4e-10, 1.5e-9, -1.5e-9, 0.5 * (offsets[1] - offsets[0])):
+            target = offsets[j] + shift
+            got = heading_rules.nearest_free_on_circle(target, offsets, behind)
+            assert got == heading_rules.nearest_free(target, offsets, behind, 0, beams, 0)
+
+
 def test_a_wide_obstacle_off_the_heading_step_by_step():
     # a wall x = 2, y in [-5, -0.8]: just right of the heading, across the target at
     # -45 deg (10 m away). Its blocked sector, for C = 3 and d_safe = 0.5 (section 4's

@@ -14,7 +14,7 @@ when the current heading is blocked. Headings are indices of the grid ``offsets`
 import math
 
 from navexp.config.integrated import HEADING_RULES as RULE_NAMES
-from navexp.kernels.geometry import wrap_angle
+from navexp.kernels.geometry import TWO_PI, wrap_angle
 from navexp.kernels.jit import jit, jit_borrowing
 
 HEADING_RULES = {name: code for code, name in enumerate(RULE_NAMES)}
@@ -123,6 +123,90 @@ def nearest_in_free_run(target_rel, offsets, blocked, start, length):
 
 
 @jit_borrowing
+def walks_circle(offsets):
+    """Whether :func:`nearest_free_on_circle` walks ``offsets`` (more than 8 headings of
+    the full circle, from ``-pi + step / 2`` to ``pi - step / 2``, with ``step`` above
+    ``8 near``) rather than trying every heading."""
+    n = offsets.shape[0]
+    step = TWO_PI / n
+    return (
+        n > 8
+        and abs(offsets[0] + math.pi - 0.5 * step) <= 1e-9
+        and abs(offsets[n - 1] - math.pi + 0.5 * step) <= 1e-9
+        and step > 8.0 * 3.0 * (n + 2) * TIE_EPS
+    )
+
+
+@jit_borrowing
+def nearest_free_on_circle(target_rel, offsets, blocked):
+    """As :func:`choose_free_heading` on a grid of the full circle
+    (:func:`navexp.kernels.sensing.beam_offsets` of a 360-degree field), trying a few
+    headings instead of all.
+
+    Walking the circle from the target, left from the grid heading above it and right
+    from the one below, half a lap each, the distance to the target rises by one grid
+    ``step`` a heading. So only the first free heading of each walk can lie within
+    ``near`` of the nearest distance (and, on a grid of an odd number of headings, the
+    last of the right walk, which lies as far behind as the left walk's end); the others
+    lose to them in :func:`_better`, and among those within ``near``, taken in grid
+    order, :func:`_better` gives what it gives over every heading (the argument of
+    :func:`nearest_in_free_run`). Any other grid, or one too fine for ``near`` to stay
+    below ``step / 8``, takes every heading.
+    """
+    n = offsets.shape[0]
+    if not walks_circle(offsets):
+        return nearest_free(target_rel, offsets, blocked, 0, n, 0)
+    step = TWO_PI / n
+    near = 3.0 * (n + 2) * TIE_EPS
+    below = int(math.floor((wrap_angle(target_rel) - offsets[0]) / step))  # -1 .. n - 1
+    if below < 0:
+        below += n
+    left = -1
+    for i in range(n // 2):  # below + 1, below + 2, ... around the circle
+        k = below + 1 + i
+        k = k - n if k >= n else k
+        if not blocked[k]:
+            left = k
+            break
+    right = -1
+    for i in range(n - n // 2):  # below, below - 1, ...
+        k = below - i
+        k = k + n if k < 0 else k
+        if not blocked[k]:
+            right = k
+            break
+    last = below - (n - n // 2 - 1)  # the right walk's end, on an odd grid
+    last = last + n if last < 0 else last
+    if n % 2 == 0 or blocked[last] or last == right:
+        last = -1
+    d_min = math.inf
+    for k in (left, right, last):
+        if k >= 0:
+            d_min = min(d_min, abs(wrap_angle(offsets[k] - target_rel)))
+    best = -1
+    best_d = math.inf
+    best_turn = math.inf
+    best_side = -math.inf
+    done = -1
+    for _ in range(3):  # the candidates in grid order, each once
+        k = n
+        for c in (left, right, last):
+            if done < c < k:
+                k = c
+        if k == n:
+            break
+        done = k
+        signed = wrap_angle(offsets[k] - target_rel)
+        d = abs(signed)
+        if d > d_min + near:
+            continue
+        turn = abs(offsets[k])
+        if _better(d, turn, signed, best_d, best_turn, best_side):
+            best, best_d, best_turn, best_side = k, d, turn, signed
+    return best
+
+
+@jit_borrowing
 def ahead_index(offsets):
     """The grid heading nearest the current heading (offset 0; ties: the left one)."""
     k0 = 0
@@ -173,7 +257,10 @@ def rule_heading(p, setup, target_rel, offsets, blocked, side, ahead):
         start, length = current_free_arc(offsets, blocked, ahead)
         if length > 0:
             return nearest_in_free_run(target_rel, offsets, blocked, start, length)
-    k = choose_free_heading(target_rel, offsets, blocked)
+    if setup.sensor.fov >= TWO_PI - 1e-12:
+        k = nearest_free_on_circle(target_rel, offsets, blocked)
+    else:
+        k = choose_free_heading(target_rel, offsets, blocked)
     if rule == RULE_KEEP_SIDE and side[0] == 0 and k >= 0:
         signed = wrap_angle(offsets[k] - target_rel)
         side[0] = 1 if signed > 0.0 else (-1 if signed < 0.0 else 0)
