@@ -43,6 +43,7 @@ def kernel_scan(x, y, theta, offsets, fov, max_range, discs, walls):
         walls,
         len(walls),
         out,
+        np.empty(len(discs), dtype=np.int64),
     )
     return out
 
@@ -74,6 +75,19 @@ def test_scan_inside_disc_is_zero():
         0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, np.array([[0.1, 0, 0.5]]), np.zeros((0, 4))
     )
     assert (got == 0).all()
+
+
+def test_scan_leaves_out_absent_discs():
+    # radius 0 or below is an absent disc (a recorded pedestrian not yet in the scene):
+    # on a beam, under the robot or around it, it hides nothing
+    offsets = beam_offsets(360, 2 * math.pi)
+    present = np.array([[3.0, 0.0, 0.5]])
+    absent = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -0.5], [0.0, 1.5, -1.0], [2.0, 0.0, -0.2]])
+    alone = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, present, np.zeros((0, 4)))
+    mixed = np.vstack([absent[:2], present, absent[2:]])
+    got = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, mixed, np.zeros((0, 4)))
+    np.testing.assert_array_equal(got, alone)
+    assert (alone < 5.0).sum() > 5  # the present disc is seen
 
 
 def test_clearance_matches_reference(rng):
@@ -154,6 +168,7 @@ def test_scan_culls_change_no_range(rng, beams):
                 np.zeros((0, 4)),
                 0,
                 got,
+                np.empty(len(ox), dtype=np.int64),
             )
             every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
             np.testing.assert_array_equal(got, want)
@@ -179,7 +194,23 @@ def test_scan_near_discs_and_narrow_fields(rng, fov):
         ox, oy = x + dist * np.cos(bearing), y + dist * np.sin(bearing)
         outside = np.hypot(ox - x, oy - y) > orad
         ox, oy, orad = ox[outside], oy[outside], orad[outside]
-        scan_exact(x, y, theta, bc, bs, fov, 5.0, ox, oy, orad, len(ox), np.zeros((0, 4)), 0, got)
+        scan_exact(
+            x,
+            y,
+            theta,
+            bc,
+            bs,
+            fov,
+            5.0,
+            ox,
+            oy,
+            orad,
+            len(ox),
+            np.zeros((0, 4)),
+            0,
+            got,
+            np.empty(len(ox), dtype=np.int64),
+        )
         every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
         np.testing.assert_array_equal(got, want)
 

@@ -127,6 +127,7 @@ class View:
             obs.walls,
             obs.n_walls,
             ranges,
+            np.empty(obs.count, dtype=np.int64),
         )
         return ranges
 

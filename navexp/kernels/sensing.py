@@ -28,6 +28,7 @@ import numpy as np
 
 from navexp.kernels.geometry import (
     ATAN2_ERROR,
+    BEYOND_MARGIN,
     TWO_PI,
     asin_upper_bound,
     bounded_atan2,
@@ -80,7 +81,7 @@ def _scan_segment(x, y, theta, c, s, beam_cos, beam_sin, fov, max_range, ax, ay,
 
 @jit_borrowing
 def scan_exact(
-    x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out
+    x, y, theta, beam_cos, beam_sin, fov, max_range, ox, oy, orad, n_obs, walls, n_walls, out, seen
 ):
     """Noise-free ranges of all beams into ``out`` (``max_range`` where nothing is hit).
 
@@ -100,22 +101,33 @@ def scan_exact(
     n_walls : int
     out : ndarray, shape (K,)
         Ranges, m.
+    seen : ndarray of int64, shape (>= n_obs,)
+        Scratch: the discs not culled by distance.
     """
     out[:] = max_range
     c = math.cos(theta)
     s = math.sin(theta)
     beams = beam_cos.shape[0]
     edge = 0.5 * fov + 2.0 * fov / beams  # a window of a shift that ends beyond is empty
-    # each disc in this loop, not in a function of its own: numba would not inline it,
-    # and its call cost about a fifth of a scan
+    # the discs present and not surely beyond the range, without a branch per disc (an
+    # unpredictable branch cost more than the test): those left, in index order, below
+    n_seen = 0
     for i in range(n_obs):
         r = orad[i]
-        if r <= 0.0:
-            continue
         dx = ox[i] - x
         dy = oy[i] - y
-        if surely_beyond(dx, dy, max_range + r):
-            continue  # as the test below would decide, without its sqrt
+        reach = max_range + r  # surely_beyond(dx, dy, reach), written out without a branch
+        bound = reach * (1.0 + BEYOND_MARGIN) + BEYOND_MARGIN
+        beyond = (reach >= 0.0) & (dx * dx + dy * dy > bound * bound)
+        seen[n_seen] = i
+        n_seen += np.int64((not r <= 0.0) & (not beyond))
+    # each disc in this loop, not in a function of its own: numba would not inline it,
+    # and its call cost about a fifth of a scan
+    for q in range(n_seen):
+        i = seen[q]
+        r = orad[i]
+        dx = ox[i] - x
+        dy = oy[i] - y
         d2 = dx * dx + dy * dy
         dist = math.sqrt(d2)
         if dist - r >= max_range:

@@ -94,6 +94,7 @@ class Workspace(NamedTuple):
     side: np.ndarray  # (1,) int64, the side keep_side holds: +1 left, -1 right, 0 none
     ahead: int  # the grid heading nearest the current one (heading_rules.ahead_index)
     lookup: object  # blocked_set.HalfSteps of the blocked set (no_table: none)
+    seen: np.ndarray  # (D,) int64, the scan's scratch (sensing.scan_exact)
 
 
 def params(run) -> np.ndarray:
@@ -274,6 +275,7 @@ def workspace(p, setup, beams, obs):
         np.zeros(1, dtype=np.int64),
         ahead_index(offsets),
         blocked_lookup(p, setup, k),
+        np.empty(0 if obs is None else obs.x.shape[0], dtype=np.int64),
     )
 
 
@@ -306,6 +308,7 @@ def observe(p, setup, x, y, theta, obs, seed, step, ws):
         obs.walls,
         obs.n_walls,
         ws.ranges,
+        ws.seen,
     )
     corrupt_scan(ws.ranges, sensor.range, sensor.noise_std, sensor.dropout, seed, step)
 
