@@ -148,6 +148,12 @@ def scan_exact(
             # the beams whose offsets lie in the window (its slack covers the rounding);
             # k_lo is seen by LLVM to be >= 0, so it drops numba's negative-index wrap
             k_lo, k_hi = _beam_window(rel - half + shift, rel + half + shift, fov, beams, 0)
+            # the window grown to whole fours of beams, within the field, so that LLVM's
+            # four at a time leave no beams to a loop of one at a time: a beam added lies
+            # farther off the disc than the window's slack, so it misses the disc too
+            padded = (k_hi + 4 - k_lo) & ~3
+            k_hi = min(k_lo + padded - 1, beams - 1)
+            k_lo = max(k_hi + 1 - padded, 0)
             # ray_disc_distance of every beam, by its operations, without a branch, so
             # that LLVM tests four beams at once: a beam behind (b <= 0) is left as it
             # is, and a miss (b^2 < c2) gives a NaN, which is never below a range
