@@ -334,10 +334,10 @@ def kernel_table(look_ahead, d_safe, step):
         elif m == UNSURE:
             bins.append(())
         else:
-            lo, hi = lookup.split_at[SPLIT - m]
-            bins.append((0.5 * (lo + hi), *lookup.split_m[SPLIT - m]))
-    used = SPLIT - lookup.table[lookup.table < UNSURE]
-    return bins, lookup.split_at[used]
+            lo, hi, below, above = lookup.splits[4 * (SPLIT - m) : 4 * (SPLIT - m) + 4]
+            bins.append((0.5 * (lo + hi), int(below), int(above)))
+    used = 4 * (SPLIT - lookup.table[lookup.table < UNSURE])
+    return bins, np.column_stack([lookup.splits[used], lookup.splits[used + 1]])
 
 
 @pytest.mark.parametrize(

@@ -120,7 +120,7 @@ def scan_exact(
         bound = reach * (1.0 + BEYOND_MARGIN) + BEYOND_MARGIN
         beyond = (reach >= 0.0) & (dx * dx + dy * dy > bound * bound)
         seen[n_seen] = i
-        n_seen += np.int64((not r <= 0.0) & (not beyond))
+        n_seen += (not r <= 0.0) & (not beyond)
     # each disc in this loop, not in a function of its own: numba would not inline it,
     # and its call cost about a fifth of a scan
     for q in range(n_seen):

@@ -40,8 +40,8 @@ class HalfSteps(NamedTuple):
     table: np.ndarray  # (TABLE_BINS,) int32: m of the bin, UNSURE, or SPLIT - s
     scale: float  # bins per m of rho
     within: int  # m of rho <= d_safe (half-width pi / 2)
-    split_at: np.ndarray  # (S, 2) m: split s's point less and plus the margin
-    split_m: np.ndarray  # (S, 2) int32: its m below and above them
+    splits: np.ndarray  # (4 S,) split s at 4 s: its point less and plus the margin (m),
+    # the m below and above them (whole numbers: one float array, one allocation kind)
 
 
 @jit
@@ -83,9 +83,7 @@ def change_range(theta, look_ahead, d_safe):
 @jit
 def no_table():
     """A :class:`HalfSteps` that looks nothing up (every ``m`` is computed)."""
-    return HalfSteps(
-        np.zeros(0, dtype=np.int32), 0.0, 0, np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int32)
-    )
+    return HalfSteps(np.zeros(0, dtype=np.int32), 0.0, 0, np.empty(0))
 
 
 @jit
@@ -95,7 +93,7 @@ def half_steps_table(look_ahead, d_safe, step):
     within = int(math.ceil(0.5 * math.pi / step - GRID_EPS)) - 1
     table = np.full(TABLE_BINS, UNSURE, dtype=np.int32)
     if not (look_ahead > 0.0 and d_safe > 0.0 and step > 0.0):
-        return HalfSteps(table, 0.0, within, np.zeros((0, 2)), np.zeros((0, 2), dtype=np.int32))
+        return HalfSteps(table, 0.0, within, np.empty(0))
     far = look_ahead + d_safe
     margin = TABLE_MARGIN * far
     width = look_ahead / TABLE_BINS
@@ -115,9 +113,9 @@ def half_steps_table(look_ahead, d_safe, step):
     # a bin holding a change or a branch point of h within its margin is split at it, or
     # UNSURE when it holds two
     reach = int(margin / width) + 2  # bins each side of a point's own that may hold it
-    split_at = np.empty((2 * reach * (count + 3), 2))
-    split_m = np.empty((2 * reach * (count + 3), 2), dtype=np.int32)
-    splits = 0
+    room = 4 * 2 * reach * (count + 3)
+    splits = np.empty(room)
+    s = 0
     points = (d_safe, math.hypot(look_ahead, d_safe), far)
     for j in range(count + 3):
         point = changes[j] if j < count else points[j - count]
@@ -131,13 +129,13 @@ def half_steps_table(look_ahead, d_safe, step):
             if table[b] <= UNSURE:  # a second point in the bin
                 table[b] = UNSURE
                 continue
-            split_at[splits, 0] = point - margin
-            split_at[splits, 1] = point + margin
-            split_m[splits, 0] = table[b] + (1 if j < count else 0)  # a change adds one
-            split_m[splits, 1] = table[b]
-            table[b] = SPLIT - splits
-            splits += 1
-    return HalfSteps(table, TABLE_BINS / look_ahead, within, split_at, split_m)
+            splits[4 * s] = point - margin
+            splits[4 * s + 1] = point + margin
+            splits[4 * s + 2] = table[b] + (1 if j < count else 0)  # a change adds one
+            splits[4 * s + 3] = table[b]
+            table[b] = SPLIT - s
+            s += 1
+    return HalfSteps(table, TABLE_BINS / look_ahead, within, splits)
 
 
 @jit
@@ -153,11 +151,11 @@ def tabled_half_steps(rho, look_ahead, d_safe, step, lookup):
     if m > UNSURE:
         return m
     if m < UNSURE:  # a split bin
-        s = SPLIT - m
-        if rho < lookup.split_at[s, 0]:
-            return lookup.split_m[s, 0]
-        if rho > lookup.split_at[s, 1]:
-            return lookup.split_m[s, 1]
+        s = 4 * (SPLIT - m)
+        if rho < lookup.splits[s]:
+            return int(lookup.splits[s + 2])
+        if rho > lookup.splits[s + 1]:
+            return int(lookup.splits[s + 3])
     return half_steps(rho, look_ahead, d_safe, step)
 
 

@@ -95,6 +95,15 @@ def nearest_in_free_run(target_rel, offsets, blocked, start, length):
         return nearest_free(target_rel, offsets, blocked, start, length, 0)
     below = int(math.floor((target_rel - offsets[0]) / step))  # the grid heading below it
     candidates = (start, start + 1, below - 1, below, below + 1, below + 2, stop - 1, stop)
+    return best_candidate(target_rel, offsets, candidates, start, stop, near)
+
+
+@jit_borrowing
+def best_candidate(target_rel, offsets, candidates, start, stop, near):
+    """:func:`_better`'s choice among the grid headings ``candidates`` in ``start, ...,
+    stop`` (others, and repeats, are left out) that lie within ``near`` of the nearest
+    distance to the target among them, taken in grid order (see
+    :func:`nearest_in_free_run`); -1 if none."""
     d_min = math.inf
     for k in candidates:
         if start <= k <= stop:
@@ -179,31 +188,8 @@ def nearest_free_on_circle(target_rel, offsets, blocked):
     last = last + n if last < 0 else last
     if n % 2 == 0 or blocked[last] or last == right:
         last = -1
-    d_min = math.inf
-    for k in (left, right, last):
-        if k >= 0:
-            d_min = min(d_min, abs(wrap_angle(offsets[k] - target_rel)))
-    best = -1
-    best_d = math.inf
-    best_turn = math.inf
-    best_side = -math.inf
-    done = -1
-    for _ in range(3):  # the candidates in grid order, each once
-        k = n
-        for c in (left, right, last):
-            if done < c < k:
-                k = c
-        if k == n:
-            break
-        done = k
-        signed = wrap_angle(offsets[k] - target_rel)
-        d = abs(signed)
-        if d > d_min + near:
-            continue
-        turn = abs(offsets[k])
-        if _better(d, turn, signed, best_d, best_turn, best_side):
-            best, best_d, best_turn, best_side = k, d, turn, signed
-    return best
+    candidates = (left, right, last, -1, -1, -1, -1, -1)  # as many as a free run's
+    return best_candidate(target_rel, offsets, candidates, 0, n - 1, near)
 
 
 @jit_borrowing

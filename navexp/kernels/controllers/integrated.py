@@ -166,7 +166,7 @@ def blocks_any(lo, hi, ranges, beam_cos, beam_sin, hx, hy, length, max_range, d_
             q = rho * rho - s * s  # its squared distance from the segment
         else:
             q = rho * rho + length * length - 2.0 * s * length  # from the segment's end
-        hits += np.int64((rho < near) & (s > 0.0) & ((rho <= d_safe) | (q < d2)))
+        hits += (rho < near) & (s > 0.0) & ((rho <= d_safe) | (q < d2))
     return hits > 0
 
 
