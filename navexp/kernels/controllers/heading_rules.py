@@ -43,9 +43,11 @@ def _better(d, turn, signed, best_d, best_turn, best_side):
 def choose_free_heading(target_rel, offsets, blocked):
     """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
 
-    Ties go to the heading nearer the current one, then to the left (larger angle).
+    Ties go to the heading nearer the current one, then to the left (larger angle). On a
+    grid of the full circle by walking from the target (:func:`nearest_free_on_circle`),
+    else by trying every heading (:func:`nearest_free`).
     """
-    return nearest_free(target_rel, offsets, blocked, 0, offsets.shape[0], 0)
+    return nearest_free_on_circle(target_rel, offsets, blocked)
 
 
 @jit_borrowing
@@ -148,9 +150,9 @@ def walks_circle(offsets):
 
 @jit_borrowing
 def nearest_free_on_circle(target_rel, offsets, blocked):
-    """As :func:`choose_free_heading` on a grid of the full circle
-    (:func:`navexp.kernels.sensing.beam_offsets` of a 360-degree field), trying a few
-    headings instead of all.
+    """:func:`nearest_free` over every heading of ``offsets`` (either side); on a grid of the
+    full circle (:func:`navexp.kernels.sensing.beam_offsets` of a 360-degree field, see
+    :func:`walks_circle`) trying a few headings instead of all.
 
     Walking the circle from the target, left from the grid heading above it and right
     from the one below, half a lap each, the distance to the target rises by one grid
@@ -243,10 +245,7 @@ def rule_heading(p, setup, target_rel, offsets, blocked, side, ahead):
         start, length = current_free_arc(offsets, blocked, ahead)
         if length > 0:
             return nearest_in_free_run(target_rel, offsets, blocked, start, length)
-    if setup.sensor.fov >= TWO_PI - 1e-12:
-        k = nearest_free_on_circle(target_rel, offsets, blocked)
-    else:
-        k = choose_free_heading(target_rel, offsets, blocked)
+    k = choose_free_heading(target_rel, offsets, blocked)
     if rule == RULE_KEEP_SIDE and side[0] == 0 and k >= 0:
         signed = wrap_angle(offsets[k] - target_rel)
         side[0] = 1 if signed > 0.0 else (-1 if signed < 0.0 else 0)
