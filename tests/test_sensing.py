@@ -48,6 +48,15 @@ def kernel_scan(x, y, theta, offsets, fov, max_range, discs, walls):
     return out
 
 
+def disc_scan(x, y, theta, beam_cos, beam_sin, fov, ox, oy, orad, out):
+    """The kernel's scan of discs alone (no walls) into ``out``, range 5 m."""
+    n = len(ox)
+    scan_exact(
+        x, y, theta, beam_cos, beam_sin, fov, 5.0, ox, oy, orad, n, np.zeros((0, 4)), 0, out,
+        np.empty(n, dtype=np.int64),
+    )  # fmt: skip
+
+
 @pytest.mark.parametrize("fov", [2 * math.pi, math.pi, 1.0])
 @pytest.mark.parametrize("beams", [7, 90, 360])
 def test_scan_matches_brute_force(rng, fov, beams):
@@ -88,6 +97,20 @@ def test_scan_leaves_out_absent_discs():
     got = kernel_scan(0.0, 0.0, 0.0, offsets, 2 * math.pi, 5.0, mixed, np.zeros((0, 4)))
     np.testing.assert_array_equal(got, alone)
     assert (alone < 5.0).sum() > 5  # the present disc is seen
+
+
+def test_scan_refuses_a_scratch_shorter_than_its_discs():
+    # the scan writes the kept discs' indices into its scratch, unchecked: a short one
+    # must be refused before anything is written
+    offsets = beam_offsets(36, 2 * math.pi)
+    discs = np.array([[2.0, 0.0, 0.5], [0.0, 2.0, 0.5]])
+    out = np.empty(36)
+    with pytest.raises(ValueError, match="seen holds fewer"):
+        scan_exact(
+            0.0, 0.0, 0.0, np.cos(offsets), np.sin(offsets), 2 * math.pi, 5.0,
+            discs[:, 0].copy(), discs[:, 1].copy(), discs[:, 2].copy(), 2,
+            np.zeros((0, 4)), 0, out, np.empty(1, dtype=np.int64),
+        )  # fmt: skip
 
 
 def test_clearance_matches_reference(rng):
@@ -153,23 +176,7 @@ def test_scan_culls_change_no_range(rng, beams):
             keep = orad > 0
             ox, oy, orad = ox[keep], oy[keep], orad[keep]
             theta = rng.uniform(-math.pi, math.pi)
-            scan_exact(
-                x,
-                y,
-                theta,
-                bc,
-                bs,
-                2 * math.pi,
-                5.0,
-                ox,
-                oy,
-                orad,
-                len(ox),
-                np.zeros((0, 4)),
-                0,
-                got,
-                np.empty(len(ox), dtype=np.int64),
-            )
+            disc_scan(x, y, theta, bc, bs, 2 * math.pi, ox, oy, orad, got)
             every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
             np.testing.assert_array_equal(got, want)
 
@@ -194,23 +201,7 @@ def test_scan_near_discs_and_narrow_fields(rng, fov):
         ox, oy = x + dist * np.cos(bearing), y + dist * np.sin(bearing)
         outside = np.hypot(ox - x, oy - y) > orad
         ox, oy, orad = ox[outside], oy[outside], orad[outside]
-        scan_exact(
-            x,
-            y,
-            theta,
-            bc,
-            bs,
-            fov,
-            5.0,
-            ox,
-            oy,
-            orad,
-            len(ox),
-            np.zeros((0, 4)),
-            0,
-            got,
-            np.empty(len(ox), dtype=np.int64),
-        )
+        disc_scan(x, y, theta, bc, bs, fov, ox, oy, orad, got)
         every_beam_every_disc(x, y, theta, bc, bs, 5.0, ox, oy, orad, want)
         np.testing.assert_array_equal(got, want)
 

@@ -104,6 +104,8 @@ def scan_exact(
     seen : ndarray of int64, shape (>= n_obs,)
         Scratch: the discs not culled by distance.
     """
+    if seen.shape[0] < n_obs:  # a borrowing kernel checks no index: refuse, not overrun
+        raise ValueError("scan_exact: seen holds fewer than n_obs discs")
     out[:] = max_range
     c = math.cos(theta)
     s = math.sin(theta)
