@@ -113,7 +113,7 @@ def test_a_free_run_gives_what_a_scan_of_every_heading_gives(beams, fov):
 
 @pytest.mark.parametrize("beams", [9, 10, 36, 359, 360, 361, 1440])
 def test_nearest_free_on_the_circle_gives_what_a_scan_of_every_heading_gives(beams):
-    # nearest_free_on_circle walks from the target to the first free heading each way;
+    # choose_free_heading walks from the target to the first free heading each way;
     # nearest_free tries every heading. Blocked sets of every kind: none, all, one free
     # heading anywhere, runs around the target, random ones, and the two headings
     # farthest behind the target (the walks' ends, tied on an odd grid)
@@ -135,7 +135,7 @@ def test_nearest_free_on_the_circle_gives_what_a_scan_of_every_heading_gives(bea
     assert not heading_rules.walks_circle(beam_offsets(beams, 6.0))  # not on a part
     for blocked in sets:
         for target in _targets(offsets, rng):
-            got = heading_rules.nearest_free_on_circle(target, offsets, blocked)
+            got = heading_rules.choose_free_heading(target, offsets, blocked)
             want = heading_rules.nearest_free(target, offsets, blocked, 0, beams, 0)
             assert got == want, (target, np.flatnonzero(~blocked)[:8])
     for j in range(0, beams, max(1, beams // 12)):  # the two headings behind the target free
@@ -143,7 +143,7 @@ def test_nearest_free_on_the_circle_gives_what_a_scan_of_every_heading_gives(bea
         behind[[(j + beams // 2) % beams, (j + beams // 2 + 1) % beams]] = False
         for shift in (0.0, 4e-10, -4e-10, 1.5e-9, -1.5e-9, 0.5 * (offsets[1] - offsets[0])):
             target = offsets[j] + shift
-            got = heading_rules.nearest_free_on_circle(target, offsets, behind)
+            got = heading_rules.choose_free_heading(target, offsets, behind)
             assert got == heading_rules.nearest_free(target, offsets, behind, 0, beams, 0)
 
 

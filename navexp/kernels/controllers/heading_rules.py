@@ -40,17 +40,6 @@ def _better(d, turn, signed, best_d, best_turn, best_side):
 
 
 @jit_borrowing
-def choose_free_heading(target_rel, offsets, blocked):
-    """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
-
-    Ties go to the heading nearer the current one, then to the left (larger angle). On a
-    grid of the full circle by walking from the target (:func:`nearest_free_on_circle`),
-    else by trying every heading (:func:`nearest_free`).
-    """
-    return nearest_free_on_circle(target_rel, offsets, blocked)
-
-
-@jit_borrowing
 def nearest_free(target_rel, offsets, blocked, start, length, side):
     """As :func:`choose_free_heading` among the grid headings ``start``, ...,
     ``start + length - 1`` that lie on ``side`` of the target (+1 left, -1 right, 0
@@ -135,7 +124,7 @@ def best_candidate(target_rel, offsets, candidates, start, stop, near):
 
 @jit_borrowing
 def walks_circle(offsets):
-    """Whether :func:`nearest_free_on_circle` walks ``offsets`` (more than 8 headings of
+    """Whether :func:`choose_free_heading` walks ``offsets`` (more than 8 headings of
     the full circle, from ``-pi + step / 2`` to ``pi - step / 2``, with ``step`` above
     ``8 near``) rather than trying every heading."""
     n = offsets.shape[0]
@@ -149,10 +138,13 @@ def walks_circle(offsets):
 
 
 @jit_borrowing
-def nearest_free_on_circle(target_rel, offsets, blocked):
-    """:func:`nearest_free` over every heading of ``offsets`` (either side); on a grid of the
-    full circle (:func:`navexp.kernels.sensing.beam_offsets` of a 360-degree field, see
-    :func:`walks_circle`) trying a few headings instead of all.
+def choose_free_heading(target_rel, offsets, blocked):
+    """Index of the free grid heading nearest to ``target_rel``; -1 if none is free.
+
+    Ties go to the heading nearer the current one, then to the left (larger angle): what
+    :func:`nearest_free` gives over every heading (either side). On a grid of the full
+    circle (:func:`navexp.kernels.sensing.beam_offsets` of a 360-degree field, see
+    :func:`walks_circle`) it tries a few headings instead of all.
 
     Walking the circle from the target, left from the grid heading above it and right
     from the one below, half a lap each, the distance to the target rises by one grid
