@@ -91,39 +91,25 @@ def react(state, obs, setup, x, y, robot_vx, robot_vy):
         for m in range(count):
             j = index[m]
             if j < n:
-                orca_line(
-                    px[i],
-                    py[i],
-                    vx[i],
-                    vy[i],
-                    radius[i] + pad,
-                    px[j],
-                    py[j],
-                    vx[j],
-                    vy[j],
-                    radius[j] + pad,
-                    inv_horizon,
-                    dt,
-                    lines,
-                    m,
-                )
-            else:
-                orca_line(
-                    px[i],
-                    py[i],
-                    vx[i],
-                    vy[i],
-                    radius[i] + pad,
-                    rx,
-                    ry,
-                    rvx,
-                    rvy,
-                    rr + pad,
-                    inv_horizon,
-                    dt,
-                    lines,
-                    m,
-                )
+                ox, oy, ovx, ovy, o_r = px[j], py[j], vx[j], vy[j], radius[j]
+            else:  # the robot
+                ox, oy, ovx, ovy, o_r = rx, ry, rvx, rvy, rr
+            orca_line(
+                px[i],
+                py[i],
+                vx[i],
+                vy[i],
+                radius[i] + pad,
+                ox,
+                oy,
+                ovx,
+                ovy,
+                o_r + pad,
+                inv_horizon,
+                dt,
+                lines,
+                m,
+            )
         if c.orca_goal_approach == APPROACH_CROWDNAV:
             pref_x, pref_y = crowdnav_preferred_velocity(px[i], py[i], gx[i], gy[i])
         else:
