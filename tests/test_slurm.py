@@ -2,6 +2,7 @@
 starts it): sweeps through ``hydra/launcher=submitit_slurm`` give the joblib launcher's
 rows, resume after a cancelled job, and a job killed at its time limit leaves no part."""
 
+import functools
 import shutil
 import subprocess
 import sys
@@ -12,11 +13,24 @@ import pytest
 
 from tests.helpers.pipelines import ROOT, run_cli
 
+PROBE_TIMEOUT_S = 5  # a running controller answers sinfo at once; an absent one after ~9 s
 
-def _cluster_problem() -> str | None:
+
+@functools.cache
+def cluster_problem() -> str | None:
+    """Why the cluster cannot be used here (None: it can); asked once per process, and only
+    by a process that runs one of these tests (not at collection, in every worker)."""
     if shutil.which("sbatch") is None:
         return "no SLURM here (sbatch not found): run tests/slurm/start-cluster.sh"
-    probe = subprocess.run(["sinfo", "-h", "-o", "%t"], capture_output=True, text=True)
+    try:
+        probe = subprocess.run(
+            ["sinfo", "-h", "-o", "%t"], capture_output=True, text=True, timeout=PROBE_TIMEOUT_S
+        )
+    except subprocess.TimeoutExpired:
+        return (
+            f"SLURM not reachable (sinfo gave no answer in {PROBE_TIMEOUT_S} s): "
+            "run tests/slurm/start-cluster.sh"
+        )
     if probe.returncode != 0 or not probe.stdout.strip():
         return (
             f"SLURM not reachable (sinfo: {probe.stderr.strip()}): run tests/slurm/start-cluster.sh"
@@ -24,10 +38,15 @@ def _cluster_problem() -> str | None:
     return None
 
 
-pytestmark = [
-    pytest.mark.slurm,
-    pytest.mark.skipif(_cluster_problem() is not None, reason=str(_cluster_problem())),
-]
+pytestmark = pytest.mark.slurm
+
+
+@pytest.fixture(autouse=True)
+def needs_cluster():
+    problem = cluster_problem()
+    if problem is not None:
+        pytest.skip(problem)
+
 
 SLURM = [
     "hydra/launcher=submitit_slurm",
