@@ -16,7 +16,8 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from navexp.analysis.figures import paired_figure, save_figures
-from navexp.analysis.paired import markdown, paired_table, point_columns, report_dir
+from navexp.analysis.paired import markdown, paired_table, point_columns
+from navexp.analysis.reports import report_dir
 from navexp.cli.arguments import column, figure_formats, study_name
 from navexp.cli.hydra_store import one_line_errors, run_cli
 from navexp.study.store import read_study

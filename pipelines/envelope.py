@@ -17,7 +17,7 @@ from omegaconf import DictConfig
 from navexp.analysis.avoidability import classify_study
 from navexp.analysis.envelope import envelope_figure, envelope_keys, envelope_table, with_axes
 from navexp.analysis.figures import save_figures
-from navexp.analysis.paired import markdown_rows, report_dir
+from navexp.analysis.reports import markdown_rows, report_dir
 from navexp.cli.arguments import column, figure_formats, study_name, whole_number
 from navexp.cli.hydra_store import one_line_errors, run_cli
 from navexp.errors import ConfigError

@@ -1,6 +1,9 @@
 """Smoke tests of the shell entry points, each in a subprocess on a tmp_path study."""
 
+import json
 import os
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -105,3 +108,36 @@ def test_plot_errors_are_one_line(smoke_study, tmp_path):
         proc = run_cli("plot.py", *args, f"hydra.run.dir={tmp / 'plotrun'}", check=False)
         lines = proc.stderr.strip().splitlines()
         assert proc.returncode == 2 and len(lines) == 1 and message in lines[0], proc.stderr
+
+
+SCRIPT_IMPORTS = """
+import json, os, runpy, sys
+import hydra, matplotlib.pyplot, numba, pandas, pyarrow.parquet
+import navexp
+imported = {}
+for script in sys.argv[1:]:
+    read, write = os.pipe()
+    if os.fork() == 0:  # the script's imports alone, as its command would start
+        runpy.run_path(script, run_name="imported")
+        os.write(write, json.dumps("scipy.stats" in sys.modules).encode())
+        os._exit(0)
+    os.wait()
+    os.close(write)
+    imported[os.path.basename(script)] = json.loads(os.read(read, 100))
+print(json.dumps(imported))
+"""
+
+
+def test_only_the_paired_comparison_imports_scipy_stats():
+    # scipy.stats is about 0.7 s of a command's start: the commands that compute no paired
+    # statistics (envelope.py writes its report with the same helpers) must not import it
+    scripts = ["compare.py", "envelope.py", "plot.py", "replay.py", "simulate.py"]
+    proc = subprocess.run(
+        [sys.executable, "-c", SCRIPT_IMPORTS, *(str(ROOT / "pipelines" / s) for s in scripts)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    imported = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert imported == {s: s == "compare.py" for s in scripts}

@@ -19,16 +19,15 @@ controller, on the episodes both ran (matched by episode and seed):
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy import stats
 
+from navexp.analysis.reports import markdown_rows
 from navexp.analysis.summaries import swept_parameters
 from navexp.errors import StudyError
 
-REPORT_DIR = "_reports"  # a leading "_" keeps it out of pandas.read_parquet(study_dir)
 PAIR_KEYS = ["episode", "seed"]
 OUTCOMES = ("success", "collision")
 MEASURES = ("time_to_goal", "path_efficiency")
@@ -41,13 +40,6 @@ def point_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
     if by == "controller":
         swept = [c for c in swept if not c.startswith("controller.")]
     return ["scenario", *swept]
-
-
-def report_dir(study_dir) -> Path:
-    """``<study_dir>/_reports``, created."""
-    out = Path(study_dir) / REPORT_DIR
-    out.mkdir(parents=True, exist_ok=True)
-    return out
 
 
 def mean_interval(diff: np.ndarray) -> tuple[float, float, float]:
@@ -190,17 +182,3 @@ def markdown(table: pd.DataFrame, unpaired: pd.DataFrame, digits: int = 4) -> st
     if len(unpaired):
         lines += ["", "Without a partner:", "", markdown_rows(unpaired, digits)]
     return "\n".join(lines) + "\n"
-
-
-def markdown_rows(frame: pd.DataFrame, digits: int = 4) -> str:
-    """A frame as a Markdown table (floats to ``digits`` significant digits)."""
-
-    def cell(v):
-        if isinstance(v, float | np.floating):
-            return f"{v:.3g}" if abs(v) < 1e-3 and v != 0 else f"{v:.{digits}g}"
-        return str(v)
-
-    head = "| " + " | ".join(frame.columns) + " |"
-    rule = "|" + "---|" * len(frame.columns)
-    body = ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join([head, rule, *body])
