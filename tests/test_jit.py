@@ -43,6 +43,50 @@ def test_a_kernel_called_by_kernels_compiles_no_wrapper():
     assert twin.fndesc.llvm_cpython_wrapper_name in twin.library.get_llvm_str()
 
 
+def _times(x, k):
+    return x * k
+
+
+def _times_three_ways(x, k):
+    return times(x, 3) + times(x, k) + times(x, 0)  # constants and a variable
+
+
+def _choose(flag, a, b):
+    return a if flag else b
+
+
+def _choose_both(a, b):
+    return choose(True, a, b) - choose(False, a, b)
+
+
+def _nth(pair, i):
+    return pair[i]  # a tuple of two types: only a constant index can be typed
+
+
+def _second(x):
+    return nth((1, x), 1)
+
+
+times = jit(_times)
+times_three_ways = jit(_times_three_ways)
+choose = jit(_choose)
+choose_both = jit(_choose_both)
+nth = jit(_nth)
+second = jit(_second)
+
+
+def test_an_integer_constant_at_a_call_site_is_no_compile_of_its_own():
+    assert times_three_ways(2.0, 5) == 16.0
+    assert list(times.overloads) == [(types.float64, types.int64)]  # not Literal[int](3), (0)
+    assert choose_both(5.0, 2.0) == 3.0  # a flag: one compile for each of its two values
+    assert sorted(map(str, choose.overloads)) == [
+        "(Literal[bool](False), float64, float64)",
+        "(Literal[bool](True), float64, float64)",
+    ]
+    assert second(2.5) == 2.5  # a kernel that needs its constant still gets it
+    assert [str(sig[1]) for sig in nth.overloads] == ["Literal[int](1)"]
+
+
 def _apply(fn, x):
     return fn(x)
 

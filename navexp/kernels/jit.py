@@ -157,6 +157,27 @@ class Kernel(CPUDispatcher):
     def __call__(self, *args, **kwargs):
         return self.python_twin()(*args, **kwargs)
 
+    def get_call_template(self, args, kws):
+        """numba's typing of a call from another kernel, compiled for the arguments' plain
+        types (:func:`plain_types`).
+
+        numba compiles a callee for the types a call site gives it, and a constant
+        argument is typed as its value (``Literal[int](3)``): each stream number, margin
+        or start index written at a call site was a compile of its own, and so was an
+        index that type inference saw as the constant 0 before it was an integer (10
+        compiles of 8 kernels, about 1.4 s, in a cold run of the integrated controller
+        and then VO). A kernel that cannot be typed without a constant (none of the
+        package's) is compiled for it, as numba would.
+        """
+        plain = plain_types(args)
+        plain_kws = {name: plain_type(t) for name, t in kws.items()}
+        if plain == tuple(args) and plain_kws == kws:
+            return super().get_call_template(args, kws)
+        try:
+            return super().get_call_template(plain, plain_kws)
+        except (numba.core.errors.TypingError, TypeError):
+            return super().get_call_template(args, kws)
+
     def python_twin(self):
         """The same function compiled to be called from Python (made on first use)."""
         twin = self.__dict__.get("_python_twin")
@@ -218,6 +239,23 @@ class BorrowingKernel(Kernel):
                 "compile it with jit, which counts references"
             )
         super().add_overload(cres)
+
+
+def plain_type(numba_type):
+    """``numba_type`` with an integer constant's type, also in a tuple, made its plain
+    integer type (``Literal[int](3)`` -> ``int64``). A boolean constant stays: a flag
+    written at a call site (ORCA's ``direction_opt``) lets numba compile the callee
+    without the branches it rules out, and there are only two of them."""
+    if isinstance(numba_type, types.IntegerLiteral):
+        return numba_type.literal_type
+    if isinstance(numba_type, types.Tuple):
+        return types.Tuple([plain_type(t) for t in numba_type.types])
+    return numba_type
+
+
+def plain_types(numba_types) -> tuple:
+    """:func:`plain_type` of each of ``numba_types``."""
+    return tuple(plain_type(t) for t in numba_types)
 
 
 def counted(numba_type) -> bool:
