@@ -1,6 +1,9 @@
 """The cluster path on a real one-node SLURM (``tests/slurm/start-cluster.sh``; ``.ci/run``
 starts it): sweeps through ``hydra/launcher=submitit_slurm`` give the joblib launcher's
-rows, resume after a cancelled job, and a job killed at its time limit leaves no part."""
+rows, resume after a cancelled job, and a job killed at its time limit leaves no part.
+
+Marked ``slow`` as well: the jobs keep both cores busy for about a minute, time the
+default suite's other tests would wait for. ``python -m pytest -m slow`` runs them."""
 
 import functools
 import shutil
@@ -38,7 +41,7 @@ def cluster_problem() -> str | None:
     return None
 
 
-pytestmark = pytest.mark.slurm
+pytestmark = [pytest.mark.slurm, pytest.mark.slow]
 
 
 @pytest.fixture(autouse=True)
