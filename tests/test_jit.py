@@ -67,17 +67,29 @@ def _second(x):
     return nth((1, x), 1)
 
 
+def _sum_of_pair(pair):
+    return pair[0] + pair[1]
+
+
+def _sums_of_pairs(k):
+    return sum_of_pair((-1, -1)) + sum_of_pair((2, 3)) + sum_of_pair((k, k))  # equal, unequal
+
+
 times = jit(_times)
 times_three_ways = jit(_times_three_ways)
 choose = jit(_choose)
 choose_both = jit(_choose_both)
 nth = jit(_nth)
 second = jit(_second)
+sum_of_pair = jit(_sum_of_pair)
+sums_of_pairs = jit(_sums_of_pairs)
 
 
 def test_an_integer_constant_at_a_call_site_is_no_compile_of_its_own():
     assert times_three_ways(2.0, 5) == 16.0
     assert list(times.overloads) == [(types.float64, types.int64)]  # not Literal[int](3), (0)
+    assert sums_of_pairs(4) == -2 + 5 + 8  # and in a tuple of constants, equal or not
+    assert list(sum_of_pair.overloads) == [(types.UniTuple(types.int64, 2),)]
     assert choose_both(5.0, 2.0) == 3.0  # a flag: one compile for each of its two values
     assert sorted(map(str, choose.overloads)) == [
         "(Literal[bool](False), float64, float64)",

@@ -250,6 +250,8 @@ def plain_type(numba_type):
         return numba_type.literal_type
     if isinstance(numba_type, types.Tuple):
         return types.Tuple([plain_type(t) for t in numba_type.types])
+    if isinstance(numba_type, types.UniTuple):  # equal constants: (-1, -1)
+        return types.UniTuple(plain_type(numba_type.dtype), numba_type.count)
     return numba_type
 
 
