@@ -25,7 +25,7 @@ from navexp.config.vo import VOControllerConfig
 from navexp.errors import StudyError
 from navexp.kernels import geometry
 from navexp.kernels.jit import jit, kernel_cache_dir, kernel_digest
-from navexp.sim.interrupt import abort_flag, call_abortable
+from navexp.sim.interrupt import KERNEL_THREAD, abort_flag, call_abortable
 from navexp.sim.scenario import build_scenario
 from navexp.study.store import part_path, read_study
 from navexp.study.sweep_point import run_point
@@ -193,7 +193,7 @@ def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running(ctrl_c):
     with pytest.raises(KeyboardInterrupt):
         run_batch(slow)  # minutes of work (it ignored Ctrl-C for over 150 s)
     assert time.monotonic() - start < 30
-    assert not [t for t in threading.enumerate() if t.name == "navexp-kernel" and t.is_alive()]
+    assert KERNEL_THREAD.running == 0  # the interrupted call has returned
 
 
 def test_an_error_of_the_work_done_meanwhile_stops_the_kernel():
@@ -214,7 +214,7 @@ def test_an_error_of_the_work_done_meanwhile_stops_the_kernel():
         call_abortable(kernel, abort, abort=abort, meanwhile=failing)
     assert abort[0] == 1
     assert time.monotonic() - start < 30
-    assert not [t for t in threading.enumerate() if t.name == "navexp-kernel" and t.is_alive()]
+    assert KERNEL_THREAD.running == 0  # the interrupted call has returned
     done = abort_flag()
     done[0] = 1  # a kernel that returns at once; what meanwhile returns comes back
     assert call_abortable(kernel, done, abort=done, meanwhile=lambda: "next") == "next"
