@@ -6,10 +6,15 @@ velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
 
 __version__ = "0.1.0"
 
-from navexp.environment import exit_on_bad_environment, plain_numba_messages  # noqa: E402
+from navexp.environment import (  # noqa: E402
+    exit_on_bad_environment,
+    plain_numba_messages,
+    sleeping_openmp_threads,
+)
 
-exit_on_bad_environment()  # both before numba is imported
+exit_on_bad_environment()  # all three before numba is imported
 plain_numba_messages()
+sleeping_openmp_threads()
 
 from navexp.errors import ConfigError  # noqa: E402
 from navexp.run_config import Config, config_from_dict, validate  # noqa: E402

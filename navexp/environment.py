@@ -4,7 +4,8 @@ and the cache root they name.
 numba reads ``NUMBA_NUM_THREADS`` when it is imported and raises a bare
 ``ValueError`` for a bad value; navexp says what is wrong in one line instead and
 exits with status 2, as for any other bad input. It also turns off numba's
-colouring of its error messages (:func:`plain_numba_messages`).
+colouring of its error messages (:func:`plain_numba_messages`) and lets its OpenMP
+threads sleep between kernel calls (:func:`sleeping_openmp_threads`).
 """
 
 from __future__ import annotations
@@ -47,6 +48,21 @@ def plain_numba_messages() -> None:
     is off. navexp reports its own errors in one plain line anyway.
     """
     os.environ.setdefault("NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", "1")
+
+
+def sleeping_openmp_threads() -> None:
+    """Let numba's OpenMP threads sleep, not spin, while they wait for the next parallel
+    loop (``OMP_WAIT_POLICY=PASSIVE``), unless the variable is set already (the OpenMP
+    runtime reads it when numba starts its first parallel loop).
+
+    Each kernel call is one parallel loop over a chunk's episodes, and between calls the
+    calling thread works in Python (it samples the next chunk while the kernel runs,
+    then makes the rows). GNU OpenMP's default lets a waiting thread spin for a while
+    first: on a machine whose cores the kernel fills, that is CPU time the sampling
+    needs. 50,000 episodes among 200 obstacles on 2 cores: 11.8-12.7 s end to end by
+    default, 11.3-11.6 s with it (alternated, 4 pairs; docs/speed.md).
+    """
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def cache_root() -> tuple[str, Path]:

@@ -262,3 +262,28 @@ def test_numba_messages_are_plain_unless_the_user_set_the_variable():
         )
         schemes.append(proc.stdout.strip())
     assert schemes == ["NOPColorScheme", "HighlightColorScheme"]
+
+
+WAIT_POLICY_AFTER_IMPORT = (
+    "import os, navexp; "
+    "print(os.environ.get('OMP_WAIT_POLICY'), 'libgomp' in open('/proc/self/maps').read())"
+)
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/maps"), reason="needs Linux's /proc")
+def test_openmp_threads_sleep_between_calls_unless_the_user_chose():
+    # set after the OpenMP runtime is loaded, the variable would do nothing: it must not
+    # be loaded yet when navexp's import ends (numba loads it at the first parallel loop)
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    seen = []
+    for setting in (None, "ACTIVE"):
+        run_env = env if setting is None else {**env, "OMP_WAIT_POLICY": setting}
+        proc = subprocess.run(
+            [sys.executable, "-c", WAIT_POLICY_AFTER_IMPORT],
+            env=run_env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        seen.append(proc.stdout.strip())
+    assert seen == ["PASSIVE False", "ACTIVE False"]
