@@ -46,17 +46,17 @@ class KernelThread:
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None
         self._calls: queue.SimpleQueue = queue.SimpleQueue()
-        self.running = 0  # calls begun and not yet returned (0 or 1)
+        self.running = 0  # calls begun and not yet returned
 
     def submit(self, call: Callable[[], None]) -> None:
         """Run ``call()`` in the helper thread after the calls before it (at once, in
-        this thread, when this is the helper thread itself)."""
+        this thread, when this is the helper thread itself). ``call`` must not raise:
+        it hands its errors to its caller, as :func:`call_abortable`'s does."""
         if threading.current_thread() is self._thread:
             self._run(call)
             return
         with self._lock:
             if self._thread is None or not self._thread.is_alive():
-                self._calls = queue.SimpleQueue()
                 self._thread = threading.Thread(
                     target=self._serve, name="navexp-kernel", daemon=True
                 )
@@ -71,9 +71,8 @@ class KernelThread:
             self.running -= 1
 
     def _serve(self) -> None:
-        calls = self._calls
         while True:
-            self._run(calls.get())
+            self._run(self._calls.get())
 
 
 KERNEL_THREAD = KernelThread()
