@@ -239,6 +239,23 @@ def test_compile_parts_counts_each_compile_once_by_what_python_called():
         assert sum(parts.values()) == parts[part]
 
 
+def printed_for_each_setting(code: str, variable: str, settings) -> list[str]:
+    """What ``code`` prints in a fresh Python for each of ``settings`` of the environment
+    variable ``variable`` (None: unset)."""
+    env = {k: v for k, v in os.environ.items() if k != variable}
+    printed = []
+    for setting in settings:
+        proc = subprocess.run(
+            [sys.executable, "-c", code],
+            env=env if setting is None else {**env, variable: setting},
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        printed.append(proc.stdout.strip())
+    return printed
+
+
 SCHEME_AFTER_IMPORT = (
     "import navexp; from numba.core import errors; print(type(errors.termcolor()).__name__)"
 )
@@ -248,19 +265,10 @@ def test_numba_messages_are_plain_unless_the_user_set_the_variable():
     # with colorama installed numba colours every rejected overload's message while it
     # types a kernel (0.7-0.8 s of a cold compile): importing navexp turns that off
     pytest.importorskip("colorama")  # without it numba's messages are plain anyway
-    variable = "NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING"
-    env = {k: v for k, v in os.environ.items() if k != variable}
-    schemes = []
-    for setting in (None, ""):  # unset: navexp's default; set (to "", numba's "no"): the user's
-        run_env = env if setting is None else {**env, variable: setting}
-        proc = subprocess.run(
-            [sys.executable, "-c", SCHEME_AFTER_IMPORT],
-            env=run_env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        schemes.append(proc.stdout.strip())
+    # unset: navexp's default; set (to "", numba's "no"): the user's
+    schemes = printed_for_each_setting(
+        SCHEME_AFTER_IMPORT, "NUMBA_DISABLE_ERROR_MESSAGE_HIGHLIGHTING", (None, "")
+    )
     assert schemes == ["NOPColorScheme", "HighlightColorScheme"]
 
 
@@ -274,16 +282,5 @@ WAIT_POLICY_AFTER_IMPORT = (
 def test_openmp_threads_sleep_between_calls_unless_the_user_chose():
     # set after the OpenMP runtime is loaded, the variable would do nothing: it must not
     # be loaded yet when navexp's import ends (numba loads it at the first parallel loop)
-    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
-    seen = []
-    for setting in (None, "ACTIVE"):
-        run_env = env if setting is None else {**env, "OMP_WAIT_POLICY": setting}
-        proc = subprocess.run(
-            [sys.executable, "-c", WAIT_POLICY_AFTER_IMPORT],
-            env=run_env,
-            capture_output=True,
-            text=True,
-            check=True,
-        )
-        seen.append(proc.stdout.strip())
+    seen = printed_for_each_setting(WAIT_POLICY_AFTER_IMPORT, "OMP_WAIT_POLICY", (None, "ACTIVE"))
     assert seen == ["PASSIVE False", "ACTIVE False"]
