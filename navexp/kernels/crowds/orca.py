@@ -47,7 +47,7 @@ class OrcaState(NamedTuple):
 
     agents: crowd_agents.Agents
     dist: np.ndarray  # (M,) squared distances of the neighbours found
-    index: np.ndarray  # (M,) int64, their indices (-1: the robot)
+    index: np.ndarray  # (M,) int64, their indices (n, the agent count: the robot)
     lines: np.ndarray  # (M, LINE_COLUMNS) the ORCA half-planes
     proj: np.ndarray  # (M, LINE_COLUMNS) linear_program3's projected lines
 
