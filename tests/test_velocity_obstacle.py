@@ -19,17 +19,24 @@ from navexp.kernels.enclosing_circle import enclosing_circle
 from tests.helpers.kernel_records import obstacles, setup, vo_params
 
 
-def vo_control(theta, target_x, target_y, discs, params=None):
-    """The VO turn rate from (0, 0, theta) given ``discs`` (rows x, y, vx, vy, r): the
-    episode's workspace, its discs set directly (``observe`` is not called)."""
+def vo_workspace(discs, params=None):
+    """An episode's workspace holding ``discs`` (rows x, y, vx, vy, r), set directly
+    (``observe`` is not called)."""
     n = len(discs)
-    p = params or vo_params()
     zeros = np.zeros(max(n, 1))
     room = obstacles(zeros, zeros, zeros, zeros, zeros, np.arange(max(n, 1)), zeros, zeros)
     beams = (np.zeros(1), np.ones(1), np.zeros(1))  # VO has no scan
-    ws = workspace(p, setup(), beams, room)
+    ws = workspace(params or vo_params(), setup(), beams, room)
     ws.discs[:, :n] = np.reshape(discs, (n, 5)).T
     ws.count[0] = n
+    return ws
+
+
+def vo_control(theta, target_x, target_y, discs, params=None, ws=None):
+    """The VO turn rate from (0, 0, theta) given ``discs``: in a new workspace
+    (:func:`vo_workspace`), or in ``ws``, which holds them, as a later period does."""
+    p = params or vo_params()
+    ws = vo_workspace(discs, p) if ws is None else ws
     pose = (float(v) for v in (theta, target_x, target_y))  # one signature: one compile
     return decide(p, setup(), 0.0, 0.0, *pose, 1, 0, ws)
 
@@ -45,6 +52,7 @@ def vo_discs(obs, shape):
         None,
         None,
         np.zeros(1, dtype=np.int64),
+        None,
         None,
         None,
         None,
@@ -200,6 +208,26 @@ def test_far_fast_discs_among_many_are_seen(rng):
         want = reference.vo_control(0, 0, 0.0, (10, 0), discs, 1.0, 1.0, 0.1, 5.0, 21, 0.5)
         assert vo_control(0.0, 10.0, 0.0, discs) == pytest.approx(want, abs=1e-12)
         assert want != 0.0  # the fast disc turns it away from the target
+
+
+def test_a_workspace_kept_from_a_period_at_another_heading_decides_as_a_new_one(rng):
+    # decide keeps each candidate's velocity for the heading it was computed at: at the
+    # same heading it is used again, at another one never
+    differ = 0
+    for _ in range(60):
+        n = int(rng.integers(5, 40))
+        discs = np.column_stack(
+            [rng.uniform(-6, 6, (n, 2)), rng.uniform(-1.5, 1.5, (n, 2)), rng.uniform(0.2, 0.6, n)]
+        )
+        target = rng.uniform(-10, 10, 2)
+        before, after = rng.uniform(-math.pi, math.pi, 2)
+        ws = vo_workspace(discs)
+        first = vo_control(before, *target, discs, ws=ws)
+        assert vo_control(before, *target, discs, ws=ws) == first
+        later = vo_control(after, *target, discs, ws=ws)
+        assert later == vo_control(after, *target, discs)
+        differ += later != first
+    assert differ > 20  # the two headings' choices differ: a kept velocity would show
 
 
 def test_no_obstacles_heads_to_target():

@@ -32,7 +32,7 @@ class VOControllerConfig(ConfigGroup):
     def memory_terms(self, run: Any) -> list[tuple[float, str, str]]:
         """Bytes of the workspace each running episode allocates: the candidates (the
         obstacle discs are counted with the crowd): each one's distance to the target
-        direction, whether it was tried, its velocity, its first colliding disc and the
-        time to it."""
+        direction, whether it was tried, its velocity and the heading it is of, its
+        first colliding disc and the time to it."""
         key = f"controller.candidates={self.candidates}"
-        return [(41.0 * self.candidates, key, "the candidate headings")]
+        return [(49.0 * self.candidates, key, "the candidate headings")]

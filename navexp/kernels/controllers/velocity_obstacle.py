@@ -66,6 +66,7 @@ class Workspace(NamedTuple):
     cand_order: np.ndarray  # (M,) int64, candidates in the order they are tried
     count: np.ndarray  # (1,) int64, the number of discs in use
     cand_v: np.ndarray  # (M, 2) candidates' velocities (m/s), as each is tried
+    cand_at: np.ndarray  # (M,) rad, the heading each one's cand_v is of (NaN: none yet)
     cand_hit: np.ndarray  # (M,) int64, the first disc of work each tried candidate collides with
     cand_t: np.ndarray  # (M,) s, its time to collision with that disc
     single: np.ndarray  # (1,) bool, every group of the episode is one disc (:func:`single_discs`)
@@ -270,6 +271,10 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     ``u``). Only if all collide is the one colliding latest taken (ties: nearer the
     target direction; :func:`latest_collision`).
 
+    A candidate's velocity is computed once for each heading (``ws.cand_at``): a robot
+    that went straight has the heading of the last period, whose velocities serve again,
+    the same numbers without a cosine and a sine each.
+
     Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
     ``ws`` is this module's :class:`Workspace`.
     """
@@ -285,10 +290,12 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     nearest_first(cand_d, ws.cand_done, ws.cand_order)
     for q in range(m):
         j = ws.cand_order[q]
-        vx = speed * math.cos(theta + turns[j])
-        vy = speed * math.sin(theta + turns[j])
-        cand_v[j, 0] = vx
-        cand_v[j, 1] = vy
+        if ws.cand_at[j] != theta:  # not kept from an earlier period at this heading
+            cand_v[j, 0] = speed * math.cos(theta + turns[j])
+            cand_v[j, 1] = speed * math.sin(theta + turns[j])
+            ws.cand_at[j] = theta
+        vx = cand_v[j, 0]
+        vy = cand_v[j, 1]
         hit = n
         for i in range(n):
             w = time_to_collision(
@@ -378,6 +385,7 @@ def workspace(p, setup, beams, obs):
         order,
         count,
         velocities,
+        np.full(cand_d.shape[0], np.nan),
         hit,
         np.empty_like(cand_d),
         single,
