@@ -291,11 +291,16 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     for q in range(m):
         j = ws.cand_order[q]
         if ws.cand_at[j] != theta:  # not kept from an earlier period at this heading
-            cand_v[j, 0] = speed * math.cos(theta + turns[j])
-            cand_v[j, 1] = speed * math.sin(theta + turns[j])
+            # both before either is stored: LLVM then makes them one sincos call (with
+            # the first stored in between, they were a cos call and a sin call)
+            vx = speed * math.cos(theta + turns[j])
+            vy = speed * math.sin(theta + turns[j])
+            cand_v[j, 0] = vx
+            cand_v[j, 1] = vy
             ws.cand_at[j] = theta
-        vx = cand_v[j, 0]
-        vy = cand_v[j, 1]
+        else:
+            vx = cand_v[j, 0]
+            vy = cand_v[j, 1]
         hit = n
         for i in range(n):
             w = time_to_collision(
