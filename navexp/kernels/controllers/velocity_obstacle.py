@@ -271,9 +271,8 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     ``u``). Only if all collide is the one colliding latest taken (ties: nearer the
     target direction; :func:`latest_collision`).
 
-    A candidate's velocity is computed once for each heading (``ws.cand_at``): a robot
-    that went straight has the heading of the last period, whose velocities serve again,
-    the same numbers without a cosine and a sine each.
+    A candidate's velocity is computed once for each heading (``ws.cand_at``): after a
+    straight period the last period's velocities serve again (the same numbers).
 
     Arguments and return: the ``decide`` hook of :data:`navexp.contracts.CONTROLLER`;
     ``ws`` is this module's :class:`Workspace`.
@@ -291,8 +290,7 @@ def decide(p, setup, x, y, theta, target_x, target_y, seed, step, ws):
     for q in range(m):
         j = ws.cand_order[q]
         if ws.cand_at[j] != theta:  # not kept from an earlier period at this heading
-            # both before either is stored: LLVM then makes them one sincos call (with
-            # the first stored in between, they were a cos call and a sin call)
+            # both before either is stored, so that LLVM makes them one sincos call
             vx = speed * math.cos(theta + turns[j])
             vy = speed * math.sin(theta + turns[j])
             cand_v[j, 0] = vx
