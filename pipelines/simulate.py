@@ -78,4 +78,4 @@ def main(cfg: DictConfig) -> str:
 
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main, check=lambda: preflight(sys.argv[1:])))
+    sys.exit(run_cli(main, check=lambda: preflight(sys.argv[1:], compile_first=True)))

@@ -54,6 +54,7 @@ from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.chunk import episode_seeds
 from navexp.sim.interrupt import terminate_as_interrupt
+from navexp.sim.kernel_warmup import compile_ahead
 from navexp.sim.memory_plan import check_memory
 from navexp.sim.scenario import scenario_of
 from navexp.study.store import part_fingerprint, part_key, part_state, traces_complete
@@ -176,9 +177,10 @@ def point_status(cfg: C.Config) -> str:
     return "traces" if state == "complete" and not traces_complete(cfg, fingerprint) else state
 
 
-def announce(configs: list[C.Config]) -> None:
-    """Say how many sweep points are complete (skipped), and what the others need."""
-    counts = collections.Counter(point_status(c) for c in configs)
+def announce(statuses: list[str]) -> None:
+    """Say how many sweep points are complete (skipped), and what the others need, from
+    their :func:`point_status`."""
+    counts = collections.Counter(statuses)
     done = counts["complete"]
     details = [
         f"{counts[k]} {label}"
@@ -192,8 +194,8 @@ def announce(configs: list[C.Config]) -> None:
     ]
     extra = f" ({', '.join(details)})" if details else ""
     print(
-        f"navexp: {len(configs)} sweep point(s): {done} complete, skipped; "
-        f"{len(configs) - done} to run{extra}",
+        f"navexp: {len(statuses)} sweep point(s): {done} complete, skipped; "
+        f"{len(statuses) - done} to run{extra}",
         flush=True,
     )
 
@@ -213,7 +215,9 @@ def sweep_jobs(config: DictConfig, overrides: list[str]) -> list[list[str]]:
     return [list(job) for batch in BasicSweeper.split_arguments(parsed, None) for job in batch]
 
 
-def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] | None:
+def preflight(
+    argv: list[str], config_dir: Path = CONFIG_DIR, compile_first: bool = False
+) -> list[C.Config] | None:
     """Compose and validate every sweep point of a command line; announce them.
 
     Parameters
@@ -222,6 +226,10 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
         The command line after the script (Hydra's flags and overrides).
     config_dir : Path
         The entry point's config folder (``--config-dir`` and ``--config-path`` win).
+    compile_first : bool
+        Compile the kernels of a local sweep's points to run before its jobs start,
+        several at a time (:func:`navexp.sim.kernel_warmup.compile_ahead`); not for a
+        sweep on a cluster, whose nodes compile for their own processors.
 
     Returns
     -------
@@ -275,7 +283,11 @@ def preflight(argv: list[str], config_dir: Path = CONFIG_DIR) -> list[C.Config] 
             "filesystem); relative paths mean the folder this command started in",
             flush=True,
         )
-    announce(configs)
+    statuses = [point_status(run) for run in configs]
+    announce(statuses)
+    if compile_first and args.multirun and not on_cluster:
+        to_run = [run for run, s in zip(configs, statuses, strict=True) if s != "complete"]
+        compile_ahead(to_run, say=lambda text: print(text, flush=True))
     return configs
 
 
