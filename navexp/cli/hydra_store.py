@@ -12,7 +12,9 @@ basic sweeper (``hydra.sweeper.params`` first, then the command line), and
 every job's config composed as Hydra's compose API composes it
 (:func:`navexp.cli.sweep_points.compose_points`); each is validated and its
 first episode sampled, and the announcement says how many points are already
-complete. (Hydra callbacks cannot stop a run: Hydra turns their exceptions into
+complete; for ``simulate.py``, the kernels of a local sweep's points are then
+compiled ahead, several at a time (:func:`navexp.sim.kernel_warmup.compile_ahead`).
+(Hydra callbacks cannot stop a run: Hydra turns their exceptions into
 warnings; a custom sweeper would have to live in the ``hydra_plugins`` package.) :func:`run_cli` runs an entry point so
 that a configuration error (Hydra's or navexp's) ends in one line
 ``navexp: error: ...`` and exit status 2, before anything is written; any other
