@@ -65,6 +65,14 @@ def sleeping_openmp_threads() -> None:
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
+def usable_cores() -> int:
+    """The cores this process may run on: its CPU affinity where the system keeps one
+    (Linux; a SLURM job's or a container's share), else the machine's count."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
 def cache_root() -> tuple[str, Path]:
     """The variable that names navexp's cache root (or the default's) and the root: the
     kernels' folders (:mod:`navexp.kernels.jit`) and the parsed sources

@@ -17,6 +17,7 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
+from navexp.environment import usable_cores
 from navexp.sim.kernel_warmup import compile_kernels
 from navexp.study.sweep_point import run_point
 
@@ -25,7 +26,7 @@ def threads_per_job(requested: int) -> int:
     """numba threads for this job: ``sim.threads`` or cores / concurrent jobs (at least 1)."""
     if requested > 0:
         return requested
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    cores = usable_cores()
     jobs = 1
     if is_multirun():
         n_jobs = HydraConfig.get().launcher.get("n_jobs", 1)

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
-import os
 import signal
 import time
 from collections.abc import Callable
 from multiprocessing.connection import Connection
 
+from navexp.environment import usable_cores
 from navexp.kernels.jit import CACHE, cacheable, is_cached
 from navexp.run_config import Config
 from navexp.sim.batch import batch_kernel, run_batch
@@ -82,8 +82,7 @@ def compile_ahead(
         The seconds it took; None when it compiled nothing.
     """
     waiting = kernels_to_compile(configs)
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    processes = min(len(waiting), cores or 1)
+    processes = min(len(waiting), usable_cores())
     if processes < 2:
         return None
     say(
