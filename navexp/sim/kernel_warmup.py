@@ -63,13 +63,18 @@ def kernels_to_compile(configs: list[Config]) -> list[Config]:
     return todo
 
 
+def compile_silently(cfg: Config) -> None:
+    """:func:`compile_kernels`, saying nothing (in a process of :func:`compile_ahead`)."""
+    compile_kernels(cfg, say=lambda text: None)
+
+
 def compile_ahead(
-    configs: list[Config], say=print, compile_one: Callable[[Config], object] | None = None
+    configs: list[Config], say=print, compile_one: Callable[[Config], object] = compile_silently
 ) -> float | None:
     """Compile the kernels of a sweep's points before its jobs start (module docstring):
     each kernel that :func:`kernels_to_compile` lists, in a process of its own, one per
     core at a time; only where there are two kernels or more and two cores or more.
-    ``compile_one(cfg)`` compiles one (default :func:`compile_kernels`, silent).
+    ``compile_one(cfg)`` compiles one (a function a spawned process can import).
 
     The jobs compile anything this leaves out: a kernel whose compile fails here (an
     error, or its process killed) is named in one line, and its job compiles it again
@@ -131,14 +136,13 @@ def compile_ahead(
     return spent
 
 
-def _compile_quietly(cfg: Config, compile_one, result: Connection) -> None:
+def _compile_quietly(
+    cfg: Config, compile_one: Callable[[Config], object], result: Connection
+) -> None:
     """A compiling process: compile one kernel, then send what went wrong, in one line
     ('' if nothing)."""
     try:
-        if compile_one is None:
-            compile_kernels(cfg, say=lambda text: None)
-        else:
-            compile_one(cfg)
+        compile_one(cfg)
         failure = ""
     except Exception as err:  # the job compiles it again and reports the error in full
         failure = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
