@@ -12,7 +12,6 @@ Prints a table and writes JSON records to ``out``. Numbers only: nothing is asse
 
 import json
 import sys
-import tempfile
 from pathlib import Path
 
 import hydra
@@ -105,10 +104,12 @@ def main(cfg: DictConfig) -> None:
     if cfg.end_to_end_only:
         write(Path(cfg.out), {"end_to_end": end_to_end_table(cfg)})
         return
-    with tempfile.TemporaryDirectory() as cache:
-        cold, warm = B.compile_times(cache, cfg.controllers)
+    cold, warm = B.compile_times(cfg.controllers)
     compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
-    print("compile (cold cache) vs load (warm cache), first call in a fresh process:")
+    print(
+        "compile (an empty kernel cache of each controller's own) vs load (that cache warm), "
+        "first call in a fresh process:"
+    )
     for c in cfg.controllers:
         print(
             f"  {c}: cold {cold[c]['first_call_s']:.1f} s (its episode function "

@@ -13,6 +13,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numba
@@ -133,18 +134,16 @@ from navexp.bench.benchmark import bench_config, compile_parts
 from navexp import run_batch
 from navexp.sim.batch import batch_kernel
 from navexp.sim.scenario import scenario_of
-out = {"import_s": time.perf_counter() - t0}
-for controller in sys.argv[1:]:
-    t0 = time.perf_counter()
-    cfg = bench_config(controller, 10, 90, 2, 1.0)
-    with event.install_recorder("numba:compile") as recorder:
-        run_batch(cfg)
-    kernels = batch_kernel(cfg, scenario_of(cfg)).kernel.dispatchers()
-    out[controller] = {"first_call_s": time.perf_counter() - t0,
-                       **compile_parts(recorder.buffer),
-                       "cache_hits": sum(sum(k.stats.cache_hits.values()) for k in kernels),
-                       "cache_misses": sum(sum(k.stats.cache_misses.values()) for k in kernels)}
-print(json.dumps(out))
+import_s = time.perf_counter() - t0
+t0 = time.perf_counter()
+cfg = bench_config(sys.argv[1], 10, 90, 2, 1.0)
+with event.install_recorder("numba:compile") as recorder:
+    run_batch(cfg)
+kernels = batch_kernel(cfg, scenario_of(cfg)).kernel.dispatchers()
+print(json.dumps({"import_s": import_s, "first_call_s": time.perf_counter() - t0,
+                  **compile_parts(recorder.buffer),
+                  "cache_hits": sum(sum(k.stats.cache_hits.values()) for k in kernels),
+                  "cache_misses": sum(sum(k.stats.cache_misses.values()) for k in kernels)}))
 """
 
 
@@ -181,12 +180,20 @@ def compile_parts(events) -> dict:
     return parts
 
 
-def compile_times(cache_dir: str, controllers) -> tuple[dict, dict]:
-    """First-call times of ``controllers`` in a fresh process with an empty numba cache,
-    then with it warm."""
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
-    cold = probe(_COMPILE_PROBE, *controllers, env=env)
-    return cold, probe(_COMPILE_PROBE, *controllers, env=env)
+def compile_times(controllers) -> tuple[dict, dict]:
+    """First-call times of each of ``controllers`` in a fresh process with an empty numba
+    cache of its own, then in another with that cache warm.
+
+    Each controller starts from an empty cache: a second controller measured after the
+    first in one cache would load the kernels they share (the crowd's, the contact
+    search, the sampling) and report a fraction of its own cold compile."""
+    cold, warm = {}, {}
+    for controller in controllers:
+        with tempfile.TemporaryDirectory(prefix="navexp-compile-") as cache:
+            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+            cold[controller] = probe(_COMPILE_PROBE, controller, env=env)
+            warm[controller] = probe(_COMPILE_PROBE, controller, env=env)
+    return cold, warm
 
 
 _STUDY_PROBE = """
