@@ -30,12 +30,24 @@ outside it, is compiled without a cache: code outside the package is not digeste
 so its folder could not tell when that code changes, and numba would load the old
 code.
 
+numba's cache is not safe for processes that save at once (numba/numba#10128): to save
+an entry it reads a function's index, adds the entry and writes the index back, then
+the entry's file, numbered by its place in the index. Two processes that save two
+signatures of one function together (two jobs of a sweep compiling the parallel loop
+for two kernel combinations) each read the index without the other's entry: one entry
+is lost, or the index names one signature's file while the other's code was written to
+it last, which numba would then load for the wrong types. Each save here holds an
+advisory lock on the folder (``flock`` on its ``.lock`` file), and each load holds it
+shared (:class:`FolderCache`).
+
 A cache root that cannot be written is never silently replaced: numba would
 fall back to ``__pycache__`` beside the source, whose entries outlive an edit of
 another file. The kernels are then compiled without a cache, and
 :func:`check_kernel_cache` (called before any run) refuses with one line.
 """
 
+import contextlib
+import fcntl
 import tempfile
 import threading
 from pathlib import Path
@@ -134,9 +146,33 @@ class _FolderCacheImpl(CompileResultCacheImpl):
 
 
 class FolderCache(FunctionCache):
-    """numba's cache of compiled functions, in the folder itself (:class:`FolderLocator`)."""
+    """numba's cache of compiled functions, in the folder itself (:class:`FolderLocator`),
+    each save under the folder's lock and each load under it shared (module docstring)."""
 
     _impl_class = _FolderCacheImpl
+
+    def load_overload(self, sig, target_context):
+        with folder_lock(self._cache_path, fcntl.LOCK_SH):
+            return super().load_overload(sig, target_context)
+
+    def save_overload(self, sig, data):
+        with folder_lock(self._cache_path, fcntl.LOCK_EX):
+            super().save_overload(sig, data)
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str, kind: int):
+    """Hold the advisory lock of the kernel folder ``folder`` (``fcntl.LOCK_SH`` or
+    ``fcntl.LOCK_EX``), waiting for it. Where no lock can be had (a folder that cannot be
+    written, a filesystem without locks) it goes on without, as numba alone does. The
+    lock file stays: removing it would race."""
+    with contextlib.ExitStack() as held:  # closing the file releases the lock
+        try:
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            fcntl.flock(held.enter_context(open(Path(folder) / ".lock", "a")), kind)
+        except OSError:
+            pass  # no lock to be had: on without it
+        yield
 
 
 class Kernel(CPUDispatcher):
