@@ -30,7 +30,7 @@ from navexp.sim.scenario import build_scenario
 from navexp.study.store import part_path, read_study
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config
-from tests.helpers.pipelines import ROOT, run_cli, smoke_sweep
+from tests.helpers.pipelines import ROOT, default_sigint, run_cli, smoke_sweep
 from tests.helpers.points import point
 
 # 1. one point, one part; two parts of one point are refused by the reader
@@ -177,11 +177,6 @@ def ctrl_c():
     for timer in timers:
         timer.cancel()
     signal.signal(signal.SIGINT, previous)
-
-
-def default_sigint() -> None:
-    """In a child before exec: SIGINT as a terminal sends it (not ignored)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def test_ctrl_c_stops_a_long_kernel_call_and_leaves_no_kernel_running(ctrl_c):

@@ -20,7 +20,7 @@ from tests.helpers.compile_probes import (
     records,
 )
 from tests.helpers.configs import make_config
-from tests.helpers.pipelines import ROOT, smoke_sweep
+from tests.helpers.pipelines import ROOT, default_sigint, smoke_sweep
 
 
 def points(tmp_path, *controllers):
@@ -117,6 +117,7 @@ def test_ctrl_c_stops_every_compiling_process(tmp_path):
         [sys.executable, "-c", textwrap.dedent(SCRIPT), str(tmp_path)],
         cwd=ROOT,
         start_new_session=True,
+        preexec_fn=default_sigint,  # as from a terminal, whatever started the suite
         stderr=subprocess.PIPE,
         text=True,
     )

@@ -1,12 +1,20 @@
 """Running the shell entry points from tests (a subprocess each, from the project root)."""
 
 import os
+import signal
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def default_sigint() -> None:
+    """In a child before exec (``preexec_fn``): SIGINT as a terminal sends it, not ignored.
+    A shell starts a background job (``python -m pytest &``) with SIGINT ignored, and the
+    commands a test starts would inherit that: Ctrl-C would then never reach them."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def run_cli(script, *args, env=None, check=True):
