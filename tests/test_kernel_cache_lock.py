@@ -10,7 +10,7 @@ import numba
 from numba.core.registry import cpu_target
 
 from navexp.kernels import geometry, jit
-from tests.helpers.cache_savers import SIGNATURES, save_into
+from tests.helpers.cache_savers import SIGNATURES, compiled, save_into
 
 ROUNDS = 60  # without the lock, most rounds lost an entry on this VM (356 of 500)
 
@@ -33,12 +33,14 @@ def test_two_processes_saving_two_signatures_at_once_both_keep_their_entry(tmp_p
     folders = [str(tmp_path / str(r)) for r in range(ROUNDS)]
     context = multiprocessing.get_context("spawn")
     barrier = context.Barrier(2)
-    savers = [context.Process(target=save_into, args=(folders, k, barrier)) for k in (0, 1)]
+    savers = [
+        context.Process(target=save_into, args=(folders, k, barrier), daemon=True) for k in (0, 1)
+    ]
     for process in savers:
         process.start()
     for process in savers:
         process.join(timeout=120)
-    assert [p.exitcode for p in savers] == [0, 0]
+    assert [p.exitcode for p in savers] == [0, 0]  # a hung one is daemonic: gone at exit
     results = [loaded(folder, monkeypatch) for folder in folders]
     assert results == [["own", "own"]] * ROUNDS
 
@@ -48,10 +50,6 @@ def test_a_filesystem_without_locks_still_saves_and_loads(tmp_path, monkeypatch)
         raise OSError(errno.ENOLCK, "No locks available")
 
     monkeypatch.setattr(jit.fcntl, "flock", no_locks)
-    dispatcher = numba.njit(geometry.wrap_angle.py_func)
-    dispatcher.compile(SIGNATURES[0])
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
-    jit.FolderCache(geometry.wrap_angle.py_func).save_overload(
-        SIGNATURES[0], dispatcher.overloads[SIGNATURES[0]]
-    )
+    jit.FolderCache(geometry.wrap_angle.py_func).save_overload(SIGNATURES[0], compiled(0))
     assert loaded(str(tmp_path), monkeypatch) == ["own", "lost"]

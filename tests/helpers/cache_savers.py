@@ -10,17 +10,21 @@ from navexp.kernels import geometry, jit
 SIGNATURES = [(types.float64,), (types.int64,)]
 
 
-def save_into(folders, which, barrier):
-    """Compile ``wrap_angle`` for signature ``which`` without a cache, then save it into
-    each of ``folders`` in turn, each save after ``barrier`` (shared with the other
-    process)."""
+def compiled(which):
+    """``wrap_angle`` compiled for signature ``which``, without a cache."""
     dispatcher = numba.njit(geometry.wrap_angle.py_func)
     dispatcher.compile(SIGNATURES[which])
-    compiled = dispatcher.overloads[SIGNATURES[which]]
+    return dispatcher.overloads[SIGNATURES[which]]
+
+
+def save_into(folders, which, barrier):
+    """Save :func:`compiled` ``(which)`` into each of ``folders`` in turn, each save after
+    ``barrier`` (shared with the other process; a broken or late one ends this one)."""
+    result = compiled(which)
     caches = []
     for folder in folders:
         numba.config.CACHE_DIR = folder  # as navexp.kernels.jit._dispatcher makes one
         caches.append(jit.FolderCache(geometry.wrap_angle.py_func))
     for cache in caches:
-        barrier.wait()
-        cache.save_overload(SIGNATURES[which], compiled)
+        barrier.wait(timeout=60)
+        cache.save_overload(SIGNATURES[which], result)
