@@ -6,6 +6,7 @@ velocity-obstacle baseline, batched in numba. Entry point: :func:`run_batch`.
 
 __version__ = "0.1.0"
 
+from navexp import imported_source  # noqa: E402, F401  (first: it keeps each module's text)
 from navexp.environment import (  # noqa: E402
     exit_on_bad_environment,
     plain_numba_messages,

@@ -11,6 +11,9 @@ submodule. :data:`BOUNDARY` modules are not followed: the registry joins every
 name to every plugin, and a part's own plugins are roots of its digest instead.
 Normalised source is the module's syntax tree (``ast.dump``) without its
 docstrings, so a comment, a docstring or a reformatting changes no digest.
+The text digested is each module's as this process imported it
+(:mod:`navexp.imported_source`), not its file's at the time of the digest: a file
+edited while a process runs leaves that process's digests of the code it runs.
 
 Parsing and dumping every module took about 0.3 s of each process's import of navexp
 (every command, every worker). So each file's parse (its import statements as
@@ -35,24 +38,10 @@ from pathlib import Path
 
 from navexp.environment import cache_root
 from navexp.errors import ConfigError
+from navexp.imported_source import PACKAGE, module_file, source_text
 
-PACKAGE_DIR = Path(__file__).resolve().parent
-PACKAGE = "navexp"
 BOUNDARY = frozenset({"navexp.registry"})
 """Modules whose imports are not followed (see the module docstring)."""
-
-
-@functools.cache
-def module_file(name: str) -> Path | None:
-    """The source file of navexp module ``name``, or None if there is none."""
-    parts = name.split(".")
-    if parts[0] != PACKAGE:
-        return None
-    base = PACKAGE_DIR.joinpath(*parts[1:])
-    for path in (base.with_suffix(".py"), base / "__init__.py"):
-        if path.is_file():
-            return path
-    return None
 
 
 _BLOCKS = ("body", "orelse", "finalbody", "handlers", "cases")
@@ -144,7 +133,7 @@ def _read(name: str) -> tuple[tuple[str, ...], str]:
     """Module ``name``'s imports (:func:`imports_of`) and normalised source
     (:func:`normalised_source`), from one parse of its file (kept: the module docstring)."""
     path = module_file(name)
-    written, normalised = parsed(path.read_text(), str(path))
+    written, normalised = parsed(source_text(name), str(path))
     return _imports(name, written), normalised
 
 

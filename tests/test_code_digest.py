@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from navexp import code_digest
+from navexp import code_digest, imported_source
 from navexp.errors import ConfigError
 
 # imports and docstrings in every kind of block a statement can sit in
@@ -106,8 +106,8 @@ def test_docstrings_in_every_kind_of_block_are_left_out():
 
 def test_every_package_module_reads_as_the_reference_reads_it():
     names = [
-        ".".join(("navexp", *p.relative_to(code_digest.PACKAGE_DIR).with_suffix("").parts))
-        for p in sorted(code_digest.PACKAGE_DIR.rglob("*.py"))
+        ".".join(("navexp", *p.relative_to(imported_source.PACKAGE_DIR).with_suffix("").parts))
+        for p in sorted(imported_source.PACKAGE_DIR.rglob("*.py"))
     ]
     names = [n.removesuffix(".__init__") for n in names]
     for name in names:

@@ -170,6 +170,31 @@ def test_changing_shared_machinery_makes_every_part_stale(tmp_path, original, mo
         assert changed(original, after, "kernel") == set(POINTS)
 
 
+EDIT_AFTER_IMPORT = (
+    """
+import pathlib, sys
+import navexp
+module = pathlib.Path(navexp.__file__).parent / sys.argv[2]
+module.write_text(module.read_text().replace(sys.argv[3], sys.argv[4]))
+"""
+    + PROBE
+)
+# a constant the episode function reads from another module: numba's own cache key (the
+# function's bytecode) is the same before and after this edit
+RULES = 'COLLISION_RULES = ("exact", "crowdnav")', 'COLLISION_RULES = ("crowdnav", "exact")'
+
+
+def test_an_edit_while_a_process_runs_leaves_its_digests_of_the_code_it_runs(tmp_path, original):
+    root = copy_project(tmp_path)
+    proc = run_python(root, "-c", EDIT_AFTER_IMPORT, json.dumps(POINTS), "config/groups.py", *RULES)
+    during = json.loads(proc.stdout.strip().splitlines()[-1])  # imported before the edit
+    assert changed(original, during, "part") == set()
+    assert changed(original, during, "kernel") == set()
+    after = fingerprints(root)  # a new process: the code as edited
+    assert changed(original, after, "part") == set(POINTS)
+    assert changed(original, after, "kernel") == set(POINTS)
+
+
 CACHE_PROBE = """
 import json, sys
 from navexp import run_batch

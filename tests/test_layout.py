@@ -109,7 +109,7 @@ def test_configurations_import_no_kernel_sampler_or_registry():
 def test_following_a_config_from_an_entry_point_only_goes_down():
     # layers, lowest first: a module imports only from its own layer or lower ones
     layers = [
-        "errors environment data code_digest metrics config contracts",
+        "imported_source errors environment data code_digest metrics config contracts",
         "kernels",
         "scenarios",
         "registry",

@@ -117,19 +117,39 @@ def test_a_part_by_other_code_is_stale_and_recomputed(tmp_path):
     assert len(read_study(cfg.study_dir)) == 10
 
 
-def test_editing_a_pedestrian_file_makes_its_parts_stale(tmp_path):
+def pedestrian_point(tmp_path):
+    """A point of 6 episodes among the pedestrians of a copy of ``hotel``, and the copy."""
     data = tmp_path / "scene.txt"
     shutil.copy(dataset_path("hotel"), data)
     scenario = PedestrianScenarioConfig(data_file=str(data))
-    cfg = dataclasses.replace(point(tmp_path, episodes=6), scenario=scenario)
-    run_point(cfg, {})
-    assert part_state(cfg)[0] == "complete"
+    return dataclasses.replace(point(tmp_path, episodes=6), scenario=scenario), data
+
+
+def move_one_pedestrian(data: Path) -> None:
+    """Move the pedestrian of the file's 101st line half a metre."""
     lines = data.read_text().splitlines()
     fields = lines[100].split()
-    fields[2] = str(float(fields[2]) + 0.5)  # one pedestrian moved half a metre
+    fields[2] = str(float(fields[2]) + 0.5)
     data.write_text("\n".join(lines[:100] + [" ".join(fields)] + lines[101:]) + "\n")
+
+
+def test_editing_a_pedestrian_file_makes_its_parts_stale(tmp_path):
+    cfg, data = pedestrian_point(tmp_path)
+    run_point(cfg, {})
+    assert part_state(cfg)[0] == "complete"
+    move_one_pedestrian(data)
     assert part_state(cfg)[0] == "stale"
     assert run_point(cfg, {})[0] == "recomputed"
+
+
+def test_a_pedestrian_file_edited_while_its_point_runs_writes_no_part(tmp_path):
+    cfg, data = pedestrian_point(tmp_path)
+    # edited after the point's fingerprint, before its episodes read the recording
+    with pytest.raises(StudyError, match="its data files changed while its episodes ran"):
+        run_point(cfg, {}, before=lambda: move_one_pedestrian(data))
+    assert not part_path(cfg).exists()
+    assert run_point(cfg, {})[0] == "computed"
+    assert part_state(cfg)[0] == "complete"
 
 
 def test_python_and_hydra_values_are_the_same_config():

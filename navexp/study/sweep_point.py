@@ -20,9 +20,11 @@ from pathlib import Path
 import pandas as pd
 import pyarrow as pa
 
+from navexp.errors import StudyError
 from navexp.run_config import Config
 from navexp.sim.batch import run_batch_with_traces
 from navexp.study.atomic_files import orphaned, write_parquet_atomic
+from navexp.study.fingerprint import data_files
 from navexp.study.store import (
     part_fingerprint,
     part_key,
@@ -74,7 +76,20 @@ def _tag(frame: pd.DataFrame, episodes: pd.DataFrame, key: str) -> pd.DataFrame:
     return frame
 
 
+def still_current(cfg: Config, fingerprint: str) -> None:
+    """Raise :class:`StudyError` if ``cfg``'s fingerprint is no longer ``fingerprint``,
+    taken before its episodes ran: a data file edited meanwhile (rows that may have read
+    the new contents must not be stored under the old contents' digest)."""
+    if part_fingerprint(cfg) != fingerprint:
+        files = ", ".join(data_files(cfg))
+        raise StudyError(
+            f"{part_path(cfg).name}: its data files changed while its episodes ran ({files}); "
+            "nothing was written: run the point again"
+        )
+
+
 def _write_traces(cfg: Config, result, fingerprint: str) -> None:
+    still_current(cfg, fingerprint)
     key = part_key(cfg)
     meta = {"navexp.fingerprint": fingerprint}
     for frame, where in zip(
@@ -113,7 +128,9 @@ def run_point(
 
 
 def write_rows(cfg: Config, resolved: dict, fingerprint: str, rows: pd.DataFrame, path: Path):
-    """Write a part's rows with their provenance and digest, atomically, to ``path``."""
+    """Write a part's rows with their provenance and digest, atomically, to ``path``
+    (refused if its fingerprint changed from ``fingerprint``: :func:`still_current`)."""
+    still_current(cfg, fingerprint)
     table = to_table(rows)
     meta = {
         **provenance(cfg, resolved, fingerprint),
