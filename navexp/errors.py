@@ -15,7 +15,8 @@ class ConfigError(ValueError):
 
 
 class StudyError(ConfigError):
-    """A study folder that cannot be read as asked (the message names folder or file)."""
+    """A study folder that cannot be read as asked, or a file of it that cannot be written
+    (the message names folder or file)."""
 
 
 def memory_limit() -> float:

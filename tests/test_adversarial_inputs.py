@@ -6,11 +6,13 @@ and the entry points' checks are called in-process."""
 import dataclasses
 import importlib.util
 import json
+import resource
 import shutil
 import subprocess
 import sys
 
 import numpy as np
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from hydra import compose, initialize_config_dir
@@ -26,7 +28,7 @@ from navexp.config.scenarios import CrossingScenarioConfig, PedestrianScenarioCo
 from navexp.errors import ConfigError, StudyError
 from navexp.run_config import Config, validate
 from navexp.sim.scenario import build_scenario
-from navexp.study.atomic_files import replace_atomically
+from navexp.study.atomic_files import replace_atomically, write_parquet_atomic
 from navexp.study.store import part_key, part_path, read_metadata, read_study
 from navexp.study.sweep_point import run_point
 from tests.helpers.configs import make_config
@@ -103,6 +105,23 @@ def test_a_failed_write_leaves_the_previous_file(tmp_path):
         replace_atomically(good, broken, tmp_path / ".episode.tmp.gif")
     assert good.read_bytes() == b"a good animation"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["episode.gif"]
+
+
+def test_a_write_the_disk_refuses_is_one_line_and_leaves_the_previous_part(tmp_path):
+    part = tmp_path / "part-x.parquet"
+    part.write_bytes(b"the part before")
+    table = pa.table({"x": np.arange(200_000, dtype=np.float64)})  # 1.6 MB
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (64 * 1024, limit[1]))  # as a full disk does
+    try:
+        with pytest.raises(
+            StudyError, match=r"part-x.parquet cannot be written \(File too large\)"
+        ):
+            write_parquet_atomic(table, part)
+    finally:
+        resource.setrlimit(resource.RLIMIT_FSIZE, limit)
+    assert part.read_bytes() == b"the part before"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["part-x.parquet"]
 
 
 # 7, 11. data files: edited after a run, relative with hydra.job.chdir

@@ -7,26 +7,11 @@ import errno
 import multiprocessing
 
 import numba
-from numba.core.registry import cpu_target
 
 from navexp.kernels import geometry, jit
-from tests.helpers.cache_savers import SIGNATURES, compiled, save_into
+from tests.helpers.cache_savers import SIGNATURES, compiled, loaded, save_into
 
 ROUNDS = 60  # without the lock, most rounds lost an entry on this VM (356 of 500)
-
-
-def loaded(folder, monkeypatch):
-    """What each signature's load from ``folder`` gives: its own code, none, or another's."""
-    monkeypatch.setattr(numba.config, "CACHE_DIR", folder)  # as jit._dispatcher makes one
-    cache = jit.FolderCache(geometry.wrap_angle.py_func)
-    found = []
-    for signature in SIGNATURES:
-        compiled = cache.load_overload(signature, cpu_target.target_context)
-        if compiled is None:
-            found.append("lost")
-        else:
-            found.append("own" if tuple(compiled.signature.args) == signature else "other's")
-    return found
 
 
 def test_two_processes_saving_two_signatures_at_once_both_keep_their_entry(tmp_path, monkeypatch):

@@ -40,6 +40,13 @@ it last, which numba would then load for the wrong types. Each save here holds a
 advisory lock on the folder (``flock`` on its ``.lock`` file), and each load holds it
 shared (:class:`FolderCache`).
 
+A cache file that cannot be read (numba does not flush its writes to disk, so a crash
+of the machine can leave one empty or cut short) is a miss: the kernel is compiled
+again and the save replaces the entry, or the index where that is the damaged file.
+numba alone raised at every later call until the folder was deleted. A save the disk
+refuses (no space, a quota, a file size limit) leaves the run going, uncached, with
+one warning a process.
+
 A cache root that cannot be written is never silently replaced: numba would
 fall back to ``__pycache__`` beside the source, whose entries outlive an edit of
 another file. The kernels are then compiled without a cache, and
@@ -48,6 +55,8 @@ another file. The kernels are then compiled without a cache, and
 
 import contextlib
 import fcntl
+import logging
+import os
 import tempfile
 import threading
 from pathlib import Path
@@ -60,6 +69,8 @@ from numba.core.registry import CPUDispatcher, cpu_target
 from navexp.code_digest import code_digest, module_file
 from navexp.environment import cache_root
 from navexp.errors import ConfigError
+
+log = logging.getLogger("navexp")
 
 
 def bound_modules(func, seen: set | None = None) -> set[str]:
@@ -153,11 +164,46 @@ class FolderCache(FunctionCache):
 
     def load_overload(self, sig, target_context):
         with folder_lock(self._cache_path, fcntl.LOCK_SH):
-            return super().load_overload(sig, target_context)
+            try:
+                return super().load_overload(sig, target_context)
+            except Exception:  # a damaged file (cut short by a crash): a miss, compiled
+                return None  # again, and the save replaces it
 
     def save_overload(self, sig, data):
         with folder_lock(self._cache_path, fcntl.LOCK_EX):
-            super().save_overload(sig, data)
+            try:
+                try:
+                    super().save_overload(sig, data)
+                except Exception:
+                    if self._index_readable():
+                        raise
+                    Path(self._cache_file._index_path).unlink()  # damaged: a new one
+                    super().save_overload(sig, data)
+            except OSError as err:  # a full disk, a quota: this run goes on uncached
+                _not_saved(self._cache_path, err)
+
+    def _index_readable(self) -> bool:
+        try:
+            self._cache_file._load_index()
+        except Exception:
+            return False
+        return True
+
+
+def _not_saved(folder: str, err: OSError) -> None:
+    """Say once per process that a kernel could not be cached (the run goes on)."""
+    if not _UNSAVED:
+        _UNSAVED.append(folder)
+        reason = os.strerror(err.errno) if err.errno else str(err)
+        log.warning(
+            "navexp: a compiled kernel could not be saved in %s (%s): this run goes on, "
+            "and the next one compiles it again",
+            folder,
+            reason,
+        )
+
+
+_UNSAVED: list[str] = []  # the first folder a save failed in (one warning a process)
 
 
 @contextlib.contextmanager

@@ -14,6 +14,8 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from navexp.errors import StudyError
+
 
 def write_parquet_atomic(table: pa.Table, path: Path) -> Path:
     """Write ``table`` to ``path`` via a temporary file in the same folder and a rename.
@@ -31,15 +33,23 @@ def replace_atomically(path: Path, write, tmp: Path | None = None) -> Path:
     complete, never half-written (a failed ``write`` leaves it as it was).
 
     ``tmp`` defaults to :func:`temporary_name`; pass one that keeps ``path``'s suffix
-    for writers that choose the format by it (Pillow).
+    for writers that choose the format by it (Pillow). A write the filesystem refuses
+    (``OSError``: no space, a quota, a file size limit) is a :class:`StudyError`, one
+    line from a command, not a traceback.
     """
-    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = tmp or temporary_name(path)
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         write(tmp)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+    except OSError as err:  # the disk, not the input: a full disk, a quota, a size limit
+        reason = os.strerror(err.errno) if err.errno else str(err)
+        raise StudyError(
+            f"{path} cannot be written ({reason}); it is as it was before: make room "
+            "(or fix the folder) and run the same command again"
+        ) from None  # the reason is in the line; the OSError's text would repeat it
     finally:
         if tmp.exists():
             tmp.unlink()

@@ -1,9 +1,11 @@
 """A process that saves one signature of a package kernel into kernel cache folders, each
 at the same moment as another such process (module level, so that a spawned process can
-import it): for ``tests/test_kernel_cache_lock.py``."""
+import it), and what a folder then loads: for ``tests/test_kernel_cache_lock.py`` and
+``tests/test_kernel_cache_damage.py``."""
 
 import numba
 from numba.core import types
+from numba.core.registry import cpu_target
 
 from navexp.kernels import geometry, jit
 
@@ -28,3 +30,17 @@ def save_into(folders, which, barrier):
     for cache in caches:
         barrier.wait(timeout=60)
         cache.save_overload(SIGNATURES[which], result)
+
+
+def loaded(folder, monkeypatch):
+    """What each signature's load from ``folder`` gives: its own code, none, or another's."""
+    monkeypatch.setattr(numba.config, "CACHE_DIR", folder)  # as jit._dispatcher makes one
+    cache = jit.FolderCache(geometry.wrap_angle.py_func)
+    found = []
+    for signature in SIGNATURES:
+        compiled = cache.load_overload(signature, cpu_target.target_context)
+        if compiled is None:
+            found.append("lost")
+        else:
+            found.append("own" if tuple(compiled.signature.args) == signature else "other's")
+    return found
