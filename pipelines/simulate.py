@@ -18,6 +18,7 @@ from tqdm import tqdm
 
 from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
 from navexp.environment import usable_cores
+from navexp.sim.interrupt import end_with_sweep
 from navexp.sim.kernel_warmup import compile_kernels
 from navexp.study.sweep_point import run_point
 
@@ -47,6 +48,7 @@ def bar_position() -> int:
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> str:
     """One job: typed config, thread count, simulate or skip, write the part."""
+    end_with_sweep()  # in a worker: it ends if the sweep's process is killed
     config = to_config(cfg)
     threads = threads_per_job(config.sim.threads)
     config = dataclasses.replace(config, sim=dataclasses.replace(config.sim, threads=threads))

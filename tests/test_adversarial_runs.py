@@ -120,9 +120,9 @@ def session_processes(sid: int) -> list[str]:
     return [line for line in out.splitlines() if line.strip()]
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
-def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
-    study = tmp_path / "study"
+def long_sweep(tmp_path) -> subprocess.Popen:
+    """A sweep of 4 points of 100,000 episodes in a session of its own, once its joblib
+    workers compute."""
     proc = subprocess.Popen(
         [
             sys.executable,
@@ -131,7 +131,7 @@ def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
             "debug=smoke",
             "sim.episodes=100000",
             "scenario.density=0.01,0.02,0.03,0.04",
-            f"study_dir={study}",
+            f"study_dir={tmp_path / 'study'}",
             f"hydra.sweep.dir={tmp_path / 'multirun'}",
         ],
         cwd=ROOT,
@@ -141,24 +141,50 @@ def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
         start_new_session=True,
         preexec_fn=default_sigint,
     )
+    deadline = time.monotonic() + 120
+    while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
+        time.sleep(0.2)  # the parent and its joblib workers
+    time.sleep(3.0)  # the workers are computing
+    return proc
+
+
+def wait_until_gone(proc) -> list[str]:
+    """The processes of ``proc``'s session still there after up to 30 s."""
+    for _ in range(60):
+        if not session_processes(proc.pid):
+            break
+        time.sleep(0.5)
+    return session_processes(proc.pid)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_a_signal_to_a_sweep_ends_it_and_its_workers(tmp_path, sig):
+    proc = long_sweep(tmp_path)
     try:
-        deadline = time.monotonic() + 120
-        while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
-            time.sleep(0.2)  # the parent and its joblib workers
-        time.sleep(3.0)  # the workers are computing
         assert len(session_processes(proc.pid)) >= 3
         proc.send_signal(sig)
         output = proc.communicate(timeout=30)[0]
-        for _ in range(60):
-            if not session_processes(proc.pid):
-                break
-            time.sleep(0.5)
-        assert session_processes(proc.pid) == [], "workers outlived their sweep"
+        assert wait_until_gone(proc) == [], "workers outlived their sweep"
         assert proc.returncode == 130, output
         assert "navexp: interrupted" in output and "Traceback" not in output
-        assert not list(study.glob("part-*.parquet"))  # 100,000 episodes: none finished
+        assert not list(tmp_path.glob("study/part-*.parquet"))  # 100,000 episodes: none done
     finally:
         if proc.poll() is None or session_processes(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def test_a_sweep_killed_outright_leaves_no_worker_computing(tmp_path):
+    # SIGKILL (or the out-of-memory killer) runs no handler in the sweep's process: its
+    # workers end on their own when they find it gone
+    proc = long_sweep(tmp_path)
+    try:
+        assert len(session_processes(proc.pid)) >= 3
+        proc.kill()
+        proc.communicate(timeout=30)
+        assert wait_until_gone(proc) == [], "workers outlived their sweep"
+        assert not list(tmp_path.glob("study/part-*.parquet"))
+    finally:
+        if session_processes(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
 
 

@@ -1,6 +1,7 @@
 """A sweep compiles the kernels its points use before its jobs start, each in a process
 of its own, as many at a time as there are cores (``navexp.sim.kernel_warmup``)."""
 
+import contextlib
 import dataclasses
 import os
 import signal
@@ -100,6 +101,8 @@ import dataclasses, os, sys
 from navexp.sim import kernel_warmup
 from tests.helpers.compile_probes import compile_forever
 from tests.helpers.configs import make_config
+from navexp.sim.interrupt import lead_sweep
+lead_sweep()  # as run_cli names the sweep's process
 kernel_warmup.is_cached = lambda episode: False
 os.sched_getaffinity = lambda pid: {0, 1}
 configs = [dataclasses.replace(make_config(c), study_dir=sys.argv[1]) for c in ("integrated", "vo")]
@@ -110,9 +113,9 @@ except KeyboardInterrupt:
 """
 
 
-def test_ctrl_c_stops_every_compiling_process(tmp_path):
-    # Ctrl-C in a terminal reaches the whole process group: the compiling processes
-    # ignore it, and the sweep's process stops them before it ends
+def compiling(tmp_path) -> tuple[subprocess.Popen, list[int]]:
+    """A sweep's process compiling two kernels (a minute each), and the two processes'
+    ids once they have started."""
     proc = subprocess.Popen(
         [sys.executable, "-c", textwrap.dedent(SCRIPT), str(tmp_path)],
         cwd=ROOT,
@@ -126,14 +129,41 @@ def test_ctrl_c_stops_every_compiling_process(tmp_path):
         time.sleep(0.1)
     workers = [r["pid"] for r in records(tmp_path)]
     assert len(workers) == 2, "the compiling processes did not start"
+    return proc, workers
+
+
+def gone(pid: int, seconds: float) -> bool:
+    """Whether process ``pid`` is gone within ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_ctrl_c_stops_every_compiling_process(tmp_path):
+    # Ctrl-C in a terminal reaches the whole process group: the compiling processes
+    # ignore it, and the sweep's process stops them before it ends
+    proc, workers = compiling(tmp_path)
     assert all(r["sigint_ignored"] for r in records(tmp_path))  # else each prints a traceback
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and "Traceback" not in err, err
-    time.sleep(0.5)
-    for pid in workers:
-        with pytest.raises(ProcessLookupError):
-            os.kill(pid, 0)  # gone, not left compiling
+    assert all(gone(pid, 0.5) for pid in workers)  # not left compiling
+
+
+def test_a_sweep_killed_outright_leaves_no_process_compiling(tmp_path):
+    proc, workers = compiling(tmp_path)
+    proc.kill()  # SIGKILL: the sweep's process stops nothing
+    proc.communicate(timeout=30)
+    try:
+        assert all(gone(pid, 10.0) for pid in workers)  # not a minute later
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
 
 
 @pytest.mark.slow

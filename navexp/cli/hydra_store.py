@@ -55,7 +55,7 @@ from navexp.cli.sweep_points import compose_points
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.chunk import episode_seeds
-from navexp.sim.interrupt import terminate_as_interrupt
+from navexp.sim.interrupt import lead_sweep, terminate_as_interrupt
 from navexp.sim.kernel_warmup import compile_ahead
 from navexp.sim.memory_plan import check_memory
 from navexp.sim.scenario import scenario_of
@@ -331,6 +331,7 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
     """
     os.environ["HYDRA_FULL_ERROR"] = "1"
     terminate_as_interrupt()
+    lead_sweep()  # its workers end with it, also if it is killed outright
     try:
         if check is not None:
             check()

@@ -22,6 +22,7 @@ from navexp.environment import usable_cores
 from navexp.kernels.jit import CACHE, cacheable, is_cached
 from navexp.run_config import Config
 from navexp.sim.batch import batch_kernel, run_batch
+from navexp.sim.interrupt import end_with_sweep
 from navexp.sim.scenario import scenario_of
 
 POLL = 0.2  # s, how often the sweep's process looks up from the compiling ones
@@ -141,6 +142,7 @@ def _compile_quietly(
 ) -> None:
     """A compiling process: compile one kernel, then send what went wrong, in one line
     ('' if nothing)."""
+    end_with_sweep()  # a sweep killed outright leaves no process compiling for it
     try:
         compile_one(cfg)
         failure = ""
