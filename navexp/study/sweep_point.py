@@ -144,7 +144,7 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tup
     state, have = ("missing", None) if cfg.sim.overwrite else part_state(cfg, fingerprint)
     need_traces = not traces_complete(cfg, fingerprint)
     if state == "complete" and not need_traces:
-        log.info("part %s exists and is complete: skipped", path.name)
+        log.debug("part %s exists and is complete: skipped", path.name)  # the shell says it
         return "skipped", path
     remove_orphans(cfg)
     if before is not None:
