@@ -14,6 +14,9 @@ The helper thread is one for the whole process (:class:`KernelThread`), and runs
 calls one at a time. The OpenMP runtime keeps a team of threads for each thread that
 starts a parallel loop, so a fresh helper for every chunk cost a new team each time:
 6-11 ms a chunk at 2 threads, a third of a 128-episode chunk of VO.
+
+A sweep's workers and compiling processes also end when the sweep's process is killed
+outright, which runs no handler (:func:`end_with_sweep`).
 """
 
 from __future__ import annotations
