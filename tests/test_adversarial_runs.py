@@ -121,8 +121,8 @@ def session_processes(sid: int) -> list[str]:
 
 
 def long_sweep(tmp_path) -> subprocess.Popen:
-    """A sweep of 4 points of 100,000 episodes in a session of its own, once its joblib
-    workers compute."""
+    """A sweep of 4 points of 100,000 episodes in a session of its own, once its two joblib
+    workers compute (their points' locks are taken)."""
     proc = subprocess.Popen(
         [
             sys.executable,
@@ -142,9 +142,9 @@ def long_sweep(tmp_path) -> subprocess.Popen:
         preexec_fn=default_sigint,
     )
     deadline = time.monotonic() + 120
-    while len(session_processes(proc.pid)) < 3 and time.monotonic() < deadline:
-        time.sleep(0.2)  # the parent and its joblib workers
-    time.sleep(3.0)  # the workers are computing
+    while len(list(tmp_path.glob("study/.part-*.lock"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)  # each worker takes its point's lock as its job begins
+    time.sleep(1.0)  # the workers are computing
     return proc
 
 
@@ -185,6 +185,28 @@ def test_a_sweep_killed_outright_leaves_no_worker_computing(tmp_path):
         assert not list(tmp_path.glob("study/part-*.parquet"))
     finally:
         if session_processes(proc.pid):
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def test_a_worker_killed_ends_the_sweep_in_one_line(tmp_path):
+    # as the out-of-memory killer ends the largest process: a worker
+    proc = long_sweep(tmp_path)
+    try:
+        workers = [
+            line.split()[0]
+            for line in session_processes(proc.pid)
+            if "-m joblib.externals.loky" in line
+        ]
+        assert workers, session_processes(proc.pid)
+        os.kill(int(workers[0]), signal.SIGKILL)
+        output = proc.communicate(timeout=60)[0]
+        assert proc.returncode == 1, output
+        assert "navexp: error: a worker process of the sweep died ({SIGKILL(-9)})" in output
+        assert "Traceback" not in output, output
+        assert wait_until_gone(proc) == [], "workers outlived their sweep"
+        assert not list(tmp_path.glob("study/part-*.parquet"))
+    finally:
+        if proc.poll() is None or session_processes(proc.pid):
             os.killpg(proc.pid, signal.SIGKILL)
 
 

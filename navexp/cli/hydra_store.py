@@ -28,9 +28,11 @@ import dataclasses
 import functools
 import logging
 import os
+import re
 import sys
 import tempfile
 import typing
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -64,6 +66,9 @@ from navexp.study.store import part_fingerprint, part_key, part_state, traces_co
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "conf"
 EXIT_BAD_CONFIG = 2
 EXIT_INTERRUPTED = 130  # as a shell reports a command ended by Ctrl-C
+EXIT_WORKER_DIED = 1
+WORKER_EXIT_CODES = re.compile(r"exit codes of the workers are (\{[^}]*\})")
+"""joblib's words for the workers' exit codes in its ``TerminatedWorkerError``."""
 CONFIG_ERRORS = (HydraException, OmegaConfBaseException, ConfigError)
 """What counts as bad input: a one-line error and exit 2, not a traceback."""
 
@@ -327,7 +332,9 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
     to raise its errors (``HYDRA_FULL_ERROR=1``) instead of printing them, so that
     this function can tell bad input from a bug: any other error keeps its traceback.
     SIGTERM and SIGHUP are taken as Ctrl-C (:func:`navexp.sim.interrupt.terminate_as_interrupt`):
-    a sweep's workers are stopped and the command ends with one line and exit 130.
+    a sweep's workers are stopped and the command ends with one line and exit 130. A
+    worker that dies (the out-of-memory killer, a crash) ends the sweep with one line
+    naming its exit code, and exit 1.
     """
     os.environ["HYDRA_FULL_ERROR"] = "1"
     terminate_as_interrupt()
@@ -347,7 +354,22 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
+    except BrokenProcessPool as err:  # joblib's TerminatedWorkerError among them
+        print(f"navexp: error: {worker_died_line(err)}", file=sys.stderr)
+        return EXIT_WORKER_DIED
     return 0
+
+
+def worker_died_line(err: BrokenProcessPool) -> str:
+    """One line for a sweep whose worker process died (killed, or crashed), with the exit
+    codes joblib names."""
+    codes = WORKER_EXIT_CODES.search(str(err))
+    how = f" ({codes.group(1)})" if codes else ""
+    return (
+        f"a worker process of the sweep died{how}, so the sweep stopped (SIGKILL is what "
+        "the out-of-memory killer sends): complete parts are kept, nothing is half-written; "
+        "run the same command again to finish what is missing"
+    )
 
 
 register_configs()
