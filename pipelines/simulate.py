@@ -18,8 +18,8 @@ from tqdm import tqdm
 
 from navexp.cli.hydra_store import is_multirun, preflight, resolved_dict, run_cli, to_config
 from navexp.environment import usable_cores
-from navexp.sim.interrupt import end_with_sweep
 from navexp.sim.kernel_warmup import compile_kernels
+from navexp.sim.orphan_watch import end_with_sweep
 from navexp.study.sweep_point import run_point
 
 

@@ -3,6 +3,7 @@ of its own, as many at a time as there are cores (``navexp.sim.kernel_warmup``).
 
 import contextlib
 import dataclasses
+import multiprocessing
 import os
 import signal
 import subprocess
@@ -10,10 +11,22 @@ import sys
 import textwrap
 import time
 
+import numba
+import numpy as np
 import pytest
 
+from navexp import registry
+from navexp.run_config import config_from_dict, validate
 from navexp.sim import kernel_warmup
-from navexp.sim.kernel_warmup import compile_ahead, kernels_to_compile
+from navexp.sim.batch import batch_kernel, run_batch
+from navexp.sim.chunk import sample_chunk
+from navexp.sim.kernel_warmup import (
+    compile_ahead,
+    compile_episode,
+    empty_chunk,
+    kernels_to_compile,
+)
+from navexp.sim.scenario import scenario_of
 from tests.helpers.compile_probes import (
     compile_a_while,
     compile_failing,
@@ -63,8 +76,58 @@ def test_no_more_kernels_compile_at_a_time_than_there_are_cores(tmp_path, nothin
     assert said[0].startswith("navexp: compiling the kernels of 3 sweep points, 2 at a time")
 
 
-def test_one_kernel_or_cached_ones_are_left_to_the_jobs(tmp_path, monkeypatch, nothing_cached):
-    assert compile_ahead(points(tmp_path, "integrated"), print, compile_a_while) is None
+def test_the_sampling_compiles_here_while_the_kernel_compiles_apart(
+    tmp_path, monkeypatch, nothing_cached
+):
+    seen = []  # when the sampling compiles: processes compiling, and those done
+
+    def sampling(configs):
+        seen.append((len(multiprocessing.active_children()), len(records(tmp_path))))
+
+    monkeypatch.setattr(kernel_warmup, "compile_sampling", sampling)
+    said = []
+    assert compile_ahead(points(tmp_path, "integrated"), said.append, compile_a_while)
+    assert seen == [(1, 0)]  # once, while the kernel's process compiled
+    (done,) = records(tmp_path)
+    assert done["pid"] != os.getpid()
+    assert said[0].startswith("navexp: compiling the kernels of this run")
+
+
+def scene_config(scene: str, controller: str = "integrated"):
+    """A small run of ``scene`` (its default crowd model) for ``controller``."""
+    data = {"scenario": {"name": scene}, "controller": {"name": controller}}
+    return validate(config_from_dict({**data, "sim": {"episodes": 3, "progress": False}}))
+
+
+def kinds(chunk) -> list:
+    """The numba type of each of a chunk's arrays (what a compiled kernel is for)."""
+    return [numba.typeof(a) for a in (chunk.seeds, chunk.poses, *chunk.crowd, chunk.redraws)]
+
+
+@pytest.mark.parametrize("scene", list(registry.SCENARIOS))
+def test_an_empty_scene_has_the_types_of_a_sampled_chunk(scene):
+    cfg = scene_config(scene)
+    scenario = scenario_of(cfg)
+    assert kinds(empty_chunk(scenario)) == kinds(sample_chunk(cfg, scenario, np.arange(3)))
+
+
+@pytest.mark.parametrize(
+    "scene, controller",
+    [("crowd", "integrated"), ("circle_crossing", "vo"), ("pedestrians", "integrated")],
+)
+def test_compiling_on_an_empty_scene_compiles_what_a_run_loads(scene, controller):
+    cfg = scene_config(scene, controller)
+    run_batch(cfg)  # compiled (or loaded) for its sampled chunk
+    kernel = batch_kernel(cfg, scenario_of(cfg)).kernel
+    compiled = [list(d.signatures) for d in kernel.dispatchers()]
+    compile_episode(cfg)
+    assert [list(d.signatures) for d in kernel.dispatchers()] == compiled  # nothing new
+
+
+def test_one_core_or_cached_kernels_are_left_to_the_jobs(tmp_path, monkeypatch, nothing_cached):
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0})
+    assert compile_ahead(points(tmp_path, "integrated", "vo"), print, compile_a_while) is None
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1})
     monkeypatch.setattr(kernel_warmup, "is_cached", lambda episode: True)
     assert kernels_to_compile(points(tmp_path, "integrated", "vo")) == []
     monkeypatch.setattr(kernel_warmup, "is_cached", lambda episode: False)
@@ -101,8 +164,6 @@ import dataclasses, os, sys
 from navexp.sim import kernel_warmup
 from tests.helpers.compile_probes import compile_forever
 from tests.helpers.configs import make_config
-from navexp.sim.interrupt import lead_sweep
-lead_sweep()  # as run_cli names the sweep's process
 kernel_warmup.is_cached = lambda episode: False
 os.sched_getaffinity = lambda pid: {0, 1}
 configs = [dataclasses.replace(make_config(c), study_dir=sys.argv[1]) for c in ("integrated", "vo")]
@@ -155,9 +216,9 @@ def test_ctrl_c_stops_every_compiling_process(tmp_path):
     assert all(gone(pid, 0.5) for pid in workers)  # not left compiling
 
 
-def test_a_sweep_killed_outright_leaves_no_process_compiling(tmp_path):
-    proc, workers = compiling(tmp_path)
-    proc.kill()  # SIGKILL: the sweep's process stops nothing
+def test_a_run_killed_outright_leaves_no_process_compiling(tmp_path):
+    proc, workers = compiling(tmp_path)  # a single run's or a sweep's process alike
+    proc.kill()  # SIGKILL: the process stops nothing
     proc.communicate(timeout=30)
     try:
         assert all(gone(pid, 10.0) for pid in workers)  # not a minute later

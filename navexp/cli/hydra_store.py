@@ -12,8 +12,8 @@ basic sweeper (``hydra.sweeper.params`` first, then the command line), and
 every job's config composed as Hydra's compose API composes it
 (:func:`navexp.cli.sweep_points.compose_points`); each is validated and its
 first episode sampled, and the announcement says how many points are already
-complete; for ``simulate.py``, the kernels of a local sweep's points are then
-compiled ahead, several at a time (:func:`navexp.sim.kernel_warmup.compile_ahead`).
+complete; for ``simulate.py``, the kernels of a single run or of a local sweep's points
+are then compiled ahead (:func:`navexp.sim.kernel_warmup.compile_ahead`).
 (Hydra callbacks cannot stop a run: Hydra turns their exceptions into
 warnings; a custom sweeper would have to live in the ``hydra_plugins`` package.) :func:`run_cli` runs an entry point so
 that a configuration error (Hydra's or navexp's) ends in one line
@@ -57,9 +57,10 @@ from navexp.cli.sweep_points import compose_points
 from navexp.errors import ConfigError
 from navexp.kernels.jit import check_kernel_cache
 from navexp.sim.chunk import episode_seeds
-from navexp.sim.interrupt import lead_sweep, terminate_as_interrupt
+from navexp.sim.interrupt import terminate_as_interrupt
 from navexp.sim.kernel_warmup import compile_ahead
 from navexp.sim.memory_plan import check_memory
+from navexp.sim.orphan_watch import lead_sweep
 from navexp.sim.scenario import scenario_of
 from navexp.study.store import part_fingerprint, part_key, part_state, traces_complete
 
@@ -234,9 +235,10 @@ def preflight(
     config_dir : Path
         The entry point's config folder (``--config-dir`` and ``--config-path`` win).
     compile_first : bool
-        Compile the kernels of a local sweep's points to run before its jobs start,
-        several at a time (:func:`navexp.sim.kernel_warmup.compile_ahead`); not for a
-        sweep on a cluster, whose nodes compile for their own processors.
+        Compile the kernels of a single run's or a local sweep's points to run before
+        its jobs start, apart from their sampling and several at a time
+        (:func:`navexp.sim.kernel_warmup.compile_ahead`); not for a sweep on a cluster,
+        whose nodes compile for their own processors.
 
     Returns
     -------
@@ -292,7 +294,7 @@ def preflight(
         )
     statuses = [point_status(run) for run in configs]
     announce(statuses)
-    if compile_first and args.multirun and not on_cluster:
+    if compile_first and not (args.multirun and on_cluster):
         to_run = [run for run, s in zip(configs, statuses, strict=True) if s != "complete"]
         compile_ahead(to_run, say=lambda text: print(text, flush=True))
     return configs

@@ -15,8 +15,8 @@ calls one at a time. The OpenMP runtime keeps a team of threads for each thread 
 starts a parallel loop, so a fresh helper for every chunk cost a new team each time:
 6-11 ms a chunk at 2 threads, a third of a 128-episode chunk of VO.
 
-A sweep's workers and compiling processes also end when the sweep's process is killed
-outright, which runs no handler (:func:`end_with_sweep`).
+A sweep's workers and compiling processes end when the process they work for is killed
+outright, which runs no handler (:mod:`navexp.sim.orphan_watch`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ import os
 import queue
 import signal
 import threading
-import time
 from collections.abc import Callable
 from typing import Any
 
@@ -124,44 +123,6 @@ def call_abortable(
     if failure:
         raise failure[0]
     return result
-
-
-SWEEP_PID = "NAVEXP_SWEEP_PID"
-"""The environment variable that names the process of a sweep to its workers."""
-ORPHAN_POLL = 0.5  # s, how often a worker looks whether its sweep's process is there
-EXIT_ORPHANED = 137  # as a process killed by SIGKILL reports it (128 + 9)
-_WATCHED: list[int] = []  # the sweep's process this one watches (one watch a process)
-
-
-def lead_sweep() -> None:
-    """Name this process, in the environment its children inherit, as the sweep's that
-    starts workers (:func:`end_with_sweep`)."""
-    os.environ[SWEEP_PID] = str(os.getpid())
-
-
-def end_with_sweep() -> None:
-    """In a child of the sweep's process (a joblib worker, a compiling process): end this
-    process as soon as the sweep's process is gone.
-
-    A sweep's process stops its workers on Ctrl-C, SIGTERM and SIGHUP; killed outright
-    (SIGKILL, the out-of-memory killer) it stops nothing, and its workers went on
-    computing points nobody waited for, for as long as those took. A worker now looks
-    for its parent every :data:`ORPHAN_POLL` s, and when that is no longer the sweep's
-    process it exits at once: what it wrote is under temporary names (removed by the
-    next run of its point) and its locks go with it. A process that is not such a child
-    (the sweep's own, a cluster job) watches nothing.
-    """
-    owner = os.environ.get(SWEEP_PID, "")
-    if not owner.isdigit() or int(owner) != os.getppid() or _WATCHED:
-        return
-    _WATCHED.append(int(owner))
-
-    def watch() -> None:
-        while os.getppid() == _WATCHED[0]:
-            time.sleep(ORPHAN_POLL)
-        os._exit(EXIT_ORPHANED)
-
-    threading.Thread(target=watch, name="navexp-sweep-watch", daemon=True).start()
 
 
 def _interrupt(signum: int, frame: Any) -> None:
