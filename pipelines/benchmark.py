@@ -104,7 +104,7 @@ def main(cfg: DictConfig) -> None:
     if cfg.end_to_end_only:
         write(Path(cfg.out), {"end_to_end": end_to_end_table(cfg)})
         return
-    cold, warm = B.compile_times(cfg.controllers)
+    cold, warm, apart = B.compile_times(cfg.controllers)
     compile_s = {c: cold[c]["first_call_s"] - warm[c]["first_call_s"] for c in cfg.controllers}
     print(
         "compile (an empty kernel cache of each controller's own) vs load (that cache warm), "
@@ -117,6 +117,8 @@ def main(cfg: DictConfig) -> None:
             f"{cold[c]['sampling_s']:.1f} s), warm {warm[c]['first_call_s']:.2f} s, "
             f"warm cache hits {warm[c]['cache_hits']}, compiled {warm[c]['cache_misses']}"
         )
+        how = "compiled ahead" if apart[c]["compiled_apart"] else "one core: not compiled apart"
+        print(f"  {c}: as simulate.py compiles it ({how}), cold {apart[c]['first_call_s']:.1f} s")
     all_threads = numba.config.NUMBA_NUM_THREADS
     rows = []
     for c in cfg.controllers:
@@ -176,7 +178,7 @@ def main(cfg: DictConfig) -> None:
             "throughput": rows,
             "numpy_reference": ratios,
             "study_point": studies,
-            "compile": {"cold": cold, "warm": warm},
+            "compile": {"cold": cold, "warm": warm, "apart": apart},
             "crowd": crowd,
             "stages": stages,
         },

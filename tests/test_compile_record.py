@@ -15,19 +15,25 @@ def test_each_controller_compiles_cold_in_an_empty_cache_of_its_own_then_loads_i
         # a stand-in for the probe's fresh process: it sees the cache as it is, then
         # fills it as a compile would
         cache = Path(env["NUMBA_CACHE_DIR"])
-        calls.append((controller, cache, sorted(p.name for p in cache.iterdir())))
+        calls.append((controller, code, cache, sorted(p.name for p in cache.iterdir())))
         (cache / f"{controller}.nbi").touch()
         return {"first_call_s": float(len(calls))}
 
     monkeypatch.setattr(benchmark, "probe", fake_probe)
-    cold, warm = benchmark.compile_times(["integrated", "vo"])
+    cold, warm, apart = benchmark.compile_times(["integrated", "vo"])
 
-    assert [c for c, _, _ in calls] == ["integrated", "integrated", "vo", "vo"]
-    (_, int_cold, seen_1), (_, int_warm, seen_2), (_, vo_cold, seen_3), (_, vo_warm, seen_4) = calls
-    assert seen_1 == [] and seen_3 == []  # each cold call: an empty cache
-    assert int_cold != vo_cold  # of its own, not the other controller's
-    assert int_warm == int_cold and vo_warm == vo_cold  # the warm call: that same cache
-    assert seen_2 == ["integrated.nbi"] and seen_4 == ["vo.nbi"]
-    assert cold == {"integrated": {"first_call_s": 1.0}, "vo": {"first_call_s": 3.0}}
-    assert warm == {"integrated": {"first_call_s": 2.0}, "vo": {"first_call_s": 4.0}}
-    assert not any(os.path.exists(c) for c in (int_cold, vo_cold))  # removed afterwards
+    assert [(c, code) for c, code, _, _ in calls] == [
+        (c, code)
+        for c in ("integrated", "vo")
+        for code in (benchmark._COMPILE_PROBE, benchmark._COMPILE_PROBE, benchmark._APART_PROBE)
+    ]
+    caches = [cache for _, _, cache, _ in calls]
+    seen = [files for _, _, _, files in calls]
+    assert seen[0] == seen[2] == seen[3] == seen[5] == []  # cold and apart: an empty cache
+    assert len(set(caches)) == 4  # of its own, not the other controller's nor cold's
+    assert caches[1] == caches[0] and caches[4] == caches[3]  # the warm call: that same cache
+    assert seen[1] == ["integrated.nbi"] and seen[4] == ["vo.nbi"]
+    assert cold == {"integrated": {"first_call_s": 1.0}, "vo": {"first_call_s": 4.0}}
+    assert warm == {"integrated": {"first_call_s": 2.0}, "vo": {"first_call_s": 5.0}}
+    assert apart == {"integrated": {"first_call_s": 3.0}, "vo": {"first_call_s": 6.0}}
+    assert not any(os.path.exists(c) for c in caches)  # removed afterwards

@@ -180,20 +180,44 @@ def compile_parts(events) -> dict:
     return parts
 
 
-def compile_times(controllers) -> tuple[dict, dict]:
+_APART_PROBE = """
+import json, sys, time
+from navexp.bench.benchmark import bench_config
+from navexp import run_batch
+from navexp.sim.kernel_warmup import compile_ahead
+cfg = bench_config(sys.argv[1], 10, 90, 2, 1.0)
+t0 = time.perf_counter()
+apart = compile_ahead([cfg], say=lambda text: None) is not None
+run_batch(cfg)
+print(json.dumps({"first_call_s": time.perf_counter() - t0, "compiled_apart": apart}))
+"""
+
+
+def compile_times(controllers) -> tuple[dict, dict, dict]:
     """First-call times of each of ``controllers`` in a fresh process with an empty numba
-    cache of its own, then in another with that cache warm.
+    cache of its own, then in another with that cache warm; and, from another empty
+    cache, the first call after ``simulate.py``'s compile ahead (the episode kernel in a
+    process of its own while the sampling compiles, :mod:`navexp.sim.kernel_warmup`;
+    ``compiled_apart`` false on one core, where it compiles nothing).
 
     Each controller starts from an empty cache: a second controller measured after the
     first in one cache would load the kernels they share (the crowd's, the contact
     search, the sampling) and report a fraction of its own cold compile."""
-    cold, warm = {}, {}
+    cold, warm, apart = {}, {}, {}
     for controller in controllers:
-        with tempfile.TemporaryDirectory(prefix="navexp-compile-") as cache:
-            env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-            cold[controller] = probe(_COMPILE_PROBE, controller, env=env)
-            warm[controller] = probe(_COMPILE_PROBE, controller, env=env)
-    return cold, warm
+        cold[controller], warm[controller] = _in_own_cache(
+            controller, _COMPILE_PROBE, _COMPILE_PROBE
+        )
+        (apart[controller],) = _in_own_cache(controller, _APART_PROBE)
+    return cold, warm, apart
+
+
+def _in_own_cache(controller: str, *probes: str) -> list[dict]:
+    """What each of ``probes`` prints for ``controller``, one after the other, each in a
+    fresh process, all in one empty kernel cache of their own (removed afterwards)."""
+    with tempfile.TemporaryDirectory(prefix="navexp-compile-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        return [probe(code, controller, env=env) for code in probes]
 
 
 _STUDY_PROBE = """
