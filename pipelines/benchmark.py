@@ -177,7 +177,7 @@ def main(cfg: DictConfig) -> None:
         {
             "throughput": rows,
             "numpy_reference": ratios,
-            "study_point": studies,
+            "study": studies,
             "compile": {"cold": cold, "warm": warm, "apart": apart},
             "crowd": crowd,
             "stages": stages,
