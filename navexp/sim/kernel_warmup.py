@@ -132,9 +132,10 @@ def compile_ahead(
         The seconds it took; None when it compiled nothing.
     """
     waiting = kernels_to_compile(configs)
-    processes = min(len(waiting), usable_cores())
-    if not waiting or usable_cores() < 2:
+    cores = usable_cores()
+    if not waiting or cores < 2:
         return None
+    processes = min(len(waiting), cores)
     if len(waiting) == 1:
         say("navexp: compiling the kernels of this run (the first run after a change: 20-60 s)")
     else:
