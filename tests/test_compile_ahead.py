@@ -1,5 +1,6 @@
-"""A sweep compiles the kernels its points use before its jobs start, each in a process
-of its own, as many at a time as there are cores (``navexp.sim.kernel_warmup``)."""
+"""A run or a sweep compiles the kernels its points use before its jobs start, each in a
+process of its own on a chunk of an empty scene, as many at a time as there are cores,
+while its own process compiles the sampling (``navexp.sim.kernel_warmup``)."""
 
 import contextlib
 import dataclasses
