@@ -54,6 +54,12 @@ def crowd_table(cfg: DictConfig) -> list[dict]:
     )
     print("\nrobot-steps/s among 5 ORCA humans (circle crossing), 1 thread:")
     print_table([r for r in records if "controller" in r], ["controller", "robot_steps_per_s"])
+    for r in records:
+        if "floor" in r:
+            print(
+                f"  the floor (a controller that observes nothing and turns toward the target,"
+                f" {r['floor']}): {r['robot_steps_per_s']:,.0f}"
+            )
     return records
 
 

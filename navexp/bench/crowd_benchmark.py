@@ -1,7 +1,8 @@
 """Crowd-model throughput behind ``pipelines/benchmark.py``'s ``crowd`` records (numbers,
 never asserted): navexp's ORCA and social force crowds alone against the reference
 libraries (pyrvo's RVO2, PySocialForce) on the same circle-crossing scenes, and the
-robot-steps per second of both controllers among 5 ORCA humans, all on one thread.
+robot-steps per second of each controller among 5 ORCA humans, and of a controller that
+costs next to nothing (the floor a step's other stages set), all on one thread.
 
 The reference libraries are test dependencies (``pip install -e ".[dev]"``); without
 them the reference rates are None.
@@ -19,11 +20,13 @@ import numba
 import numpy as np
 
 from navexp import registry
+from navexp.bench import toward_target
 from navexp.config.groups import SimConfig
 from navexp.config.scenarios import CrossingScenarioConfig
 from navexp.kernels import records as R
+from navexp.kernels.episode import episode_kernel
 from navexp.run_config import Config, max_steps, robot_for
-from navexp.sim.batch import batch_kernel, run_chunk
+from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk
 from navexp.sim.chunk import sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
@@ -128,8 +131,36 @@ def pysocialforce_rate(agents: int, steps: int) -> float | None:
 def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: int = 3) -> float:
     """Robot-steps per second of the episode kernel in circle crossing with ``humans`` ORCA
     humans (1 thread; episodes run on through collisions, to the 25 s limit)."""
+    cfg = _crossing_run(controller, humans, episodes)
+    scenario = scenario_of(cfg)
+    return _steps_per_s(batch_kernel(cfg, scenario), cfg, scenario, repeats)
+
+
+def floor_rate(humans: int = 5, episodes: int = 256, repeats: int = 3) -> float:
+    """:func:`robot_rate` of a controller that costs next to nothing
+    (:func:`floor_kernel`): what the rest of a step allows any controller in that scene."""
+    cfg = _crossing_run("vo", humans, episodes)
+    scenario = scenario_of(cfg)
+    return _steps_per_s(floor_kernel(cfg, scenario), cfg, scenario, repeats)
+
+
+def floor_kernel(cfg: Config, scenario) -> BatchKernel:
+    """``cfg``'s batch kernel with its controller replaced by
+    :mod:`navexp.bench.toward_target` (its ``d_safe`` kept): the same crowd, robot model
+    and inputs."""
+    bk = batch_kernel(cfg, scenario)
+    kernel = episode_kernel(
+        toward_target,
+        registry.CROWD_MODELS[scenario.motion].kernel,
+        registry.ROBOT_MODELS[cfg.robot.model].kernel,
+    )
+    return bk._replace(kernel=kernel, params=toward_target.params(cfg))
+
+
+def _crossing_run(controller: str, humans: int, episodes: int) -> Config:
+    """The circle crossing of :func:`robot_rate` for ``controller``, one chunk."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
-    cfg = replace(
+    return replace(
         crossing_config("orca", humans),
         robot=robot_for(controller),
         controller=ctrl,
@@ -141,8 +172,12 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
             progress=False,
         ),
     )
-    scenario = scenario_of(cfg)
-    bk = batch_kernel(cfg, scenario)
+
+
+def _steps_per_s(bk, cfg: Config, scenario, repeats: int) -> float:
+    """Robot-steps per second of ``bk`` on one chunk of ``cfg``'s episodes, the best of
+    ``repeats`` calls on 1 thread (the first also compiles or loads the kernel)."""
+    episodes = cfg.sim.episodes
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     outcome = np.empty(episodes, dtype=np.int64)
     metrics = np.empty((episodes, R.N_METRICS))
@@ -159,7 +194,8 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
 
 def crowd_records(agent_counts: list[int], progress=print) -> list[dict]:
     """The ``crowd`` records: per (model, agents) navexp's and the reference's agent-steps
-    per second; per controller its robot-steps per second among 5 ORCA humans."""
+    per second; per controller its robot-steps per second among 5 ORCA humans, and the
+    floor's (:func:`floor_rate`, key ``floor``)."""
     numba.set_num_threads(1)
     records = []
     for model, reference in (("orca", "pyrvo"), ("social_force", "pysocialforce")):
@@ -191,4 +227,14 @@ def crowd_records(agent_counts: list[int], progress=print) -> list[dict]:
             }
         )
         progress(records[-1])
+    records.append(
+        {
+            "floor": "toward_target",
+            "scenario": "circle_crossing",
+            "humans": 5,
+            "crowd_model": "orca",
+            "robot_steps_per_s": floor_rate(),
+        }
+    )
+    progress(records[-1])
     return records
