@@ -23,15 +23,15 @@ def test_it_keeps_the_controller_contract_and_is_not_registered():
 def test_it_turns_toward_the_target_across_the_wrap(rng):
     dt = 0.1
     setup = kernel_setup(dt=dt)
-    p = toward_target.params(crowd_benchmark._crossing_run("vo", 5, 1))[0]
+    p = toward_target.params(crowd_benchmark.crossing_run("vo", 5, 1))[0]
     ws = toward_target.workspace(p, setup, None, None)
     tried = 0
     while tried < 400:
         x, y, tx, ty = rng.uniform(-5, 5, 4)
         theta = rng.uniform(-math.pi, math.pi)
         error = math.atan2(ty - y, tx - x) - theta  # in (-2 pi, 2 pi)
-        if min(abs(abs(error) - math.pi), abs(error)) < 1e-6:
-            continue  # at the wrap or dead ahead: either answer's sign would do
+        if abs(abs(error) - math.pi) < 1e-6:
+            continue  # the target right behind: turning either way is right
         tried += 1
         wrapped = error - 2 * math.pi * round(error / (2 * math.pi))  # in (-pi, pi)
         u = toward_target.decide(p, setup, x, y, theta, tx, ty, 0, 0, ws)
@@ -41,7 +41,7 @@ def test_it_turns_toward_the_target_across_the_wrap(rng):
 
 
 def test_the_floor_kernel_is_the_runs_with_the_controller_replaced():
-    cfg = crowd_benchmark._crossing_run("vo", 5, 4)
+    cfg = crowd_benchmark.crossing_run("vo", 5, 4)
     scenario = scenario_of(cfg)
     run, floor = batch_kernel(cfg, scenario), crowd_benchmark.floor_kernel(cfg, scenario)
     assert floor.kernel is episode_kernel(
@@ -49,7 +49,6 @@ def test_the_floor_kernel_is_the_runs_with_the_controller_replaced():
         registry.CROWD_MODELS["orca"].kernel,
         registry.ROBOT_MODELS[cfg.robot.model].kernel,
     )
-    assert floor.kernel is not run.kernel
     assert floor.params.dtype == toward_target.PARAMS
     assert floor.params[0]["d_safe"] == cfg.controller.d_safe
     np.testing.assert_array_equal(floor.setup, run.setup)

@@ -131,7 +131,7 @@ def pysocialforce_rate(agents: int, steps: int) -> float | None:
 def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: int = 3) -> float:
     """Robot-steps per second of the episode kernel in circle crossing with ``humans`` ORCA
     humans (1 thread; episodes run on through collisions, to the 25 s limit)."""
-    cfg = _crossing_run(controller, humans, episodes)
+    cfg = crossing_run(controller, humans, episodes)
     scenario = scenario_of(cfg)
     return _steps_per_s(batch_kernel(cfg, scenario), cfg, scenario, repeats)
 
@@ -139,7 +139,7 @@ def robot_rate(controller: str, humans: int = 5, episodes: int = 256, repeats: i
 def floor_rate(humans: int = 5, episodes: int = 256, repeats: int = 3) -> float:
     """:func:`robot_rate` of a controller that costs next to nothing
     (:func:`floor_kernel`): what the rest of a step allows any controller in that scene."""
-    cfg = _crossing_run("vo", humans, episodes)
+    cfg = crossing_run("vo", humans, episodes)
     scenario = scenario_of(cfg)
     return _steps_per_s(floor_kernel(cfg, scenario), cfg, scenario, repeats)
 
@@ -157,8 +157,9 @@ def floor_kernel(cfg: Config, scenario) -> BatchKernel:
     return bk._replace(kernel=kernel, params=toward_target.params(cfg))
 
 
-def _crossing_run(controller: str, humans: int, episodes: int) -> Config:
-    """The circle crossing of :func:`robot_rate` for ``controller``, one chunk."""
+def crossing_run(controller: str, humans: int, episodes: int) -> Config:
+    """The circle crossing of :func:`robot_rate` for ``controller``: ``episodes`` in one
+    chunk, each to the 25 s limit, through collisions."""
     ctrl = registry.controller(controller).config()  # an unknown name is refused
     return replace(
         crossing_config("orca", humans),
@@ -174,7 +175,7 @@ def _crossing_run(controller: str, humans: int, episodes: int) -> Config:
     )
 
 
-def _steps_per_s(bk, cfg: Config, scenario, repeats: int) -> float:
+def _steps_per_s(bk: BatchKernel, cfg: Config, scenario, repeats: int) -> float:
     """Robot-steps per second of ``bk`` on one chunk of ``cfg``'s episodes, the best of
     ``repeats`` calls on 1 thread (the first also compiles or loads the kernel)."""
     episodes = cfg.sim.episodes
