@@ -14,7 +14,10 @@ from navexp.run_config import Config, max_steps
 from navexp.scenarios import Scenario
 from navexp.scenarios.walls import wall_disc_count, wall_disc_spacing
 
-ROW_BYTES = 1200  # bytes an episode's row takes while the frame is built (NumPy, pandas, Arrow)
+# bytes an episode's row takes at its peak, while its part is written: the frame, its Arrow
+# table and the frame read back for the rows' digest (2.5-2.6 KB measured on 2026-12-18,
+# tests/test_memory_plan.py)
+ROW_BYTES = 3000
 
 
 def memory_terms(cfg: Config, scenario: Scenario) -> list[tuple[float, str, str]]:

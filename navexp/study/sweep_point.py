@@ -160,6 +160,7 @@ def _run_point(cfg: Config, resolved: dict, progress, path: Path, before) -> tup
             if have is None
             else pd.concat([have, result.episodes], ignore_index=True)
         )
+        del result, have  # in rows now: not held beside it while the part is written
         write_rows(cfg, resolved, fingerprint, rows, path)
         # debug: the shell prints one "navexp: computed <path>" line per job itself (an INFO
         # line here landed on a concurrent job's progress bar and looked missing)
