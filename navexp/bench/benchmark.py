@@ -25,8 +25,8 @@ from navexp.config.groups import SensorConfig, SimConfig
 from navexp.config.scenarios import ScenarioConfig
 from navexp.kernels import records as R
 from navexp.run_config import Config, max_steps, robot_for
-from navexp.sim.batch import batch_kernel, run_chunk
-from navexp.sim.chunk import sample_chunk
+from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk
+from navexp.sim.chunk import Chunk, sample_chunk
 from navexp.sim.scenario import scenario_of
 
 AREA = 20.0 * 16.0  # m^2 of the default crowd region
@@ -53,6 +53,19 @@ def bench_config(
     )
 
 
+def timed_run(bk: BatchKernel, chunk: Chunk, steps: int) -> tuple[float, np.ndarray, np.ndarray]:
+    """One call of the episode kernel on ``chunk``, no episode traced (``steps``: the
+    run's ``max_steps``): its wall time (s), the outcomes and the metrics."""
+    episodes = chunk.seeds.shape[0]
+    outcome = np.empty(episodes, dtype=np.int64)
+    metrics = np.empty((episodes, R.N_METRICS))
+    no_r = np.empty((0, steps + 1, R.N_TRACE))
+    no_o = np.empty((0, steps + 1, chunk.crowd.discs.shape[1], 2))
+    start = time.perf_counter()
+    run_chunk(bk, chunk, outcome, metrics, no_r, no_o)
+    return time.perf_counter() - start, outcome, metrics
+
+
 def throughput(
     controller: str,
     obstacles: int,
@@ -75,17 +88,12 @@ def throughput(
     t0 = time.perf_counter()
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     sample_s = time.perf_counter() - t0
-    outcome = np.empty(episodes, dtype=np.int64)
-    metrics = np.empty((episodes, R.N_METRICS))
-    no_trace_r = np.empty((0, max_steps(cfg) + 1, R.N_TRACE))
-    no_trace_o = np.empty((0, max_steps(cfg) + 1, chunk.crowd.discs.shape[1], 2))
     best = dict.fromkeys(threads, np.inf)
     for _ in range(repeats):
         for count in threads:
             numba.set_num_threads(count)
-            t0 = time.perf_counter()
-            run_chunk(bk, chunk, outcome, metrics, no_trace_r, no_trace_o)
-            best[count] = min(best[count], time.perf_counter() - t0)
+            seconds, _, metrics = timed_run(bk, chunk, max_steps(cfg))
+            best[count] = min(best[count], seconds)
     steps = float(metrics[:, R.M_STEPS].sum())
     return [
         {

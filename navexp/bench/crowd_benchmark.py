@@ -21,12 +21,13 @@ import numpy as np
 
 from navexp import registry
 from navexp.bench import toward_target
+from navexp.bench.benchmark import timed_run
 from navexp.config.groups import SimConfig
 from navexp.config.scenarios import CrossingScenarioConfig
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.run_config import Config, max_steps, robot_for
-from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk
+from navexp.sim.batch import BatchKernel, batch_kernel
 from navexp.sim.chunk import sample_chunk
 from navexp.sim.crowd_alone import crowd_positions
 from navexp.sim.scenario import scenario_of
@@ -178,19 +179,10 @@ def crossing_run(controller: str, humans: int, episodes: int) -> Config:
 def _steps_per_s(bk: BatchKernel, cfg: Config, scenario, repeats: int) -> float:
     """Robot-steps per second of ``bk`` on one chunk of ``cfg``'s episodes, the best of
     ``repeats`` calls on 1 thread (the first also compiles or loads the kernel)."""
-    episodes = cfg.sim.episodes
-    chunk = sample_chunk(cfg, scenario, np.arange(episodes))
-    outcome = np.empty(episodes, dtype=np.int64)
-    metrics = np.empty((episodes, R.N_METRICS))
-    no_r = np.empty((0, max_steps(cfg) + 1, R.N_TRACE))
-    no_o = np.empty((0, max_steps(cfg) + 1, chunk.crowd.discs.shape[1], 2))
+    chunk = sample_chunk(cfg, scenario, np.arange(cfg.sim.episodes))
     numba.set_num_threads(1)
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run_chunk(bk, chunk, outcome, metrics, no_r, no_o)
-        best = min(best, time.perf_counter() - t0)
-    return float(metrics[:, R.M_STEPS].sum()) / best
+    runs = [timed_run(bk, chunk, max_steps(cfg)) for _ in range(repeats)]
+    return float(runs[0][2][:, R.M_STEPS].sum()) / min(seconds for seconds, _, _ in runs)
 
 
 def crowd_records(agent_counts: list[int], progress=print) -> list[dict]:

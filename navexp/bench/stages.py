@@ -15,32 +15,20 @@ round, in microseconds per robot step.
 from __future__ import annotations
 
 import dataclasses
-import time
 
 import numba
 import numpy as np
 
-from navexp.bench.benchmark import bench_config
+from navexp.bench.benchmark import bench_config, timed_run
 from navexp.bench.crowd_benchmark import crossing_config
 from navexp.kernels import records as R
 from navexp.kernels.episode import episode_kernel
 from navexp.kernels.stage_twice import STAGES
 from navexp.registry import CONTROLLERS, CROWD_MODELS, ROBOT_MODELS
 from navexp.run_config import Config, max_steps
-from navexp.sim.batch import BatchKernel, batch_kernel, run_chunk
+from navexp.sim.batch import batch_kernel
 from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
-
-
-def _run(bk: BatchKernel, chunk, episodes: int, steps: int):
-    """One run of ``chunk``: its wall time (s), outcomes and metrics."""
-    outcome = np.empty(episodes, dtype=np.int64)
-    metrics = np.empty((episodes, R.N_METRICS))
-    no_r = np.empty((0, steps + 1, R.N_TRACE))
-    no_o = np.empty((0, steps + 1, chunk.crowd.discs.shape[1], 2))
-    start = time.perf_counter()
-    run_chunk(bk, chunk, outcome, metrics, no_r, no_o)
-    return time.perf_counter() - start, outcome, metrics
 
 
 def stage_times(cfg: Config, label: str, repeats: int = 9) -> dict:
@@ -68,7 +56,7 @@ def stage_times(cfg: Config, label: str, repeats: int = 9) -> dict:
     rows, best = {}, dict.fromkeys(kernels, np.inf)
     for _ in range(repeats):
         for stage, kernel in kernels.items():
-            seconds, outcome, metrics = _run(kernel, chunk, episodes, steps)
+            seconds, outcome, metrics = timed_run(kernel, chunk, steps)
             rows.setdefault(stage, (outcome, metrics))
             best[stage] = min(best[stage], seconds)
     outcome, metrics = rows[None]
