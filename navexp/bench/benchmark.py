@@ -88,11 +88,12 @@ def throughput(
     t0 = time.perf_counter()
     chunk = sample_chunk(cfg, scenario, np.arange(episodes))
     sample_s = time.perf_counter() - t0
+    periods = max_steps(cfg)
     best = dict.fromkeys(threads, np.inf)
     for _ in range(repeats):
         for count in threads:
             numba.set_num_threads(count)
-            seconds, _, metrics = timed_run(bk, chunk, max_steps(cfg))
+            seconds, _, metrics = timed_run(bk, chunk, periods)
             best[count] = min(best[count], seconds)
     steps = float(metrics[:, R.M_STEPS].sum())
     return [
