@@ -1,12 +1,12 @@
 # pipelines/envelope.py: the safety envelope of an integrated-controller study.
-study: law
-study_dir: outputs/studies/${study}
+study: law           # the study to draw (its parts in study_dir)
+study_dir: outputs/studies/${study}  # the study's folder; figures go to its _figures/
 by: controller.heading_rule  # one panel column per value
 scenario: crowd      # the scenario whose rows are drawn
 controller_name: integrated  # the controller whose envelope it is (one at a time: never pooled)
 escape_search: 100   # collisions per point searched for an escape (navexp.analysis.avoidability); 0: none
 escape_seed: 0       # seed of the sample of collisions searched
-formats: [png, pdf]
+formats: [png, pdf]  # file formats of the figure (matplotlib's: png, pdf, svg, ...)
 
 hydra:
   run:

@@ -11,8 +11,9 @@ defaults:
   - sensor: default
   - sim: default
 
-study: quickstart
-formats: [gif]
+study: quickstart    # the study whose part holds the episode
+study_dir: outputs/studies/${study}  # the study's folder; animations go to its _replays/
+formats: [gif]       # gif (Pillow); mp4 too where ffmpeg is found
 
 hydra:
   run:

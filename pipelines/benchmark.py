@@ -7,7 +7,7 @@
     python pipelines/benchmark.py stages_only=true    # where a robot step's time goes
     python pipelines/benchmark.py end_to_end_only=true  # 1 million episodes, stage by stage
 
-Prints a table and writes JSON records to ``out``. Numbers only: nothing is asserted.
+Prints a table and writes JSON records to out. Numbers only: nothing is asserted.
 """
 
 import json
@@ -24,6 +24,7 @@ from navexp.bench import crowd_benchmark as CB
 from navexp.bench.end_to_end import end_to_end
 from navexp.bench.stages import stage_records
 from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.cli.pipeline_page import Pipeline
 
 
 def _cell(value) -> str:
@@ -192,4 +193,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main))
+    sys.exit(run_cli(main, pipeline=Pipeline(__doc__, "benchmark")))

@@ -20,6 +20,7 @@ from navexp.analysis.paired import markdown, paired_table, point_columns
 from navexp.analysis.reports import report_dir
 from navexp.cli.arguments import column, figure_formats, study_name
 from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.cli.pipeline_page import Pipeline
 from navexp.study.store import read_study
 
 
@@ -53,4 +54,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main))
+    sys.exit(run_cli(main, pipeline=Pipeline(__doc__, "compare")))

@@ -20,6 +20,7 @@ from navexp.analysis.figures import save_figures
 from navexp.analysis.reports import markdown_rows, report_dir
 from navexp.cli.arguments import column, figure_formats, study_name, whole_number
 from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.cli.pipeline_page import Pipeline
 from navexp.errors import ConfigError
 from navexp.study.store import read_study
 
@@ -71,4 +72,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main))
+    sys.exit(run_cli(main, pipeline=Pipeline(__doc__, "envelope")))

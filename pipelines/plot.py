@@ -14,6 +14,7 @@ from omegaconf import DictConfig
 from navexp.analysis.figures import make_figures
 from navexp.cli.arguments import figure_formats, study_name
 from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.cli.pipeline_page import Pipeline
 
 
 @hydra.main(config_path="../conf", config_name="plot", version_base="1.3")
@@ -26,4 +27,4 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main))
+    sys.exit(run_cli(main, pipeline=Pipeline(__doc__, "plot")))

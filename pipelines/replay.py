@@ -28,6 +28,8 @@ from navexp.cli.arguments import (
     whole_number,
 )
 from navexp.cli.hydra_store import one_line_errors, run_cli
+from navexp.cli.pipeline_page import Pipeline
+from navexp.cli.schemas import ReplaySchema
 from navexp.errors import ConfigError
 from navexp.study.store import part_key
 
@@ -81,4 +83,4 @@ def main(cfg: DictConfig) -> None:
 logging.getLogger("matplotlib").setLevel(logging.WARNING)  # its INFO lines are not ours
 
 if __name__ == "__main__":
-    sys.exit(run_cli(main))
+    sys.exit(run_cli(main, pipeline=Pipeline(__doc__, "replay", ReplaySchema)))

@@ -1,6 +1,7 @@
 """One line for a configuration error: Hydra's and OmegaConf's messages without their
-search paths and hints, an unknown key with the closest valid ones, a key of another
-controller or scenario with the way to sweep it."""
+search paths and hints, an unknown key with the closest valid ones (of a run's schemas,
+or of an analysis pipeline's config file), a key of another controller or scenario with
+the way to sweep it."""
 
 from __future__ import annotations
 
@@ -10,18 +11,22 @@ import re
 
 from navexp import registry
 from navexp import run_config as C
-from navexp.cli.schemas import RunSchema
+from navexp.cli.schemas import ReplaySchema, RunSchema
 
 UNREGISTERED = re.compile(r"Could not load 'schema/(controller|scenario)/(\w+)'")
 """Hydra's message for a conf file whose schema the registry does not store."""
 UNKNOWN_KEY = re.compile(r"Could not override '([\w.]+)'.*Key '(\w+)' not in '(\w+)'")
 """Hydra's message for an override of a key its schema does not have."""
+NOT_IN_STRUCT = re.compile(r"Could not override '([\w.]+)'.*Key '\w+' is not in struct")
+"""Hydra's message for an override of a key an untyped config file does not have."""
 
 
 def schema_fields() -> dict[str, tuple[str, ...]]:
     """Each schema's name (as Hydra's messages give it) -> its keys; the run's top level
     also offers the group names."""
-    out = {"RunSchema": tuple(f.name for f in dataclasses.fields(RunSchema))}
+    out = {
+        s.__name__: tuple(f.name for f in dataclasses.fields(s)) for s in (RunSchema, ReplaySchema)
+    }
     classes = [c for group in C.GROUP_CLASSES.values() for c in group]
     for cls in classes:
         out[f"{cls.__name__}Schema"] = tuple(f.name for f in dataclasses.fields(cls))
@@ -45,15 +50,31 @@ def unknown_key_line(full_key: str, schema: str) -> str:
             "command of its own (README, 'Your own study')"
         )
     prefix = f"{group}." if group else ""
-    close = difflib.get_close_matches(key, known, n=3, cutoff=0.6)
+    return closest_keys_line(full_key, [prefix + k for k in known])
+
+
+def closest_keys_line(full_key: str, known: list[str]) -> str:
+    """An unknown key with the closest of the ``known`` keys (dotted names), by its last
+    part among those of the same parent (by the whole name if none has it); all of them
+    if none is close."""
+    parent, _, key = full_key.rpartition(".")
+    siblings = {k.rpartition(".")[2]: k for k in known if k.rpartition(".")[0] == parent}
+    if siblings:
+        close = [siblings[c] for c in difflib.get_close_matches(key, siblings, n=3, cutoff=0.6)]
+    else:
+        close = difflib.get_close_matches(full_key, known, n=3, cutoff=0.6)
     if close:
-        return f"{full_key}: unknown key: did you mean {' or '.join(prefix + c for c in close)}?"
-    return f"{full_key}: unknown key (known: {', '.join(prefix + k for k in known)})"
+        return f"{full_key}: unknown key: did you mean {' or '.join(close)}?"
+    if known:
+        return f"{full_key}: unknown key (known: {', '.join(known)})"
+    return f"{full_key}: unknown key"
 
 
-def error_line(err: BaseException) -> str:
+def error_line(err: BaseException, known: list[str] | None = None) -> str:
     """One line for a configuration error: the message (without Hydra's search path and
-    its hint to append keys with ``+``, which typed configs refuse) and its cause."""
+    its hint to append keys with ``+``, which typed configs refuse) and its cause.
+    ``known``: the keys of an untyped config (an analysis pipeline's), for the closest
+    ones to a key it does not have."""
     text = str(err).split("Config search path")[0]
     unregistered = UNREGISTERED.search(text)
     if unregistered:
@@ -71,6 +92,9 @@ def error_line(err: BaseException) -> str:
     if unknown:
         full_key, _, schema = unknown.groups()
         return unknown_key_line(full_key, schema)
+    not_in_struct = NOT_IN_STRUCT.search(f"{message} {cause or ''}")
+    if not_in_struct and known is not None:
+        return closest_keys_line(not_in_struct.group(1), known)
     if cause is not None and str(cause) and str(cause).splitlines()[0] not in message:
         message = f"{message}: {str(cause).splitlines()[0]}"
     return message

@@ -12,6 +12,7 @@ from navexp.config.describe import field_comments
 from navexp.config.groups import RobotConfig, SensorConfig, SimConfig
 from navexp.config.scenarios import CrowdModelKeys
 
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "conf"  # the entry points' config folder
 INTERNAL_GROUPS = ("schema", "hydra")
 USAGE = """\
 navexp simulate: run sweep points, one Parquet part each (README: "Your own study").
@@ -30,7 +31,8 @@ def own_fields(cls: type, base: type | None = None) -> list[dataclasses.Field]:
     return [f for f in dataclasses.fields(cls) if f.name not in skip | {"name"}]
 
 
-def _default(f: dataclasses.Field) -> str:
+def field_default(f: dataclasses.Field) -> str:
+    """The default of the config field ``f`` as one writes it on the command line."""
     value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
     if value is None:
         return "null"
@@ -46,7 +48,7 @@ def key_lines(group: str, cls: type, base: type | None = None) -> list[str]:
     comments = field_comments(cls)
     lines = []
     for f in own_fields(cls, base):
-        left = f"  {group}.{f.name} = {_default(f)}"
+        left = f"  {group}.{f.name} = {field_default(f)}"
         lines.append(f"{left:<44} {comments.get(f.name, '')}".rstrip())
     return lines
 

@@ -51,7 +51,8 @@ from omegaconf.errors import OmegaConfBaseException
 from navexp import registry
 from navexp import run_config as C
 from navexp.cli.error_lines import error_line
-from navexp.cli.help_page import help_page
+from navexp.cli.help_page import CONFIG_DIR, help_page
+from navexp.cli.pipeline_page import Pipeline, pipeline_help_page, pipeline_keys
 from navexp.cli.schemas import ReplaySchema, RunSchema, _mutable
 from navexp.cli.sweep_points import compose_points
 from navexp.errors import ConfigError
@@ -64,7 +65,6 @@ from navexp.sim.orphan_watch import lead_sweep
 from navexp.sim.scenario import scenario_of
 from navexp.study.store import part_fingerprint, part_key, part_state, traces_complete
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "conf"
 EXIT_BAD_CONFIG = 2
 EXIT_INTERRUPTED = 130  # as a shell reports a command ended by Ctrl-C
 EXIT_WORKER_DIED = 1
@@ -327,10 +327,17 @@ def one_line_errors(task: typing.Callable[..., Any]) -> typing.Callable[..., Any
     return wrapped
 
 
-def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | None = None) -> int:
+def run_cli(
+    main: typing.Callable[[], Any],
+    check: typing.Callable[[], Any] | None = None,
+    pipeline: Pipeline | None = None,
+) -> int:
     """Run a ``@hydra.main`` entry point; a configuration error becomes one line and exit 2.
 
-    ``check`` (e.g. :func:`preflight` of ``sys.argv``) runs first. Hydra is asked
+    ``check`` (e.g. :func:`preflight` of ``sys.argv``) runs first. An analysis
+    ``pipeline`` answers ``--help`` with its own page
+    (:func:`navexp.cli.pipeline_page.pipeline_help_page`), and a key its config does not
+    have with the closest ones it has. Hydra is asked
     to raise its errors (``HYDRA_FULL_ERROR=1``) instead of printing them, so that
     this function can tell bad input from a bug: any other error keeps its traceback.
     SIGTERM and SIGHUP are taken as Ctrl-C (:func:`navexp.sim.interrupt.terminate_as_interrupt`):
@@ -338,6 +345,10 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
     worker that dies (the out-of-memory killer, a crash) ends the sweep with one line
     naming its exit code, and exit 1.
     """
+    if pipeline is not None and {"--help", "-h"} & set(sys.argv[1:]):
+        print(pipeline_help_page(pipeline), end="")
+        return 0
+    known = None if pipeline is None else [k.name for k in pipeline_keys(pipeline)]
     os.environ["HYDRA_FULL_ERROR"] = "1"
     terminate_as_interrupt()
     lead_sweep()  # its workers end with it, also if it is killed outright
@@ -346,7 +357,7 @@ def run_cli(main: typing.Callable[[], Any], check: typing.Callable[[], Any] | No
             check()
         main()
     except CONFIG_ERRORS as err:
-        print(f"navexp: error: {error_line(err)}", file=sys.stderr)
+        print(f"navexp: error: {error_line(err, known)}", file=sys.stderr)
         return EXIT_BAD_CONFIG
     except KeyboardInterrupt as err:
         why = f" ({err})" if str(err) else ""
