@@ -75,6 +75,17 @@ def test_a_pedestrians_only_study_plots_against_a_parameter_it_has(tmp_path):
         make_figures(tmp_path / "study", x="scenario.density", formats=("png",))
 
 
+def test_figures_against_one_controller_s_key_leave_the_other_out_and_say_so(tmp_path, caplog):
+    # VO has no look-ahead: its rows hold null there (the clearance figure raised on them)
+    for controller in ("integrated", "vo"):
+        cfg = make_config(controller, episodes=4, max_time=20.0)
+        run_point(dataclasses.replace(cfg, study_dir=str(tmp_path / "study")), {})
+    with caplog.at_level("WARNING", logger="navexp"):
+        paths = make_figures(tmp_path / "study", x="controller.look_ahead", formats=("png",))
+    assert {p.name for p in paths} >= {"rates.png", "efficiency.png", "clearance.png"}
+    assert "x=controller.look_ahead does not apply to vo on crowd (4 episodes)" in caplog.text
+
+
 def test_axis_labels_come_from_the_declarations():
     assert parameter_label("scenario.density") == "scenario.density (1/m^2)"
     assert parameter_label("sim.dt") == "sim.dt (s)"

@@ -61,8 +61,10 @@ def _series(df: pd.DataFrame, x: str):
         yield label, style, rows
 
 
-def _legend(ax, n_lines: int) -> None:
-    if n_lines > 4:  # many lines: keep the legend off the data
+def _legend(ax, n_lines: int, nothing: str = "no episodes to draw") -> None:
+    if n_lines == 0:  # say so, rather than an empty legend
+        ax.text(0.5, 0.5, nothing, ha="center", va="center", transform=ax.transAxes)
+    elif n_lines > 4:  # many lines: keep the legend off the data
         ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
     else:
         ax.legend(fontsize="small")
@@ -123,7 +125,7 @@ def efficiency_figure(df: pd.DataFrame, x: str):
     for ax in axes:
         ax.set_xlabel(parameter_label(x))
         ax.grid(alpha=0.3)
-    _legend(axes[1], n_lines)
+    _legend(axes[1], n_lines, "no successful episodes")
     fig.suptitle(
         "Each controller's own successful episodes (mean, 95% CI); "
         "the paired difference on the same episodes: compare.py"
@@ -299,11 +301,19 @@ def make_figures(study_dir: str | Path, x: str | None = None, formats=("png", "p
         raise ConfigError(
             f"x={x!r}: not a parameter of {study_dir} (swept: {', '.join(swept) or 'none'})"
         )
+    drawn = df[df[x].notna()]  # a key of one controller or scenario: the others lack it
+    if len(drawn) < len(df):
+        lacking = df[df[x].isna()].groupby(["controller", "scenario"]).size()
+        log.warning(
+            "x=%s does not apply to %s: their episodes are left out of the figures",
+            x,
+            ", ".join(f"{c} on {s} ({n:,} episodes)" for (c, s), n in lacking.items()),
+        )
     figures = {
-        "rates": rates_figure(df, x),
-        "efficiency": efficiency_figure(df[df.success], x),
+        "rates": rates_figure(drawn, x),
+        "efficiency": efficiency_figure(drawn[drawn.success], x),
         "clearance": clearance_figure(
-            df,
+            drawn,
             x=x,
             d_safe=float(df["controller.d_safe"].median()),
             radius=float(df["robot.radius"].median()),
