@@ -5,6 +5,7 @@ import pandas as pd
 import pytest
 
 from navexp.analysis import paired
+from navexp.analysis.avoidability import ESCAPE_COLUMNS, classify_study
 from navexp.analysis.envelope import envelope_figure, envelope_table
 from tests.helpers.pipelines import run_cli, smoke_sweep
 
@@ -83,6 +84,15 @@ def test_collisions_split_by_escape_class():
     # a sampled point: rates scaled from the sample's shares, no bound claimed
     assert t.loc[0.5, "unavoidable_rate"] == pytest.approx(30 / 10000 * 3 / 10)
     assert np.isnan(t.loc[0.5, "avoidable_upper"]) and not t.loc[0.5, "avoidable_inside"]
+
+
+def test_a_study_without_collisions_has_an_envelope_with_nothing_searched(tmp_path):
+    # the escape search finds no collision to search: no rows, with a search's columns
+    df = pd.concat([rows("nearest", 0.0, 0), rows("nearest", 0.5, 0)])
+    searched = classify_study(tmp_path, df, progress=False)
+    assert searched.empty and list(searched.columns) == [*df.columns, *ESCAPE_COLUMNS[1:]]
+    t = envelope_table(df, searched).set_index("speed_ratio")
+    assert t["searched"].tolist() == [0, 0] and t["inside"].all()
 
 
 def test_variants_of_one_controller_pair_up():

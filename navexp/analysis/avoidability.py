@@ -49,6 +49,20 @@ from navexp.study.store import part_config, read_metadata, stale_reason
 
 CLASSES = ("avoidable", "unavoidable", "undecided")
 CHUNK = 16  # collisions re-simulated at once (the disc traces take steps x discs x 32 B each)
+ESCAPE_COLUMNS = (
+    "episode",
+    "escape_class",
+    "escapable",
+    "hit",
+    "sensed_time",
+    "reference_time",
+    "no_return_time",
+    "contact_time",
+    "end_time",
+    "peak_frontier",
+    "coarsened",
+)
+"""The columns of an escape search (:func:`classify_collisions`), one row per collision."""
 
 
 def search_settings(
@@ -127,20 +141,11 @@ def classify_collisions(cfg: Config, stored: pd.DataFrame, **settings) -> pd.Dat
         chunk, trace_r, _ = resimulate(cfg, part)
         out = search_chunk(cfg, scenario, chunk, trace_r, part["steps"].to_numpy(), **settings)
         frames.append(_frame(part, out, chunk, cfg.sim.dt))
-    columns = [
-        "episode",
-        "escape_class",
-        "escapable",
-        "hit",
-        "sensed_time",
-        "reference_time",
-        "no_return_time",
-        "contact_time",
-        "end_time",
-        "peak_frontier",
-        "coarsened",
-    ]
-    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
+    return (
+        pd.concat(frames, ignore_index=True)
+        if frames
+        else pd.DataFrame(columns=list(ESCAPE_COLUMNS))
+    )
 
 
 def search_chunk(
@@ -243,4 +248,6 @@ def classify_study(
             frames.append(block.reset_index(drop=True).join(found.drop(columns="episode")))
             bar.update(len(block))
     bar.close()
-    return pd.concat(frames, ignore_index=True) if frames else rows.iloc[:0]
+    if not frames:  # no collision to search: no rows, with the columns of a search
+        return rows.iloc[:0].reindex(columns=[*rows.columns, *ESCAPE_COLUMNS[1:]])
+    return pd.concat(frames, ignore_index=True)
