@@ -1,6 +1,7 @@
 """Statistics behind the figures: Wilson intervals and swept-parameter detection."""
 
 import dataclasses
+import io
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -8,7 +9,7 @@ import pandas as pd
 import pytest
 
 from navexp import registry
-from navexp.analysis.figures import make_figures, rates_figure
+from navexp.analysis.figures import make_figures, rates_figure, trajectory_figure
 from navexp.analysis.styles import controller_style
 from navexp.analysis.summaries import (
     default_x,
@@ -84,6 +85,22 @@ def test_figures_against_one_controller_s_key_leave_the_other_out_and_say_so(tmp
         paths = make_figures(tmp_path / "study", x="controller.look_ahead", formats=("png",))
     assert {p.name for p in paths} >= {"rates.png", "efficiency.png", "clearance.png"}
     assert "x=controller.look_ahead does not apply to vo on crowd (4 episodes)" in caplog.text
+
+
+def test_a_trajectory_figure_leaves_out_an_obstacle_absent_at_an_instant():
+    # a recorded pedestrian not yet in the scene is traced as NaN (savefig raised on it)
+    robot = pd.DataFrame(
+        {"controller": "vo", "t": [0.0, 0.1], "x": [0.0, 0.1], "y": 0.0}
+        | {"target_x": 5.0, "target_y": 0.0}
+    )
+    obstacles = pd.DataFrame(
+        {"controller": "vo", "t": [0.0, 0.0, 0.1, 0.1], "obstacle": [0, 1, 0, 1]}
+        | {"x": [2.0, np.nan, 2.0, 3.0], "y": [1.0, np.nan, 1.0, 1.0], "radius": 0.3}
+    )
+    fig = trajectory_figure(robot, obstacles, outcomes={"vo": "timeout"})
+    fig.savefig(io.BytesIO(), format="png", bbox_inches="tight")
+    assert sum(p.get_radius() == 0.3 for p in fig.axes[0].patches) == 3
+    plt.close(fig)
 
 
 def test_axis_labels_come_from_the_declarations():

@@ -203,6 +203,7 @@ def trajectory_figure(
     fig, ax = plt.subplots(figsize=(9, 6.5))
     longest = obstacles.groupby("controller")["t"].max().idxmax()
     crowd = obstacles[obstacles["controller"] == longest]
+    crowd = crowd[crowd["x"].notna()]  # an absent obstacle (a pedestrian not yet in) is NaN
     times = np.unique(crowd["t"])
     picks = times[np.linspace(0, len(times) - 1, min(instants, len(times))).astype(int)]
     for i, t in enumerate(picks):
