@@ -1,6 +1,7 @@
 """The escape search (navexp.kernels.escape, navexp.analysis.avoidability): hand-derived thresholds,
 a brute-force reference over every control sequence, the exact circle check."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -8,7 +9,12 @@ import pandas as pd
 import pytest
 
 from navexp import reference, run_batch
-from navexp.analysis.avoidability import classify_collisions, search_chunk, search_settings
+from navexp.analysis.avoidability import (
+    classify_collisions,
+    classify_study,
+    search_chunk,
+    search_settings,
+)
 from navexp.analysis.replay import resimulate
 from navexp.errors import ConfigError
 from navexp.kernels import escape as X
@@ -18,6 +24,9 @@ from navexp.run_config import config_from_dict, validate
 from navexp.scenarios import EpisodeSample
 from navexp.sim.chunk import Chunk, episode_seeds, stack_samples
 from navexp.sim.scenario import build_scenario
+from navexp.study.store import read_study
+from navexp.study.sweep_point import run_point
+from tests.helpers.configs import make_config
 
 ROBOT_R, DISC_R = 0.25, 0.5  # m: robot.radius default, the disc of the hand-built scenes
 
@@ -242,3 +251,19 @@ def test_bad_search_settings_are_refused_by_name(bad):
     cfg = run_config()
     with pytest.raises(ConfigError, match=next(iter(bad))):
         search_settings(cfg, **bad)
+
+
+def test_a_study_s_escape_search_searches_each_scenario_with_its_own_part(tmp_path):
+    # crowd and groups rows hold the same config columns: only their names tell them apart
+    # (a groups collision re-simulated with the crowd's part raised ReplayMismatch)
+    for scenario in ("crowd", "groups"):
+        cfg = make_config("integrated", scenario=scenario, density=0.1, episodes=8, max_time=20.0)
+        run_point(dataclasses.replace(cfg, study_dir=str(tmp_path)), {})
+    df = read_study(tmp_path)
+    hits = df[df["collision"]]
+    assert set(hits["scenario"]) == {"crowd", "groups"}
+    found = classify_study(tmp_path, hits, progress=False)
+    assert len(found) == len(hits)
+    assert found.set_index(["scenario", "episode"]).index.equals(
+        hits.set_index(["scenario", "episode"]).index
+    )

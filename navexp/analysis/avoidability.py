@@ -202,9 +202,14 @@ def _frame(part: pd.DataFrame, out: np.ndarray, chunk, dt: float) -> pd.DataFram
 
 
 def _point_key(row: pd.Series) -> str:
-    """The sweep point of a row: its config columns (``group.key``), as text (missing
-    values as "", so that rows read back from CSV match)."""
-    point = {k: "" if pd.isna(v) else str(v) for k, v in row.items() if "." in str(k)}
+    """The sweep point of a row: its controller, its scenario and its config columns
+    (``group.key``), as text (missing values as "", so that rows read back from CSV
+    match). The names count: ``crowd`` and ``groups`` rows hold the same columns."""
+    point = {
+        k: "" if pd.isna(v) else str(v)
+        for k, v in row.items()
+        if "." in str(k) or k in ("controller", "scenario")
+    }
     return json.dumps(point, sort_keys=True)
 
 
