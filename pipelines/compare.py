@@ -21,6 +21,7 @@ from navexp.analysis.reports import report_dir
 from navexp.cli.arguments import column, figure_formats, study_name
 from navexp.cli.hydra_store import one_line_errors, run_cli
 from navexp.cli.pipeline_page import Pipeline
+from navexp.errors import StudyError
 from navexp.study.store import read_study
 
 
@@ -41,6 +42,11 @@ def main(cfg: DictConfig) -> None:
     points = df.groupby(keys, dropna=False).ngroups
     with tqdm(total=points, desc="paired points", unit="point", delay=2.0) as bar:
         table, unpaired = paired_table(df, cfg.baseline, progress=bar.update, by=cfg.by)
+    if table.empty:
+        raise StudyError(
+            f"{cfg.study_dir}: no sweep point holds {cfg.baseline} and another {cfg.by} on the "
+            f"same episodes, so nothing is paired ({len(unpaired)} left without a partner)"
+        )
     out = report_dir(cfg.study_dir)
     name = "paired" if cfg.by == "controller" else f"paired-{cfg.by}"
     table.to_csv(out / f"{name}.csv", index=False)

@@ -1,10 +1,13 @@
 """Paired comparisons (navexp.analysis.paired, pipelines/compare.py) on hand-checked examples."""
 
+import shutil
+
 import numpy as np
 import pandas as pd
 import pytest
 
 from navexp.analysis import paired
+from navexp.errors import StudyError
 from tests.helpers.pipelines import run_cli, smoke_sweep
 
 
@@ -85,16 +88,53 @@ def test_points_without_a_partner_are_listed():
     ]
 
 
+def test_each_variant_of_a_controller_is_paired_once_with_the_baseline():
+    # integrated at look-ahead 2 and 3 beside one VO: each VO episode is in one pair of
+    # each comparison (pooled, each was counted twice: 40 pairs of 20 episodes)
+    two = study_rows([(8, True, False), (12, False, False)], **{"controller.look_ahead": 2.0})
+    three = study_rows([(3, True, False), (17, False, False)], **{"controller.look_ahead": 3.0})
+    three = three[three.controller == "integrated"]
+    two.loc[two.controller == "vo", "controller.look_ahead"] = np.nan  # VO has no look-ahead
+    table, unpaired = paired.paired_table(pd.concat([two, three]), "vo")
+    assert unpaired.empty
+    assert table[["controller.look_ahead", "baseline", "pairs"]].values.tolist() == [
+        [2.0, "vo", 20],
+        [3.0, "vo", 20],
+    ]
+    assert table["success_diff"].tolist() == pytest.approx([8 / 20, 3 / 20])
+    assert table["success_only"].tolist() == [8, 3]
+
+
+def test_a_controller_pairs_with_one_that_drives_another_robot_model():
+    # CrowdNav's ORCA robot is holonomic, the others Dubins cars: the same crowds all the same
+    df = study_rows([(6, True, False), (4, False, False)], controller_names=("orca", "vo"))
+    df["robot.model"] = np.where(df["controller"] == "orca", "holonomic", "dubins")
+    table, unpaired = paired.paired_table(df, "vo")
+    assert unpaired.empty and table["pairs"].tolist() == [10]
+    assert table["success_diff"].tolist() == pytest.approx([0.6])
+
+
+def test_an_episode_held_twice_is_refused_not_paired_twice():
+    df = study_rows([(5, True, False)])
+    with pytest.raises(StudyError, match="an episode is held twice"):
+        paired.paired_table(pd.concat([df, df[df.controller == "vo"]]), "vo")
+
+
 def test_compare_refuses_a_study_of_one_controller_and_an_unknown_study(tmp_path):
     run_cli("simulate.py", "debug=smoke", "controller=vo", f"study_dir={tmp_path / 'one'}")
+    shutil.copytree(tmp_path / "one", tmp_path / "apart")  # and integrated at another point
+    run_cli(
+        "simulate.py", "debug=smoke", "scenario.density=0.02", f"study_dir={tmp_path / 'apart'}"
+    )
     errors = {}
-    for study in ("one", "none"):
+    for study in ("one", "none", "apart"):
         proc = run_cli("compare.py", f"study_dir={tmp_path / study}", check=False)
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("navexp: error: ")
         errors[study] = lines[0]
     assert "needs two" in errors["one"]
+    assert "nothing is paired (2 left without a partner)" in errors["apart"]
 
 
 def test_compare_writes_the_report_and_the_figure(tmp_path):

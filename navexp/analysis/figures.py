@@ -359,20 +359,28 @@ def save_figures(figures: dict, study_dir: str | Path, formats=("png", "pdf")) -
 
 def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
     """Paired success and collision differences (other minus baseline) with their 95%
-    intervals against ``x``, one line per value of ``by`` and combination of the other
-    point columns; the legend below the panels."""
+    intervals against ``x``, one line per value of ``by``, variant, baseline and
+    combination of the other point columns; the legend below the panels."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharex=True)
     others = [c for c in table.columns[: table.columns.get_loc(by)] if c != x]
-    for key, rows in table.groupby([by, *others], dropna=False):
-        key = key if isinstance(key, tuple) else (key,)
+    variants = list(
+        table.columns[table.columns.get_loc(by) + 1 : table.columns.get_loc("baseline")]
+    )
+    lines = [by, *variants, "baseline", *others]
+    points = list(table.columns[: table.columns.get_loc(by)])
+    several = bool(table.duplicated([*points, by, "baseline"]).any())  # variants of one value
+    for i, (key, rows) in enumerate(table.groupby(lines, dropna=False)):
+        named = dict(zip(lines, key, strict=True))
         label = ", ".join(
-            [f"{key[0]} - {rows['baseline'].iloc[0]}"]
-            + [f"{k}={v}" for k, v in zip(others, key[1:], strict=True)]
+            [f"{named[by]} - {named['baseline']}"]
+            + [f"{k}={named[k]}" for k in (*variants, *others) if not pd.isna(named[k])]
         )
         rows = rows.sort_values(x)
-        xs = rows[x].astype(str) if rows[x].dtype == object else rows[x]
-        drawn = controller_style(str(key[0])) if by == "controller" else None
+        xs = rows[x].astype(str) if rows[x].dtype in (object, bool) else rows[x]
+        drawn = controller_style(str(named[by])) if by == "controller" else None
         style = {"color": drawn.color, "marker": drawn.marker} if drawn else {"marker": "o"}
+        if several:  # a controller's variants: a colour each (its marker stays)
+            style["color"] = plt.cm.tab10(i % 10)
         for ax, name in zip(axes, ("success", "collision"), strict=True):
             err = [
                 rows[f"{name}_diff"] - rows[f"{name}_diff_low"],

@@ -14,6 +14,9 @@ controller, on the episodes both ran (matched by episode and seed):
   two-sided binomial test of ``b`` in ``b + c`` at 1/2 (``scipy.stats.binomtest``);
 - time to goal and path efficiency on the pairs where both succeeded: the mean
   paired difference with the paired t interval (``scipy.stats.ttest_rel``).
+
+Variants of a controller at one point (``controller.look_ahead=2,3,4`` against one VO)
+are paired each on its own, so that each episode is in one pair of each comparison.
 """
 
 from __future__ import annotations
@@ -35,11 +38,26 @@ MEASURES = ("time_to_goal", "path_efficiency")
 
 def point_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
     """The columns that tell sweep points apart: the scenario and every parameter that
-    varies in the study but ``by`` (and, when pairing controllers, their own keys)."""
+    varies in the study but ``by`` (and, when pairing controllers, their own keys and
+    the robot model each drives: see :func:`variant_columns`)."""
     swept = [c for c in swept_parameters(df) if c not in ("scenario", by)]
     if by == "controller":
-        swept = [c for c in swept if not c.startswith("controller.")]
+        swept = [c for c in swept if not _own_to_a_controller(c)]
     return ["scenario", *swept]
+
+
+def variant_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
+    """The columns that vary but tell no sweep points apart: when pairing controllers,
+    their own keys and robot models. The rows of one value of ``by`` at a point that
+    differ in them are variants of it (``controller.look_ahead=2,3,4``), each paired on
+    its own, so that no episode is counted in two pairs."""
+    keys = point_columns(df, by)
+    return [c for c in swept_parameters(df) if c not in keys and c != by]
+
+
+def _own_to_a_controller(column: str) -> bool:
+    """A controller's key, or the robot model (each controller drives its own)."""
+    return column.startswith("controller.") or column == "robot.model"
 
 
 def mean_interval(diff: np.ndarray) -> tuple[float, float, float]:
@@ -103,7 +121,9 @@ def paired_table(
     Returns
     -------
     (table, unpaired) : tuple of pandas.DataFrame
-        One row per (point, controller) with its statistics; and the points and
+        One row per point, value of ``by`` and variant (:func:`variant_columns`, whose
+        values it holds) against each variant of the baseline (``baseline`` names the
+        variant where there are several), with its statistics; and the points and
         controllers left without a partner (with the reason), never dropped silently.
 
     Raises
@@ -123,39 +143,70 @@ def paired_table(
     if not others:
         raise StudyError(f"the study holds one {by} ({baseline}): a paired comparison needs two")
     keys = point_columns(df, by)
+    variant_keys = variant_columns(df, by)
     rows, unpaired = [], []
     for point, group in df.groupby(keys, dropna=False, sort=True):
         point = dict(zip(keys, point if isinstance(point, tuple) else (point,), strict=True))
-        base = group[group[by] == baseline]
+        bases = _variants(group[group[by] == baseline], variant_keys, point)
         for name in others:
-            mine = group[group[by] == name]
-            if mine.empty or base.empty:
-                missing = name if mine.empty else baseline
-                held = name if base.empty else baseline
+            mine = _variants(group[group[by] == name], variant_keys, point)
+            if not mine or not bases:
+                missing = name if not mine else baseline
+                held = name if not bases else baseline
                 unpaired.append(
                     {
                         **point,
                         by: held,
-                        "episodes": len(mine) or len(base),
+                        "episodes": sum(len(r) for _, r in mine or bases),
                         "reason": f"no {missing} rows at this point",
                     }
                 )
                 continue
-            stats_ = compare_pairs(mine, base)
-            lost = len(mine) + len(base) - 2 * stats_["pairs"]
-            if lost:
-                unpaired.append(
-                    {
-                        **point,
-                        by: f"{name}/{baseline}",
-                        "episodes": lost,
-                        "reason": "episodes without a partner (other seeds or episodes)",
-                    }
-                )
-            rows.append({**point, by: name, "baseline": baseline, **stats_})
+            for variant, mine_rows in mine:
+                for base_variant, base_rows in bases:
+                    label = _variant_label(baseline, base_variant, len(bases))
+                    stats_ = compare_pairs(mine_rows, base_rows)
+                    lost = len(mine_rows) + len(base_rows) - 2 * stats_["pairs"]
+                    if lost:
+                        unpaired.append(
+                            {
+                                **point,
+                                by: f"{_variant_label(name, variant, len(mine))}/{label}",
+                                "episodes": lost,
+                                "reason": "episodes without a partner (other seeds or episodes)",
+                            }
+                        )
+                    rows.append({**point, by: name, **variant, "baseline": label, **stats_})
         if progress is not None:
             progress(1)
     return pd.DataFrame(rows), pd.DataFrame(unpaired)
+
+
+def _variants(rows: pd.DataFrame, variant_keys: list[str], point: dict) -> list:
+    """``rows`` (of one value of ``by`` at a point) by variant: ``[(variant, rows)]``, a
+    variant being its values of ``variant_keys`` (a dict). An episode that a variant holds
+    twice would be paired twice: refused."""
+    if rows.empty:
+        return []
+    groups = rows.groupby(variant_keys, dropna=False, sort=True) if variant_keys else [((), rows)]
+    out = []
+    for values, group in groups:
+        values = values if isinstance(values, tuple) else (values,)
+        variant = dict(zip(variant_keys, values, strict=True))
+        if group.duplicated(PAIR_KEYS).any():
+            raise StudyError(
+                f"{point} {variant}: an episode is held twice (two parts of one point?); a "
+                "paired comparison would count it twice"
+            )
+        out.append((variant, group))
+    return out
+
+
+def _variant_label(name, variant: dict, variants: int):
+    """``name`` (as it is), or where it has several variants at the point, text naming
+    it with the keys of its variant."""
+    given = [f"{k}={v}" for k, v in variant.items() if not pd.isna(v)]
+    return f"{name} ({', '.join(given)})" if variants > 1 and given else name
 
 
 def _as_value(text, values):
