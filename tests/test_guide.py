@@ -87,8 +87,12 @@ def test_help_is_the_page_and_exits_0(capsys):
     (["sim.episode=10"], r"^sim.episode: unknown key: did you mean sim.episodes or sim.trace_episodes\?$"),
     (["controller.look_ahed=2"], r"^controller.look_ahed: unknown key: did you mean controller.look_ahead\?$"),
     (["-m", "controller=integrated,vo", "controller.look_ahead=2"],
-     r"^controller.look_ahead: not a key of controller=vo; controller=integrated has it: in a sweep "
-     r"over several, set it in a command of its own \(README, 'Your own study'\)$"),
+     r"^controller.look_ahead: not a key of controller=vo; controller=integrated has it: choose "
+     r"it \(controller=integrated\), or in a sweep over several, set the key in a command of its "
+     r"own \(README, 'Your own study'\)$"),
+    (["scenario.dataset=eth"],
+     r"^scenario.dataset: not a key of scenario=crowd,groups; scenario=pedestrians has it: choose "
+     r"it \(scenario=pedestrians\), or in a sweep"),
     (["-m", "experiment=quickstart", "--cfg", "job"],
      r"^-m with --cfg: Hydra shows one point's config, not a sweep's; drop -m"),
 ])  # fmt: skip

@@ -46,8 +46,9 @@ def unknown_key_line(full_key: str, schema: str) -> str:
     if owners:
         return (
             f"{full_key}: not a key of {group}={','.join(here)}; {group}={','.join(owners)} "
-            f"{'has' if len(owners) == 1 else 'have'} it: in a sweep over several, set it in a "
-            "command of its own (README, 'Your own study')"
+            f"{'has' if len(owners) == 1 else 'have'} it: choose it ({group}={owners[0]}), or "
+            "in a sweep over several, set the key in a command of its own (README, 'Your own "
+            "study')"
         )
     prefix = f"{group}." if group else ""
     return closest_keys_line(full_key, [prefix + k for k in known])
