@@ -15,7 +15,8 @@ import hydra
 from omegaconf import DictConfig
 from tqdm import tqdm
 
-from navexp.analysis.figures import paired_figure, save_figures
+from navexp.analysis.comparison_figure import paired_figure
+from navexp.analysis.figures import save_figures
 from navexp.analysis.paired import markdown, paired_table, point_columns
 from navexp.analysis.reports import report_dir
 from navexp.cli.arguments import column, figure_formats, study_name
