@@ -34,17 +34,26 @@ from navexp.errors import ConfigError
 from navexp.study.store import part_key
 
 OWN_KEYS = {"study", "study_dir", "episode", "fps", "formats"}
+GROUP_CHOICES = {
+    "controller": ("controller", "controller.name"),
+    "scenario": ("scenario", "scenario.name"),
+    "robot": ("robot.model", "robot.model"),
+}
+"""A config group -> the row column that holds the option chosen, and its config key."""
+ONE_OPTION_GROUPS = {"sensor", "sim"}  # conf/sensor/default.yaml, conf/sim/default.yaml
 
 
 def point_filter(cfg: DictConfig) -> dict:
-    """The run keys given on the command line, as row columns and their values."""
+    """The run keys given on the command line, as row columns and their values; a group's
+    option names its column (``controller``, ``scenario``, ``robot.model``), and the
+    groups of one option (``sensor=default``, ``sim=default``) name nothing."""
     where = {}
     for override in HydraConfig.get().overrides.task:
         key = override.split("=", 1)[0].lstrip("+~")
-        if key in OWN_KEYS or key.startswith("hydra"):
+        if key in OWN_KEYS or key.startswith("hydra") or key in ONE_OPTION_GROUPS:
             continue
-        value = OmegaConf.select(cfg, f"{key}.name" if key in ("controller", "scenario") else key)
-        where[key] = value
+        column, config_key = GROUP_CHOICES.get(key, (key, key))
+        where[column] = OmegaConf.select(cfg, config_key)
     return where
 
 

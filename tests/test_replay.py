@@ -1,6 +1,7 @@
 """Replays: a stored episode re-simulated from its part reproduces its row exactly, and
 its animation has one frame per saved step, the last held."""
 
+import dataclasses
 import glob
 
 import matplotlib.pyplot as plt
@@ -13,6 +14,7 @@ from navexp.analysis.replay import ReplayMismatch, locate, replay
 from navexp.registry import CONTROLLERS
 from navexp.run_config import config_from_dict, validate
 from navexp.sim.batch import run_batch
+from navexp.study.sweep_point import run_point
 from tests.helpers.pipelines import run_cli, smoke_sweep
 
 SCENARIOS = [
@@ -94,6 +96,24 @@ def test_a_frame_replaces_everything_the_frame_before_added():
         assert ax.get_xlim() == extent([view])[:2]
     finally:
         plt.close(fig)
+
+
+def test_a_point_s_controllers_replay_side_by_side_whatever_robot_or_threads(tmp_path):
+    # CrowdNav's holonomic ORCA robot beside a Dubins car, run with other thread counts
+    for controller, threads in (("integrated", 1), ("orca", 2)):
+        cfg = config_from_dict(
+            {
+                "robot": {"model": CONTROLLERS[controller].robots[0]},
+                "controller": {"name": controller},
+                "scenario": {"name": "circle_crossing"},
+                "sim": {"episodes": 2, "max_time": 3.0, "threads": threads, "progress": False},
+            }
+        )
+        run_point(dataclasses.replace(validate(cfg), study_dir=str(tmp_path)), {})
+    assert [cfg.controller.name for cfg, _ in locate(tmp_path, 1)] == ["integrated", "orca"]
+    # robot=holonomic on the command line names the robot model's column
+    proc = run_cli("replay.py", f"study_dir={tmp_path}", "episode=1", "robot=holonomic")
+    assert "navexp: orca episode 1" in proc.stdout and "integrated" not in proc.stdout
 
 
 @pytest.mark.slow

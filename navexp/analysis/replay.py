@@ -19,7 +19,7 @@ import pyarrow.compute as pc
 
 from navexp.errors import StudyError
 from navexp.kernels import records as R
-from navexp.run_config import Config, flatten, max_steps
+from navexp.run_config import EXECUTION_FIELDS, Config, flatten, max_steps
 from navexp.sim.batch import batch_kernel, episode_frame, run_chunk
 from navexp.sim.chunk import sample_chunk
 from navexp.sim.scenario import scenario_of
@@ -107,8 +107,7 @@ def locate(
                 f"{same} and {part}: both hold the same sweep point "
                 f"({cfg.controller.name}); keep one of them"
             )
-        flat = {k: v for k, v in flatten(cfg).items() if not k.startswith("controller")}
-        points.setdefault(json.dumps(flat, sort_keys=True, default=str), []).append((cfg, row))
+        points.setdefault(_point_of(cfg), []).append((cfg, row))
     if len(points) > 1:
         flats = [json.loads(k) for k in points]
         differ = sorted(k for k in flats[0] if len({json.dumps(f.get(k)) for f in flats}) > 1)
@@ -117,6 +116,20 @@ def locate(
             f"name one with {', '.join(differ)}"
         )
     return sorted(next(iter(points.values())), key=lambda run: run[0].controller.name)
+
+
+def _point_of(cfg: Config) -> str:
+    """The sweep point of a run, for replaying its controllers side by side: what
+    determines its rows but the controller and the robot model it drives (not threads,
+    progress or paths)."""
+    flat = {
+        k: v
+        for k, v in flatten(cfg).items()
+        if k not in EXECUTION_FIELDS
+        and k not in ("study_dir", "robot.model")
+        and not k.startswith("controller")
+    }
+    return json.dumps(flat, sort_keys=True, default=str)
 
 
 def resimulate(cfg: Config, stored: pd.DataFrame):
