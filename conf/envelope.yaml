@@ -2,7 +2,7 @@
 study: law           # the study to draw (its parts in study_dir)
 study_dir: outputs/studies/${study}  # the study's folder; figures go to its _figures/
 by: controller.heading_rule  # one panel column per value
-scenario: crowd      # the scenario whose rows are drawn
+scenario_name: crowd  # the scenario whose rows are drawn (not scenario=: Hydra's group)
 controller_name: integrated  # the controller whose envelope it is (one at a time: never pooled)
 escape_search: 100   # collisions per point searched for an escape (navexp.analysis.avoidability); 0: none
 escape_seed: 0       # seed of the sample of collisions searched

@@ -39,13 +39,22 @@ def main(cfg: DictConfig) -> None:
         df["controller"].unique(),
         "a controller of the study",
     )
-    df = df[(df["scenario"] == cfg.scenario) & (df["controller"] == controller)]
+    scenario = column(
+        "scenario_name", cfg.scenario_name, df["scenario"].unique(), "a scenario of the study"
+    )
+    df = df[(df["scenario"] == scenario) & (df["controller"] == controller)]
     if "controller.orbit_escape" in df and df["controller.orbit_escape"].nunique() > 1:
         df = df[df["controller.orbit_escape"]]  # the default; the law study sweeps both
     if df.empty:
         raise ConfigError(
-            f"scenario={cfg.scenario!r}: no rows of it with controller "
+            f"scenario_name={scenario!r}: no rows of it with controller "
             f"{controller} in {cfg.study_dir}"
+        )
+    if (df["robot.model"] != "dubins").any():
+        raise ConfigError(
+            f"controller_name={controller}: it drives robot.model="
+            f"{df['robot.model'].iloc[0]}; the envelope is over a Dubins car's speed ratio "
+            "and turning radius"
         )
     out = report_dir(cfg.study_dir)
     escapes = None

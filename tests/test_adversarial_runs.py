@@ -108,6 +108,16 @@ def test_envelope_counts_only_the_controller_it_is_for(tmp_path):
     proc = run_cli("envelope.py", f"study_dir={study}", "controller_name=pid", check=False)
     assert proc.returncode == 2
     assert "controller_name='pid': not a controller of the study" in proc.stderr
+    # the scenario is chosen by a key of its own: scenario= is Hydra's group of run configs
+    proc = run_cli("envelope.py", f"study_dir={study}", "scenario_name=groups", check=False)
+    assert proc.returncode == 2
+    assert "scenario_name='groups': not a scenario of the study" in proc.stderr
+    # nor a robot other than the Dubins car its axes and its escape search are about
+    run_cli(
+        "simulate.py", "debug=smoke", "controller=orca", "robot=holonomic", f"study_dir={study}"
+    )
+    proc = run_cli("envelope.py", f"study_dir={study}", "controller_name=orca", check=False)
+    assert proc.returncode == 2 and "it drives robot.model=holonomic" in proc.stderr
 
 
 # 4, 18. signals end a sweep and its workers; Ctrl-C stops a long kernel call

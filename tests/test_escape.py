@@ -236,6 +236,17 @@ def test_a_crowd_that_sees_the_robot_is_refused():
         classify_collisions(cfg, pd.DataFrame({"episode": [0], "collision": [True]}))
 
 
+def test_a_robot_the_search_cannot_turn_is_refused():
+    cfg = validate(
+        config_from_dict(
+            {"robot": {"model": "holonomic"}, "controller": {"name": "orca"}}
+            | {"scenario": {"name": "circle_crossing"}}
+        )
+    )
+    with pytest.raises(ConfigError, match="robot.model=holonomic .* turns a Dubins car"):
+        classify_collisions(cfg, pd.DataFrame({"episode": [0], "collision": [True]}))
+
+
 @pytest.mark.parametrize(
     "bad",
     [
@@ -253,17 +264,22 @@ def test_bad_search_settings_are_refused_by_name(bad):
         search_settings(cfg, **bad)
 
 
-def test_a_study_s_escape_search_searches_each_scenario_with_its_own_part(tmp_path):
+def test_a_study_s_escape_search_searches_each_point_with_its_own_part(tmp_path):
     # crowd and groups rows hold the same config columns: only their names tell them apart
-    # (a groups collision re-simulated with the crowd's part raised ReplayMismatch)
-    for scenario in ("crowd", "groups"):
-        cfg = make_config("integrated", scenario=scenario, density=0.1, episodes=8, max_time=20.0)
-        run_point(dataclasses.replace(cfg, study_dir=str(tmp_path)), {})
+    # (a groups collision re-simulated with the crowd's part raised ReplayMismatch); VO's
+    # integer keys are floats in a study beside the integrated controller's nulls (its
+    # points were found in no part)
+    for controller in ("integrated", "vo"):
+        for scenario in ("crowd", "groups"):
+            cfg = make_config(controller, scenario=scenario, density=0.1, episodes=8, max_time=20.0)
+            run_point(dataclasses.replace(cfg, study_dir=str(tmp_path)), {})
     df = read_study(tmp_path)
     hits = df[df["collision"]]
-    assert set(hits["scenario"]) == {"crowd", "groups"}
+    assert set(zip(hits["controller"], hits["scenario"], strict=True)) == {
+        (c, s) for c in ("integrated", "vo") for s in ("crowd", "groups")
+    }
     found = classify_study(tmp_path, hits, progress=False)
     assert len(found) == len(hits)
-    assert found.set_index(["scenario", "episode"]).index.equals(
-        hits.set_index(["scenario", "episode"]).index
+    assert found.set_index(["controller", "scenario", "episode"]).index.equals(
+        hits.set_index(["controller", "scenario", "episode"]).index
     )

@@ -103,7 +103,14 @@ def search_settings(
 
 
 def check_searchable(cfg: Config) -> None:
-    """Refuse runs whose crowd would have moved otherwise had the robot moved otherwise."""
+    """Refuse runs whose crowd would have moved otherwise had the robot moved otherwise,
+    and robots the search cannot move (it turns a Dubins car)."""
+    if cfg.robot.model != "dubins":
+        raise ConfigError(
+            f"robot.model={cfg.robot.model} (controller={cfg.controller.name}): the escape "
+            "search turns a Dubins car at its constant speed; it has no other robot "
+            "(escape_search=0)"
+        )
     model = cfg.scenario.crowd_model
     if model in REACTIVE_MODELS and cfg.scenario.robot_visible:
         raise ConfigError(
@@ -203,14 +210,23 @@ def _frame(part: pd.DataFrame, out: np.ndarray, chunk, dt: float) -> pd.DataFram
 
 def _point_key(row: pd.Series) -> str:
     """The sweep point of a row: its controller, its scenario and its config columns
-    (``group.key``), as text (missing values as "", so that rows read back from CSV
-    match). The names count: ``crowd`` and ``groups`` rows hold the same columns."""
+    (``group.key``), as text: numbers as floats, missing values as "", so that a part's
+    own rows, a study's (whose integer keys of one controller are floats beside another
+    controller's nulls) and rows read back from CSV match. The names count: ``crowd``
+    and ``groups`` rows hold the same columns."""
     point = {
-        k: "" if pd.isna(v) else str(v)
-        for k, v in row.items()
-        if "." in str(k) or k in ("controller", "scenario")
+        k: _as_text(v) for k, v in row.items() if "." in str(k) or k in ("controller", "scenario")
     }
     return json.dumps(point, sort_keys=True)
+
+
+def _as_text(value) -> str:
+    """A config value as :func:`_point_key` compares it."""
+    if pd.isna(value):
+        return ""
+    if isinstance(value, int | float | np.number) and not isinstance(value, bool | np.bool_):
+        return repr(float(value))
+    return str(value)
 
 
 def classify_study(
