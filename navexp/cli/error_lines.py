@@ -1,7 +1,7 @@
 """One line for a configuration error: Hydra's and OmegaConf's messages without their
 search paths and hints, an unknown key with the closest valid ones (of a run's schemas,
 or of an analysis pipeline's config file), a key of another controller or scenario with
-the way to sweep it."""
+how to choose it or sweep it."""
 
 from __future__ import annotations
 
