@@ -114,6 +114,18 @@ def test_a_controller_pairs_with_one_that_drives_another_robot_model():
     assert table["success_diff"].tolist() == pytest.approx([0.6])
 
 
+def test_values_of_another_key_are_paired_within_each_controller():
+    # by=robot.max_turn_rate in a study of two controllers: integrated with integrated, VO
+    # with VO (pooled, each episode was paired with both controllers' baseline episode)
+    slow = study_rows([(6, True, False), (4, False, False)], **{"robot.max_turn_rate": 1.0})
+    fast = study_rows([(9, True, True), (1, False, False)], **{"robot.max_turn_rate": 2.0})
+    table, unpaired = paired.paired_table(pd.concat([slow, fast]), 1.0, by="robot.max_turn_rate")
+    assert unpaired.empty
+    assert table[["controller", "pairs"]].values.tolist() == [["integrated", 10], ["vo", 10]]
+    # integrated: 9 of 10 at 2 rad/s against 6 of 10 at 1; VO: 9 of 10 against 0 of 10
+    assert table["success_diff"].tolist() == pytest.approx([0.3, 0.9])
+
+
 def test_an_episode_held_twice_is_refused_not_paired_twice():
     df = study_rows([(5, True, False)])
     with pytest.raises(StudyError, match="an episode is held twice"):

@@ -37,12 +37,15 @@ MEASURES = ("time_to_goal", "path_efficiency")
 
 
 def point_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
-    """The columns that tell sweep points apart: the scenario and every parameter that
-    varies in the study but ``by`` (and, when pairing controllers, their own keys and
-    the robot model each drives: see :func:`variant_columns`)."""
+    """The columns that tell sweep points apart: the scenario, the controller (when
+    ``by`` is another column) and every parameter that varies in the study but ``by``
+    (and, when pairing controllers, their own keys and the robot model each drives: see
+    :func:`variant_columns`)."""
     swept = [c for c in swept_parameters(df) if c not in ("scenario", by)]
     if by == "controller":
         swept = [c for c in swept if not _own_to_a_controller(c)]
+    elif df["controller"].nunique() > 1:  # pairing another key: each controller apart
+        swept = ["controller", *swept]
     return ["scenario", *swept]
 
 
@@ -176,7 +179,8 @@ def paired_table(
                                 "reason": "episodes without a partner (other seeds or episodes)",
                             }
                         )
-                    rows.append({**point, by: name, **variant, "baseline": label, **stats_})
+                    if stats_["pairs"]:  # else all of them are listed as without a partner
+                        rows.append({**point, by: name, **variant, "baseline": label, **stats_})
         if progress is not None:
             progress(1)
     return pd.DataFrame(rows), pd.DataFrame(unpaired)
@@ -195,8 +199,8 @@ def _variants(rows: pd.DataFrame, variant_keys: list[str], point: dict) -> list:
         variant = dict(zip(variant_keys, values, strict=True))
         if group.duplicated(PAIR_KEYS).any():
             raise StudyError(
-                f"{point} {variant}: an episode is held twice (two parts of one point?); a "
-                "paired comparison would count it twice"
+                f"{point} {variant}: an episode is held twice at this point; a paired "
+                "comparison would count it twice"
             )
         out.append((variant, group))
     return out
