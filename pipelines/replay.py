@@ -18,7 +18,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from navexp.analysis.animation import animate, formats_available, hold_frames
+from navexp.analysis.animation import animate, formats_available, hold_frames, variant_keys
 from navexp.analysis.replay import REPLAY_DIR, locate, replay
 from navexp.cli.arguments import (
     ANIMATION_FORMATS,
@@ -68,10 +68,12 @@ def main(cfg: DictConfig) -> None:
     formats = figure_formats("formats", cfg.formats, ANIMATION_FORMATS)
     runs = locate(cfg.study_dir, episode, point_filter(cfg))
     replays = []
-    for run_cfg, row in runs:
+    variants = variant_keys([run_cfg for run_cfg, _ in runs])
+    for (run_cfg, row), keys in zip(runs, variants, strict=True):
         rep = replay(run_cfg, row)
+        name = run_cfg.controller.name + (f" ({', '.join(keys)})" if keys else "")
         print(
-            f"navexp: {run_cfg.controller.name} episode {int(row.episode)}: {row.outcome}, "
+            f"navexp: {name} episode {int(row.episode)}: {row.outcome}, "
             f"{int(row.steps)} steps, min clearance {row.min_clearance:.3f} m (re-simulated: "
             "identical to the stored row)"
         )

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from navexp.analysis.animation import Panel, View, extent, hold_frames
+from navexp.analysis.animation import Panel, View, extent, hold_frames, variant_keys
 from navexp.analysis.replay import ReplayMismatch, locate, replay
 from navexp.registry import CONTROLLERS
 from navexp.run_config import config_from_dict, validate
@@ -114,6 +114,23 @@ def test_a_point_s_controllers_replay_side_by_side_whatever_robot_or_threads(tmp
     # robot=holonomic on the command line names the robot model's column
     proc = run_cli("replay.py", f"study_dir={tmp_path}", "episode=1", "robot=holonomic")
     assert "navexp: orca episode 1" in proc.stdout and "integrated" not in proc.stdout
+
+
+def test_variants_of_one_controller_replayed_side_by_side_are_told_apart():
+    # the law study's heading rules at one point: three panels that all said "integrated"
+    configs = [
+        validate(config_from_dict({"controller": controller}))
+        for controller in (
+            {"name": "integrated", "heading_rule": "nearest"},
+            {"name": "integrated", "heading_rule": "keep_side", "look_ahead": 2.0},
+            {"name": "vo"},
+        )
+    ]
+    assert variant_keys(configs) == [
+        ["look_ahead=3.0", "heading_rule=nearest"],
+        ["look_ahead=2.0", "heading_rule=keep_side"],
+        [],
+    ]
 
 
 @pytest.mark.slow

@@ -12,6 +12,7 @@ controller on the same crowd go side by side, each in its registered style.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import shutil
@@ -50,6 +51,7 @@ class View:
         cfg = rep.cfg
         self.cfg = cfg
         self.name = cfg.controller.name
+        self.label = controller_style(self.name).label  # with its variant's keys: animate
         entry = CONTROLLERS[self.name]
         self.kernel = entry.kernel
         self.overlay = resolve(entry.overlay) if entry.overlay else None
@@ -153,7 +155,7 @@ def legend_handles(views: list[View]) -> list:
             [],
             color=controller_style(v.name).color,
             lw=6,
-            label=f"robot: {controller_style(v.name).label}",
+            label=f"robot: {v.label}",
         )
         for v in views
     ]
@@ -258,12 +260,22 @@ class Panel:
             length_includes_head=True,
             zorder=6,
         )
-        label = controller_style(view.name).label
         ax.set_title(
-            f"{label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
+            f"{view.label}, episode {int(rep.row.episode)}: t = {step * cfg.sim.dt:.1f} s"
             + (f", {rep.row.outcome}" if done else ""),
             fontsize=9,
         )
+
+
+def variant_keys(configs: list) -> list[list[str]]:
+    """For each run, ``key=value`` of its controller's keys that differ among the runs of
+    the same controller (``heading_rule=nearest``): what tells variants apart."""
+    own = [dataclasses.asdict(cfg.controller) for cfg in configs]
+    out = []
+    for mine in own:
+        same = [o for o in own if o["name"] == mine["name"]]
+        out.append([f"{k}={v}" for k, v in mine.items() if len({str(o[k]) for o in same}) > 1])
+    return out
 
 
 def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path:
@@ -276,6 +288,9 @@ def animate(replays: list, path: Path, fps: float = 10.0, progress=None) -> Path
     last state again without building it anew.
     """
     views = [View(r) for r in sorted(replays, key=lambda r: r.cfg.controller.name)]
+    for view, keys in zip(views, variant_keys([v.cfg for v in views]), strict=True):
+        if keys:
+            view.label += f" ({', '.join(keys)})"
     longest = max(len(v.steps) for v in views)
     frames = longest + hold_frames(fps)
     limits = extent(views)
