@@ -28,7 +28,7 @@ import pandas as pd
 from scipy import stats
 
 from navexp.analysis.reports import markdown_rows
-from navexp.analysis.summaries import swept_parameters
+from navexp.analysis.summaries import goes_with_the_controller, swept_parameters
 from navexp.errors import StudyError
 
 PAIR_KEYS = ["episode", "seed"]
@@ -43,7 +43,7 @@ def point_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
     :func:`variant_columns`)."""
     swept = [c for c in swept_parameters(df) if c not in ("scenario", by)]
     if by == "controller":
-        swept = [c for c in swept if not _own_to_a_controller(c)]
+        swept = [c for c in swept if not goes_with_the_controller(c)]
     elif df["controller"].nunique() > 1:  # pairing another key: each controller apart
         swept = ["controller", *swept]
     return ["scenario", *swept]
@@ -56,11 +56,6 @@ def variant_columns(df: pd.DataFrame, by: str = "controller") -> list[str]:
     its own, so that no episode is counted in two pairs."""
     keys = point_columns(df, by)
     return [c for c in swept_parameters(df) if c not in keys and c != by]
-
-
-def _own_to_a_controller(column: str) -> bool:
-    """A controller's key, or the robot model (each controller drives its own)."""
-    return column.startswith("controller.") or column == "robot.model"
 
 
 def mean_interval(diff: np.ndarray) -> tuple[float, float, float]:

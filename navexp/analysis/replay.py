@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 import pyarrow.compute as pc
 
+from navexp.analysis.summaries import goes_with_the_controller
 from navexp.errors import StudyError
 from navexp.kernels import records as R
 from navexp.run_config import EXECUTION_FIELDS, Config, flatten, max_steps
@@ -125,9 +126,7 @@ def _point_of(cfg: Config) -> str:
     flat = {
         k: v
         for k, v in flatten(cfg).items()
-        if k not in EXECUTION_FIELDS
-        and k not in ("study_dir", "robot.model")
-        and not k.startswith("controller")
+        if k not in EXECUTION_FIELDS and k != "study_dir" and not goes_with_the_controller(k)
     }
     return json.dumps(flat, sort_keys=True, default=str)
 

@@ -45,6 +45,13 @@ def swept_parameters(df: pd.DataFrame) -> list[str]:
     return [c for c in candidates if df[c].nunique(dropna=True) > 1]
 
 
+def goes_with_the_controller(key: str) -> bool:
+    """Whether ``key`` (a dotted column or config key) goes with the controller a run
+    chose: its own keys, and the robot model it drives (CrowdNav's ORCA robot is
+    holonomic, the others Dubins cars), so that runs of one point differ in it."""
+    return key.split(".")[0] == "controller" or key == "robot.model"
+
+
 def default_x(df: pd.DataFrame) -> str:
     """The x axis of a study's figures: its first numeric swept parameter, else its first
     swept one, else ``controller``."""
