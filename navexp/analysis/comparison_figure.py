@@ -16,12 +16,12 @@ def paired_figure(table: pd.DataFrame, x: str, by: str = "controller"):
     intervals against ``x``, one line per value of ``by``, variant, baseline and
     combination of the other point columns; the legend below the panels."""
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), sharex=True)
-    others = [c for c in table.columns[: table.columns.get_loc(by)] if c != x]
+    points = list(table.columns[: table.columns.get_loc(by)])  # the point columns
+    others = [c for c in points if c != x]
     variants = list(
         table.columns[table.columns.get_loc(by) + 1 : table.columns.get_loc("baseline")]
     )
     lines = [by, *variants, "baseline", *others]
-    points = list(table.columns[: table.columns.get_loc(by)])
     several = bool(table.duplicated([*points, by, "baseline"]).any())  # variants of one value
     for i, (key, rows) in enumerate(table.groupby(lines, dropna=False)):
         named = dict(zip(lines, key, strict=True))
