@@ -348,7 +348,6 @@ def run_cli(
     if pipeline is not None and {"--help", "-h"} & set(sys.argv[1:]):
         print(pipeline_help_page(pipeline), end="")
         return 0
-    known = None if pipeline is None else [k.name for k in pipeline_keys(pipeline)]
     os.environ["HYDRA_FULL_ERROR"] = "1"
     terminate_as_interrupt()
     lead_sweep()  # its workers end with it, also if it is killed outright
@@ -357,6 +356,7 @@ def run_cli(
             check()
         main()
     except CONFIG_ERRORS as err:
+        known = None if pipeline is None else [k.name for k in pipeline_keys(pipeline)]
         print(f"navexp: error: {error_line(err, known)}", file=sys.stderr)
         return EXIT_BAD_CONFIG
     except KeyboardInterrupt as err:
